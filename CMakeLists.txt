@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled only because PCL 1.13 finds VTK, which finds MPI::MPI_C.
+project(PointCull VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release unless told otherwise: the performance targets are Release numbers.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
+option(POINTCULL_BUILD_TOOLS "Build the demo, bench and simulator tools" ON)
+set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
+
+include(PointCullCompilerSettings)
+include(PointCullDependencies)
+include(GNUInstallDirs)
+
+add_subdirectory(protos)
+add_subdirectory(client_sdk)
+add_subdirectory(service)
+if(POINTCULL_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(POINTCULL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,26 @@
+# PointCull server image. Build stage = the same install script and build as CI; runtime stage =
+# runtime libraries only, a non-root user, and a gRPC health check.
+#   docker build -t pointcull-server .
+#   docker run -p 50051:50051 -p 9464:9464 pointcull-server
+FROM debian:bookworm AS build
+WORKDIR /src
+COPY scripts/install-deps.sh scripts/install-deps.sh
+RUN scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+COPY . .
+RUN POINTCULL_BUILD_DIR=/build scripts/build.sh -DPOINTCULL_BUILD_TESTS=OFF \
+ && cmake --install /build --prefix /opt/pointcull
+
+FROM debian:bookworm AS runtime
+COPY scripts/install-deps.sh /tmp/install-deps.sh
+RUN /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
+COPY --from=build /opt/pointcull /opt/pointcull
+RUN echo /opt/pointcull/lib > /etc/ld.so.conf.d/pointcull.conf && ldconfig \
+ && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin pointcull
+USER pointcull
+ENV POINTCULL_LISTEN=0.0.0.0:50051 \
+    POINTCULL_METRICS_LISTEN=0.0.0.0:9464
+EXPOSE 50051 9464
+HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
+  CMD ["/opt/pointcull/bin/pointcull-health", "--target", "127.0.0.1:50051"]
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["/opt/pointcull/bin/pointcull-server"]

@@ -1,0 +1,110 @@
+#include "pointcull/codec.h"
+
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "codec_bodies.h"
+#include "pointcull/payload_header.h"
+
+namespace pointcull {
+
+const char* CodecName(Codec codec) {
+  switch (codec) {
+    case Codec::kRaw: return "raw";
+    case Codec::kDraco: return "draco";
+    case Codec::kPclOctree: return "pcl_octree";
+  }
+  return "unknown";
+}
+
+Result<Codec> ParseCodec(const char* name) {
+  for (Codec c : {Codec::kRaw, Codec::kDraco, Codec::kPclOctree}) {
+    if (std::strcmp(name, CodecName(c)) == 0) return c;
+  }
+  return Status(ErrorCode::kInvalidArgument,
+                std::string("unknown codec '") + name + "' (raw, draco, pcl_octree)");
+}
+
+Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
+                                                const EncodeOptions& options) {
+  if (cloud.points.size() > UINT32_MAX) {
+    return Status(ErrorCode::kTooManyPoints, "a payload holds at most 2^32-1 points");
+  }
+  for (const PointXYZRGB& p : cloud.points) {
+    if (!p.IsFinite()) {
+      return Status(ErrorCode::kNonFinitePoint,
+                    "cloud holds non-finite points: filter them (RemoveNonFinite) before encoding");
+    }
+  }
+  PayloadHeader header;
+  header.codec = options.codec;
+  header.point_count = static_cast<std::uint32_t>(cloud.points.size());
+  std::vector<std::uint8_t> out(kPayloadHeaderBytes);
+  Status status;
+  try {
+    switch (options.codec) {
+      case Codec::kRaw:
+        if (cloud.IsOrganized() && cloud.width <= UINT16_MAX && cloud.height <= UINT16_MAX) {
+          header.width = static_cast<std::uint16_t>(cloud.width);
+          header.height = static_cast<std::uint16_t>(cloud.height);
+        }
+        status = detail::AppendRawBody(cloud, out);
+        break;
+      case Codec::kDraco:
+        status = detail::AppendDracoBody(cloud, options, out);
+        break;
+      default:
+        status = Status(ErrorCode::kCodecMismatch,
+                        std::string("codec ") + CodecName(options.codec) + " is not available");
+    }
+  } catch (const std::exception& e) {
+    status = Status(ErrorCode::kInternal, std::string("encoder threw: ") + e.what());
+  }
+  if (!status.ok()) return status;
+  const std::span<const std::uint8_t> body(out.data() + kPayloadHeaderBytes,
+                                           out.size() - kPayloadHeaderBytes);
+  if (body.size() > UINT32_MAX) return Status(ErrorCode::kSizeLimit, "encoded body over 4 GiB");
+  header.body_bytes = static_cast<std::uint32_t>(body.size());
+  header.body_crc32 = Crc32(body);
+  WritePayloadHeader(header, out);
+  return out;
+}
+
+Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits) {
+  Result<PayloadHeader> header = ParsePayloadHeader(payload, limits);
+  if (!header.ok()) return header.status();
+  const std::span<const std::uint8_t> body = payload.subspan(kPayloadHeaderBytes);
+  const std::uint32_t crc = Crc32(body);
+  if (crc != header->body_crc32) {
+    return Status(ErrorCode::kCorrupt, "payload checksum mismatch: body was altered in transit");
+  }
+  if (header->point_count == 0) return Status(ErrorCode::kEmpty, "payload holds no points");
+
+  PointCloud cloud;
+  Status status;
+  try {
+    switch (header->codec) {
+      case Codec::kRaw: status = detail::DecodeRawBody(body, *header, cloud); break;
+      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, cloud); break;
+      default:
+        status = Status(ErrorCode::kCodecMismatch,
+                        std::string("codec ") + CodecName(header->codec) +
+                            " is not enabled in this build");
+    }
+  } catch (const std::exception& e) {
+    status = Status(ErrorCode::kCorrupt, std::string("decoder rejected the payload: ") + e.what());
+  }
+  if (!status.ok()) return status;
+  if (cloud.points.size() != header->point_count) {
+    return Status(ErrorCode::kPointCountMismatch,
+                  "decoded " + std::to_string(cloud.points.size()) + " points, header declares " +
+                      std::to_string(header->point_count));
+  }
+  for (const PointXYZRGB& p : cloud.points) {
+    if (!p.IsFinite()) return Status(ErrorCode::kNonFinitePoint, "payload holds a non-finite point");
+  }
+  return cloud;
+}
+
+}  // namespace pointcull

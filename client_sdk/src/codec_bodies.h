@@ -1,0 +1,29 @@
+#ifndef POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_
+#define POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_
+
+// The per-codec halves behind EncodePayload/DecodePayload. Encoders append their body to `out`
+// (which already holds the header's space); decoders get a body whose header has been checked
+// (sizes, limits, checksum) and must still treat every byte as hostile.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/payload_header.h"
+#include "pointcull/point_cloud.h"
+#include "pointcull/status.h"
+
+namespace pointcull::detail {
+
+Status AppendRawBody(const PointCloud& cloud, std::vector<std::uint8_t>& out);
+Status DecodeRawBody(std::span<const std::uint8_t> body, const PayloadHeader& header, PointCloud& out);
+
+Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
+                       std::vector<std::uint8_t>& out);
+Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
+                       PointCloud& out);
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_

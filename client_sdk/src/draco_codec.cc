@@ -1,0 +1,142 @@
+// Draco body: one byte with the colour bits kept, then a Draco point cloud stream with a float32
+// POSITION attribute (quantized by Draco) and a uint8 COLOR attribute pre-shifted to that many bits
+// (Draco only quantizes float attributes, and colour dominates the bits of a filtered frame).
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/point_cloud/point_cloud_builder.h>
+
+#include <array>
+#include <string>
+
+#include "codec_bodies.h"
+
+namespace pointcull::detail {
+namespace {
+
+Status CheckOptions(const EncodeOptions& o) {
+  if (o.draco_position_bits < 1 || o.draco_position_bits > 30) {
+    return Status(ErrorCode::kInvalidArgument, "draco_position_bits must be 1..30");
+  }
+  if (o.draco_color_bits < 1 || o.draco_color_bits > 8) {
+    return Status(ErrorCode::kInvalidArgument, "draco_color_bits must be 1..8");
+  }
+  if (o.draco_encode_speed < 0 || o.draco_encode_speed > 10 || o.draco_decode_speed < 0 ||
+      o.draco_decode_speed > 10) {
+    return Status(ErrorCode::kInvalidArgument, "draco speeds must be 0..10");
+  }
+  return Status();
+}
+
+// Reconstructs a channel quantized to `bits` at the centre of its bin.
+std::uint8_t ExpandChannel(std::uint8_t v, int shift) {
+  if (shift == 0) return v;
+  const int max_in = (1 << (8 - shift)) - 1;
+  const int value = v > max_in ? max_in : v;
+  return static_cast<std::uint8_t>((value << shift) | (1 << (shift - 1)));
+}
+
+}  // namespace
+
+Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
+                       std::vector<std::uint8_t>& out) {
+  if (Status s = CheckOptions(options); !s.ok()) return s;
+  out.push_back(static_cast<std::uint8_t>(options.draco_color_bits));
+  // Draco cannot encode an empty cloud; the header's zero point count says all there is to say.
+  if (cloud.points.empty()) return Status();
+  const auto n = static_cast<draco::PointIndex::ValueType>(cloud.points.size());
+  const int shift = 8 - options.draco_color_bits;
+  std::vector<float> xyz(static_cast<std::size_t>(n) * 3);
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(n) * 3);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const PointXYZRGB& p = cloud.points[i];
+    xyz[3 * i] = p.x;
+    xyz[3 * i + 1] = p.y;
+    xyz[3 * i + 2] = p.z;
+    rgb[3 * i] = static_cast<std::uint8_t>(p.r >> shift);
+    rgb[3 * i + 1] = static_cast<std::uint8_t>(p.g >> shift);
+    rgb[3 * i + 2] = static_cast<std::uint8_t>(p.b >> shift);
+  }
+  draco::PointCloudBuilder builder;
+  builder.Start(n);
+  const int pos = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int col = builder.AddAttribute(draco::GeometryAttribute::COLOR, 3, draco::DT_UINT8);
+  builder.SetAttributeValuesForAllPoints(pos, xyz.data(), 3 * sizeof(float));
+  builder.SetAttributeValuesForAllPoints(col, rgb.data(), 3);
+  std::unique_ptr<draco::PointCloud> pc = builder.Finalize(false);
+  if (!pc) return Status(ErrorCode::kInternal, "draco could not build the point cloud");
+
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.draco_position_bits);
+  encoder.SetSpeedOptions(options.draco_encode_speed, options.draco_decode_speed);
+  draco::EncoderBuffer buffer;
+  const draco::Status status = encoder.EncodePointCloudToBuffer(*pc, &buffer);
+  if (!status.ok()) {
+    return Status(ErrorCode::kInternal, std::string("draco encode failed: ") + status.error_msg());
+  }
+  out.insert(out.end(), buffer.data(), buffer.data() + buffer.size());
+  return Status();
+}
+
+Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
+                       PointCloud& out) {
+  if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
+  const int color_bits = body[0];
+  if (color_bits < 1 || color_bits > 8) {
+    return Status(ErrorCode::kCorrupt, "draco body declares " + std::to_string(color_bits) +
+                                           " colour bits (1..8)");
+  }
+  const int shift = 8 - color_bits;
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(body.data() + 1), body.size() - 1);
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodePointCloudFromBuffer(&buffer);
+  if (!decoded.ok()) {
+    return Status(ErrorCode::kCorrupt,
+                  std::string("draco decode failed: ") + decoded.status().error_msg());
+  }
+  std::unique_ptr<draco::PointCloud> pc = std::move(decoded).value();
+  if (!pc) return Status(ErrorCode::kCorrupt, "draco decoded no point cloud");
+  if (pc->num_points() != header.point_count) {
+    return Status(ErrorCode::kPointCountMismatch,
+                  "draco stream holds " + std::to_string(pc->num_points()) +
+                      " points, header declares " + std::to_string(header.point_count));
+  }
+  const draco::PointAttribute* pos = pc->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  const draco::PointAttribute* col = pc->GetNamedAttribute(draco::GeometryAttribute::COLOR);
+  if (pos == nullptr || pos->num_components() != 3) {
+    return Status(ErrorCode::kCorrupt, "draco stream has no 3-component POSITION attribute");
+  }
+  if (col != nullptr && col->num_components() < 3) {
+    return Status(ErrorCode::kCorrupt, "draco COLOR attribute has fewer than 3 components");
+  }
+  out.points.resize(pc->num_points());
+  std::array<float, 3> xyz{};
+  std::array<std::uint8_t, 4> rgb{0, 0, 0, 255};
+  for (draco::PointIndex i(0); i < pc->num_points(); ++i) {
+    PointXYZRGB& p = out.points[i.value()];
+    // Draco does not bounds-check mapped indices; a hostile stream must not read past its buffer.
+    const draco::AttributeValueIndex pos_index = pos->mapped_index(i);
+    if (pos_index.value() >= pos->size() ||
+        !pos->ConvertValue<float>(pos_index, 3, xyz.data())) {
+      return Status(ErrorCode::kCorrupt, "draco POSITION value unreadable");
+    }
+    p.x = xyz[0];
+    p.y = xyz[1];
+    p.z = xyz[2];
+    if (col != nullptr) {
+      const draco::AttributeValueIndex col_index = col->mapped_index(i);
+      if (col_index.value() >= col->size() ||
+          !col->ConvertValue<std::uint8_t>(col_index, 3, rgb.data())) {
+        return Status(ErrorCode::kCorrupt, "draco COLOR value unreadable");
+      }
+      p.r = ExpandChannel(rgb[0], shift);
+      p.g = ExpandChannel(rgb[1], shift);
+      p.b = ExpandChannel(rgb[2], shift);
+    }
+  }
+  out.width = static_cast<std::uint32_t>(out.points.size());
+  out.height = 1;
+  return Status();
+}
+
+}  // namespace pointcull::detail

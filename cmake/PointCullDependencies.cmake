@@ -1,0 +1,13 @@
+# The seven fixed dependencies, all from Debian 12 packages (scripts/install-deps.sh installs them).
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(draco CONFIG REQUIRED)
+find_package(prometheus-cpp CONFIG REQUIRED)
+find_package(LibSVM REQUIRED)
+# PCL is large: ask only for the modules we compile against.
+find_package(PCL 1.12 REQUIRED COMPONENTS common io octree filters sample_consensus segmentation
+             search kdtree features)
+find_program(POINTCULL_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)

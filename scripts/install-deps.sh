@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package PointCull needs to build, test and run its demo.
+# This is the one list of dependencies: README, .ci/run and the Dockerfile all call it.
+# Idempotent: packages already present are skipped without touching the network.
+#
+#   scripts/install-deps.sh            build + test + demo packages
+#   scripts/install-deps.sh --runtime  only the shared libraries the server needs at run time
+set -euo pipefail
+
+build_packages=(
+  build-essential cmake ninja-build ccache pkg-config git ca-certificates
+  protobuf-compiler protobuf-compiler-grpc libprotobuf-dev libgrpc++-dev
+  libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+runtime_packages=(
+  libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7
+  libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0
+  libpcl-common1.13 libpcl-io1.13 libpcl-octree1.13 libpcl-filters1.13
+  libpcl-segmentation1.13 libpcl-features1.13 libpcl-search1.13 libpcl-kdtree1.13
+  libpcl-sample-consensus1.13 libgomp1
+)
+
+packages=("${build_packages[@]}")
+if [[ "${1:-}" == "--runtime" ]]; then packages=("${runtime_packages[@]}"); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

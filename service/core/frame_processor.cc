@@ -1,0 +1,64 @@
+#include "service/core/frame_processor.h"
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <span>
+
+#include "pointcull/payload_header.h"
+
+namespace pointcull::service {
+namespace {
+
+std::uint32_t MicrosSince(std::chrono::steady_clock::time_point start) {
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(
+                      std::chrono::steady_clock::now() - start)
+                      .count();
+  return static_cast<std::uint32_t>(std::clamp<long long>(us, 0, UINT32_MAX));
+}
+
+}  // namespace
+
+FrameProcessor::FrameProcessor(FrameProcessorOptions options) : options_(std::move(options)) {}
+
+FrameOutcome FrameProcessor::Process(const FrameInput& input) const {
+  FrameOutcome out;
+  out.sequence = input.sequence;
+  const auto start = std::chrono::steady_clock::now();
+  const std::span<const std::uint8_t> bytes(
+      reinterpret_cast<const std::uint8_t*>(input.payload.data()), input.payload.size());
+
+  // The header is checked against the frame message before any codec runs.
+  Result<PayloadHeader> header = ParsePayloadHeader(bytes, options_.limits);
+  if (!header.ok()) {
+    out.error = header.status();
+  } else if (header->codec != input.codec) {
+    out.error = Status(ErrorCode::kCodecMismatch,
+                       std::string("frame says codec ") + CodecName(input.codec) +
+                           ", payload header says " + CodecName(header->codec));
+  } else if (std::find(options_.codecs.begin(), options_.codecs.end(), input.codec) ==
+             options_.codecs.end()) {
+    out.error = Status(ErrorCode::kCodecMismatch,
+                       std::string("codec ") + CodecName(input.codec) +
+                           " is not enabled on this server");
+  } else if (header->point_count != input.declared_points) {
+    out.error = Status(ErrorCode::kPointCountMismatch,
+                       "frame declares " + std::to_string(input.declared_points) +
+                           " points, payload header " + std::to_string(header->point_count));
+  } else {
+    try {
+      Result<PointCloud> cloud = DecodePayload(bytes, options_.limits);
+      if (!cloud.ok()) {
+        out.error = cloud.status();
+      } else {
+        out.decoded_points = static_cast<std::uint32_t>(cloud->size());
+      }
+    } catch (const std::exception& e) {
+      out.error = Status(ErrorCode::kInternal, std::string("decoder threw: ") + e.what());
+    }
+  }
+  out.times.decode_us = MicrosSince(start);
+  return out;
+}
+
+}  // namespace pointcull::service

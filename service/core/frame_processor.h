@@ -1,0 +1,76 @@
+#ifndef POINTCULL_SERVICE_CORE_FRAME_PROCESSOR_H_
+#define POINTCULL_SERVICE_CORE_FRAME_PROCESSOR_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/status.h"
+
+namespace pointcull::service {
+
+/// One frame as the core sees it: no protobuf, no gRPC.
+struct FrameInput {
+  std::uint64_t sequence = 0;
+  Codec codec = Codec::kRaw;
+  /// Header + codec bytes; must stay alive during Process().
+  std::string_view payload;
+  /// The point count the frame message declared (checked against the payload header).
+  std::uint32_t declared_points = 0;
+};
+
+/// Microseconds spent per stage.
+struct StageTimes {
+  std::uint32_t decode_us = 0;
+  std::uint32_t segment_us = 0;
+  std::uint32_t normals_us = 0;
+  std::uint32_t describe_us = 0;
+  std::uint32_t classify_us = 0;
+  std::uint32_t track_us = 0;
+};
+
+struct DetectedObjectOut {
+  std::uint32_t track_id = 0;
+  std::string label;
+  std::int32_t label_id = -1;
+  float confidence = 0.0F;
+  std::array<float, 3> centroid{};
+  std::array<float, 3> bbox_min{};
+  std::array<float, 3> bbox_max{};
+  std::uint32_t point_count = 0;
+};
+
+struct FrameOutcome {
+  std::uint64_t sequence = 0;
+  /// Non-OK: the frame was rejected (a per-frame error, the session goes on).
+  Status error;
+  std::uint32_t decoded_points = 0;
+  StageTimes times;
+  std::vector<DetectedObjectOut> objects;
+};
+
+struct FrameProcessorOptions {
+  DecodeLimits limits;
+  /// Codecs this server accepts; others get a codec_mismatch frame error.
+  std::vector<Codec> codecs = {Codec::kRaw, Codec::kDraco};
+};
+
+/// Decodes a frame and runs the vision pipeline on it.
+/// Thread-safety: Process() is const and may run concurrently for different frames.
+class FrameProcessor {
+ public:
+  explicit FrameProcessor(FrameProcessorOptions options);
+
+  FrameOutcome Process(const FrameInput& input) const;
+  const FrameProcessorOptions& options() const { return options_; }
+
+ private:
+  FrameProcessorOptions options_;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_CORE_FRAME_PROCESSOR_H_

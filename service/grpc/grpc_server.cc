@@ -1,0 +1,113 @@
+#include "service/grpc/grpc_server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <unistd.h>
+
+#include <mutex>
+#include <thread>
+
+#include "service/core/frame_processor.h"
+#include "service/core/worker_pool.h"
+#include "service/grpc/service_context.h"
+#include "service/grpc/stream_reactor.h"
+
+namespace pointcull::service {
+namespace {
+
+class ClassifierService final : public v1::ClassifierService::CallbackService {
+ public:
+  explicit ClassifierService(const ServiceContext& context) : context_(context) {}
+
+  grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>* Stream(
+      grpc::CallbackServerContext* /*context*/) override {
+    return new StreamReactor(context_);
+  }
+
+ private:
+  const ServiceContext& context_;
+};
+
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof(name) - 1) != 0) return "unknown";
+  return name;
+}
+
+FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
+  FrameProcessorOptions o;
+  o.limits.max_points = config.max_points_per_frame;
+  o.limits.max_payload_bytes = config.max_message_bytes;
+  o.limits.max_expansion_ratio = config.max_expansion_ratio;
+  return o;
+}
+
+int WorkerCount(const ServerConfig& config) {
+  if (config.worker_threads > 0) return config.worker_threads;
+  return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+}
+
+}  // namespace
+
+struct GrpcServer::Impl {
+  explicit Impl(const ServerConfig& config)
+      : processor(ProcessorOptions(config)), pool(WorkerCount(config)) {
+    context.config = config;
+    context.replica_id = config.replica_id.empty() ? HostName() : config.replica_id;
+    context.processor = &processor;
+    context.pool = &pool;
+  }
+
+  // Declaration order is destruction order in reverse: the server goes first, then the pool
+  // (which drains tasks still holding reactors), then what they used.
+  FrameProcessor processor;
+  ServiceContext context;
+  WorkerPool pool;
+  std::unique_ptr<ClassifierService> service;
+  std::unique_ptr<grpc::Server> server;
+  int port = 0;
+  std::once_flag shutdown_once;
+};
+
+GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+GrpcServer::~GrpcServer() {
+  Shutdown(std::chrono::milliseconds(0));
+  impl_->server->Wait();
+}
+
+absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig& config) {
+  auto impl = std::make_unique<Impl>(config);
+  impl->service = std::make_unique<ClassifierService>(impl->context);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(), &impl->port);
+  builder.RegisterService(impl->service.get());
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
+  builder.SetMaxSendMessageSize(16 << 20);
+  impl->server = builder.BuildAndStart();
+  if (!impl->server || impl->port == 0) {
+    return absl::UnavailableError("cannot listen on " + config.listen_address);
+  }
+  if (auto* health = impl->server->GetHealthCheckService()) {
+    health->SetServingStatus(true);
+    health->SetServingStatus(v1::ClassifierService::service_full_name(), true);
+  }
+  return std::unique_ptr<GrpcServer>(new GrpcServer(std::move(impl)));
+}
+
+int GrpcServer::port() const { return impl_->port; }
+
+void GrpcServer::Shutdown(std::chrono::milliseconds grace) {
+  std::call_once(impl_->shutdown_once, [&] {
+    if (auto* health = impl_->server->GetHealthCheckService()) health->SetServingStatus(false);
+    impl_->server->Shutdown(std::chrono::system_clock::now() + grace);
+  });
+}
+
+void GrpcServer::Wait() { impl_->server->Wait(); }
+
+}  // namespace pointcull::service

@@ -1,0 +1,114 @@
+#include "service/grpc/protocol_rules.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <random>
+
+#include "pointcull/version.h"
+
+namespace pointcull::service {
+namespace {
+
+constexpr std::size_t kMaxRobotIdLength = 128;
+constexpr std::size_t kSessionIdLength = 32;
+
+bool IsValidRobotId(const std::string& id) {
+  if (id.empty() || id.size() > kMaxRobotIdLength) return false;
+  return std::all_of(id.begin(), id.end(), [](unsigned char c) { return std::isgraph(c) != 0; });
+}
+
+bool IsValidSessionId(const std::string& id) {
+  return id.size() == kSessionIdLength &&
+         std::all_of(id.begin(), id.end(), [](unsigned char c) {
+           return std::isdigit(c) != 0 || (c >= 'a' && c <= 'f');
+         });
+}
+
+}  // namespace
+
+bool ServerDecodes(v1::Codec codec) { return codec == v1::CODEC_RAW || codec == v1::CODEC_DRACO; }
+
+std::string NewSessionId() {
+  thread_local std::mt19937_64 rng = [] {
+    std::random_device rd;
+    std::seed_seq seq{rd(), rd(), rd(), rd(), rd(), rd(), rd(), rd()};
+    return std::mt19937_64(seq);
+  }();
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id(kSessionIdLength, '0');
+  for (std::size_t i = 0; i < kSessionIdLength; i += 16) {
+    std::uint64_t bits = rng();
+    for (std::size_t j = 0; j < 16; ++j, bits >>= 4) id[i + j] = kHex[bits & 0xFU];
+  }
+  return id;
+}
+
+absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
+                                                   const ServerConfig& config,
+                                                   const std::string& replica_id,
+                                                   const std::string& model_id) {
+  if (!IsValidRobotId(start.robot_id())) {
+    return absl::InvalidArgumentError(
+        "SessionStart.robot_id must be 1-128 printable characters without spaces");
+  }
+  const bool resume = !start.session_id().empty();
+  if (resume && !IsValidSessionId(start.session_id())) {
+    return absl::InvalidArgumentError(
+        "SessionStart.session_id must be empty (new session) or a 32-hex-digit id from "
+        "SessionAccepted");
+  }
+  if (!std::isfinite(start.entropy_threshold()) || start.entropy_threshold() < 0) {
+    return absl::InvalidArgumentError("SessionStart.entropy_threshold must be finite and >= 0");
+  }
+  if (start.supported_codecs_size() > 0 &&
+      std::none_of(start.supported_codecs().begin(), start.supported_codecs().end(),
+                   [](int c) { return ServerDecodes(static_cast<v1::Codec>(c)); })) {
+    return absl::InvalidArgumentError(
+        "no codec in common: this server decodes CODEC_RAW and CODEC_DRACO");
+  }
+
+  AcceptedSession out;
+  v1::SessionAccepted& a = out.accepted;
+  a.set_session_id(resume ? start.session_id() : NewSessionId());
+  a.set_resumed(resume);
+  // A resumed session continues from the robot's echoed threshold: that is the state any
+  // replica needs to take the session over. A new session starts from the deployment's value.
+  const double threshold = resume ? std::min(start.entropy_threshold(), config.threshold_max)
+                                  : config.threshold_initial;
+  a.set_entropy_threshold(threshold);
+  out.robot_threshold = start.entropy_threshold();
+  out.threshold_changed = threshold != start.entropy_threshold();
+
+  v1::ServerLimits* limits = a.mutable_limits();
+  limits->set_max_message_bytes(config.max_message_bytes);
+  limits->set_max_points_per_frame(config.max_points_per_frame);
+  limits->set_max_in_flight_frames(config.max_in_flight_frames);
+  limits->add_codecs(v1::CODEC_RAW);
+  limits->add_codecs(v1::CODEC_DRACO);
+
+  v1::ThresholdPolicy* policy = a.mutable_threshold_policy();
+  policy->set_delta(config.threshold_delta);
+  policy->set_initial(config.threshold_initial);
+  policy->set_max(config.threshold_max);
+
+  a.mutable_model()->set_model_id(model_id);
+  a.set_server_version(POINTCULL_VERSION_STRING);
+  a.set_replica_id(replica_id);
+  return out;
+}
+
+absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence) {
+  if (frame.codec() == v1::CODEC_UNSPECIFIED || !v1::Codec_IsValid(frame.codec())) {
+    return absl::InvalidArgumentError("Frame " + std::to_string(frame.sequence()) +
+                                      ": unknown codec " + std::to_string(frame.codec()));
+  }
+  if (frame.sequence() <= last_sequence) {
+    return absl::InvalidArgumentError("Frame.sequence " + std::to_string(frame.sequence()) +
+                                      " does not increase (previous " +
+                                      std::to_string(last_sequence) + ")");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace pointcull::service

@@ -1,0 +1,46 @@
+#ifndef POINTCULL_SERVICE_GRPC_PROTOCOL_RULES_H_
+#define POINTCULL_SERVICE_GRPC_PROTOCOL_RULES_H_
+
+// The v1 stream's rules for what a client may send, kept apart from the reactor so they can be
+// read and tested on their own. Violations end the stream with the returned status.
+
+#include <absl/status/status.h>
+#include <absl/status/statusor.h>
+
+#include <cstdint>
+#include <string>
+
+#include "pointcull/v1/classifier.pb.h"
+#include "service/server_config.h"
+
+namespace pointcull::service {
+
+/// What a session is given when its start message is accepted.
+struct AcceptedSession {
+  v1::SessionAccepted accepted;
+  /// Set when the server's threshold differs from the one the robot said it runs with.
+  bool threshold_changed = false;
+  double robot_threshold = 0.0;
+};
+
+/// Validates a SessionStart and builds the answer: a fresh session id, or the resumed one with the
+/// robot's echoed threshold clamped to the policy. Codes: INVALID_ARGUMENT for a missing or
+/// malformed robot id, session id or threshold, or no codec in common.
+absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
+                                                   const ServerConfig& config,
+                                                   const std::string& replica_id,
+                                                   const std::string& model_id);
+
+/// Checks a frame message against the stream's state before it is queued: INVALID_ARGUMENT for an
+/// unspecified or unknown codec or a sequence that does not increase.
+absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence);
+
+/// Codecs this server decodes.
+bool ServerDecodes(v1::Codec codec);
+
+/// 32 lower-case hex characters from a CSPRNG-seeded generator.
+std::string NewSessionId();
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_GRPC_PROTOCOL_RULES_H_

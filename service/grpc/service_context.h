@@ -1,0 +1,23 @@
+#ifndef POINTCULL_SERVICE_GRPC_SERVICE_CONTEXT_H_
+#define POINTCULL_SERVICE_GRPC_SERVICE_CONTEXT_H_
+
+#include <string>
+
+#include "service/core/frame_processor.h"
+#include "service/core/worker_pool.h"
+#include "service/server_config.h"
+
+namespace pointcull::service {
+
+/// What every stream reactor shares. Owned by GrpcServer, outlives every reactor.
+struct ServiceContext {
+  ServerConfig config;
+  std::string replica_id;
+  std::string model_id;
+  const FrameProcessor* processor = nullptr;
+  WorkerPool* pool = nullptr;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_GRPC_SERVICE_CONTEXT_H_

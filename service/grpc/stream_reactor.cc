@@ -1,0 +1,303 @@
+#include "service/grpc/stream_reactor.h"
+
+#include <algorithm>
+#include <exception>
+#include <string>
+
+#include "service/grpc/protocol_rules.h"
+#include "service/grpc/status_mapping.h"
+
+namespace pointcull::service {
+namespace {
+
+std::uint32_t MicrosBetween(std::chrono::steady_clock::time_point a,
+                            std::chrono::steady_clock::time_point b) {
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(b - a).count();
+  return static_cast<std::uint32_t>(std::clamp<long long>(us, 0, UINT32_MAX));
+}
+
+void SetVec3(v1::Vec3* v, const std::array<float, 3>& a) {
+  v->set_x(a[0]);
+  v->set_y(a[1]);
+  v->set_z(a[2]);
+}
+
+}  // namespace
+
+StreamReactor::StreamReactor(const ServiceContext& context)
+    : context_(context), request_(std::make_unique<v1::StreamRequest>()) {
+  reading_ = true;
+  StartRead(request_.get());
+}
+
+void StreamReactor::OnReadDone(bool ok) {
+  Actions actions;
+  bool run = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    reading_ = false;
+    if (!ok) {
+      reads_done_ = true;  // client half-closed, or the stream broke
+    } else if (!finish_status_) {
+      HandleRequestLocked();
+    }
+    AdvanceLocked(actions);
+    run = ClaimOpsLocked(actions);
+  }
+  if (run) RunOps();
+}
+
+void StreamReactor::HandleRequestLocked() {
+  std::unique_ptr<v1::StreamRequest> request = std::move(request_);
+  request_ = std::make_unique<v1::StreamRequest>();
+  switch (request->kind_case()) {
+    case v1::StreamRequest::kStart: {
+      if (started_) {
+        FailLocked(absl::FailedPreconditionError("SessionStart sent twice on one stream"));
+        return;
+      }
+      absl::StatusOr<AcceptedSession> session;
+      try {
+        session = AcceptSessionStart(request->start(), context_.config, context_.replica_id,
+                                     context_.model_id);
+      } catch (const std::exception& e) {
+        session = absl::InternalError(std::string("session start failed: ") + e.what());
+      }
+      if (!session.ok()) {
+        FailLocked(session.status());
+        return;
+      }
+      started_ = true;
+      threshold_ = session->accepted.entropy_threshold();
+      v1::StreamResponse accepted;
+      *accepted.mutable_accepted() = session->accepted;
+      EnqueueLocked(std::move(accepted));
+      if (session->threshold_changed) {
+        v1::StreamResponse update;
+        v1::ThresholdUpdate* u = update.mutable_threshold_update();
+        u->set_threshold(threshold_);
+        u->set_previous_threshold(session->robot_threshold);
+        u->set_reason(v1::THRESHOLD_CHANGE_REASON_SESSION_START);
+        EnqueueLocked(std::move(update));
+      }
+      return;
+    }
+    case v1::StreamRequest::kFrame: {
+      if (!started_) {
+        FailLocked(absl::FailedPreconditionError(
+                       "Frame before SessionStart: the first message must be a SessionStart"));
+        return;
+      }
+      if (absl::Status s = CheckFrameMessage(request->frame(), last_sequence_); !s.ok()) {
+        FailLocked(s);
+        return;
+      }
+      last_sequence_ = request->frame().sequence();
+      pending_.push_back(PendingFrame{std::move(request), std::chrono::steady_clock::now()});
+      SubmitNextLocked();
+      return;
+    }
+    case v1::StreamRequest::KIND_NOT_SET:
+      FailLocked(absl::InvalidArgumentError("StreamRequest with neither start nor frame"));
+      return;
+  }
+}
+
+void StreamReactor::FailLocked(const absl::Status& status) {
+  if (finish_status_) return;
+  finish_status_ = ToGrpcStatus(status);
+  pending_.clear();  // frames not yet started are abandoned with the stream
+}
+
+bool StreamReactor::HeldFramesBelowLimitLocked() const {
+  return pending_.size() + (processing_ ? 1U : 0U) < context_.config.max_in_flight_frames;
+}
+
+void StreamReactor::SubmitNextLocked() {
+  if (processing_ || pending_.empty() || finish_status_) return;
+  processing_ = true;
+  // std::function needs a copyable task: the frame travels in a shared_ptr.
+  auto frame = std::make_shared<PendingFrame>(std::move(pending_.front()));
+  pending_.pop_front();
+  const FrameProcessor* processor = context_.processor;
+  // The pool task owns the request; `this` stays alive until OnProcessed clears processing_.
+  context_.pool->Submit([this, processor, frame] {
+    const auto started = std::chrono::steady_clock::now();
+    const v1::Frame& f = frame->request->frame();
+    FrameInput input;
+    input.sequence = f.sequence();
+    input.codec = static_cast<Codec>(f.codec());
+    input.payload = f.payload();
+    input.declared_points = f.point_count();
+    FrameOutcome outcome;
+    try {
+      outcome = processor->Process(input);
+    } catch (const std::exception& e) {
+      outcome.sequence = f.sequence();
+      outcome.error = Status(ErrorCode::kInternal, std::string("processing failed: ") + e.what());
+    }
+    OnProcessed(std::move(outcome), frame->arrived, started);
+  });
+}
+
+void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
+                                std::chrono::steady_clock::time_point started) {
+  Actions actions;
+  bool run = false;
+  bool delete_now = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    processing_ = false;
+    if (done_) {
+      delete_now = true;
+    } else {
+      if (!finish_status_) {
+        v1::StreamResponse response;
+        v1::FrameResult* r = response.mutable_result();
+        r->set_sequence(outcome.sequence);
+        r->set_decoded_point_count(outcome.decoded_points);
+        r->set_entropy_threshold(threshold_);
+        if (!outcome.error.ok()) {
+          r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
+          r->mutable_error()->set_message(outcome.error.message());
+        }
+        for (const DetectedObjectOut& o : outcome.objects) {
+          v1::DetectedObject* d = r->add_objects();
+          d->set_track_id(o.track_id);
+          d->set_label(o.label);
+          d->set_label_id(o.label_id);
+          d->set_confidence(o.confidence);
+          SetVec3(d->mutable_centroid(), o.centroid);
+          SetVec3(d->mutable_bounding_box()->mutable_min(), o.bbox_min);
+          SetVec3(d->mutable_bounding_box()->mutable_max(), o.bbox_max);
+          d->set_point_count(o.point_count);
+        }
+        v1::StageTimings* t = r->mutable_timings();
+        t->set_queue_wait_us(MicrosBetween(arrived, started));
+        t->set_decode_us(outcome.times.decode_us);
+        t->set_segment_us(outcome.times.segment_us);
+        t->set_normals_us(outcome.times.normals_us);
+        t->set_describe_us(outcome.times.describe_us);
+        t->set_classify_us(outcome.times.classify_us);
+        t->set_track_us(outcome.times.track_us);
+        t->set_total_us(MicrosBetween(arrived, std::chrono::steady_clock::now()));
+        EnqueueLocked(std::move(response));
+      }
+      SubmitNextLocked();
+      AdvanceLocked(actions);
+      run = ClaimOpsLocked(actions);
+    }
+  }
+  if (delete_now) {
+    delete this;
+    return;
+  }
+  if (run) RunOps();
+}
+
+void StreamReactor::EnqueueLocked(v1::StreamResponse response) {
+  writes_.push_back(std::move(response));
+}
+
+// Decides the next gRPC operations from the state: the next write, the next read, or Finish.
+void StreamReactor::AdvanceLocked(Actions& actions) {
+  if (finish_called_) return;
+  if (!write_in_flight_ && !writes_.empty()) {
+    write_in_flight_ = true;
+    actions.push_back(Op{Op::Kind::kWrite, &writes_.front(), {}});
+  }
+  if (finish_status_) {
+    // Results already computed are flushed before the status; nothing new is read.
+    if (!write_in_flight_ && writes_.empty()) {
+      finish_called_ = true;
+      actions.push_back(Op{Op::Kind::kFinish, nullptr, *finish_status_});
+    }
+    return;
+  }
+  if (!reading_ && !reads_done_ && HeldFramesBelowLimitLocked()) {
+    reading_ = true;
+    actions.push_back(Op{Op::Kind::kRead, nullptr, {}});
+  }
+  if (reads_done_ && pending_.empty() && !processing_ && !write_in_flight_ && writes_.empty()) {
+    finish_called_ = true;
+    actions.push_back(Op{Op::Kind::kFinish, nullptr, grpc::Status::OK});
+  }
+}
+
+bool StreamReactor::ClaimOpsLocked(Actions& actions) {
+  for (Op& op : actions) ops_.push_back(std::move(op));
+  actions.clear();
+  if (running_ops_ || ops_.empty()) return false;
+  running_ops_ = true;
+  return true;
+}
+
+void StreamReactor::RunOps() {
+  for (;;) {
+    Op op;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (ops_.empty()) {
+        running_ops_ = false;
+        return;
+      }
+      op = std::move(ops_.front());
+      ops_.pop_front();
+    }
+    switch (op.kind) {
+      case Op::Kind::kRead: StartRead(request_.get()); break;
+      case Op::Kind::kWrite: StartWrite(op.write); break;
+      case Op::Kind::kFinish:
+        // Finish is the last operation ever decided, and OnDone may delete `this` as soon as it
+        // is called: touch nothing after it.
+        Finish(op.status);
+        return;
+    }
+  }
+}
+
+void StreamReactor::OnWriteDone(bool ok) {
+  Actions actions;
+  bool run = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    write_in_flight_ = false;
+    writes_.pop_front();
+    if (!ok) {
+      // The stream is broken: nothing more can be delivered.
+      writes_.clear();
+      if (!finish_status_) finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "write failed");
+      pending_.clear();
+    }
+    AdvanceLocked(actions);
+    run = ClaimOpsLocked(actions);
+  }
+  if (run) RunOps();
+}
+
+void StreamReactor::OnCancel() {
+  Actions actions;
+  bool run = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!finish_status_) finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    pending_.clear();
+    // Only the write in flight (if any) stays; it completes with ok=false.
+    while (writes_.size() > (write_in_flight_ ? 1U : 0U)) writes_.pop_back();
+    AdvanceLocked(actions);
+    run = ClaimOpsLocked(actions);
+  }
+  if (run) RunOps();
+}
+
+void StreamReactor::OnDone() {
+  bool delete_now = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    done_ = true;
+    delete_now = !processing_;
+  }
+  if (delete_now) delete this;
+}
+
+}  // namespace pointcull::service

@@ -1,0 +1,86 @@
+#ifndef POINTCULL_SERVICE_GRPC_STREAM_REACTOR_H_
+#define POINTCULL_SERVICE_GRPC_STREAM_REACTOR_H_
+
+#include <absl/status/status.h>
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "pointcull/v1/classifier.grpc.pb.h"
+#include "service/core/frame_processor.h"
+#include "service/grpc/service_context.h"
+
+namespace pointcull::service {
+
+/// One robot session's stream (gRPC callback API). One read and one write in flight at most;
+/// frames are processed one at a time per session on the worker pool, in order; results are queued
+/// and written in order. At most max_in_flight_frames frames are held: beyond that the reactor stops
+/// reading, which pushes back on the robot through HTTP/2 flow control.
+///
+/// Lifetime: gRPC owns the reactor until OnDone; a frame still on the pool then keeps it alive, and
+/// whichever of the two comes last deletes it.
+/// Thread-safety: reactions and pool completions run on arbitrary threads; all state is guarded by
+/// mu_, and no gRPC operation is started while mu_ is held.
+class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse> {
+ public:
+  explicit StreamReactor(const ServiceContext& context);
+
+  void OnReadDone(bool ok) override;
+  void OnWriteDone(bool ok) override;
+  void OnCancel() override;
+  void OnDone() override;
+
+ private:
+  struct PendingFrame {
+    std::unique_ptr<v1::StreamRequest> request;
+    std::chrono::steady_clock::time_point arrived;
+  };
+  // A gRPC operation decided under the lock. Operations are started after the lock is released,
+  // by one thread at a time and in the order decided, so a Finish can never overtake a read or a
+  // write decided before it.
+  struct Op {
+    enum class Kind { kRead, kWrite, kFinish } kind = Kind::kRead;
+    const v1::StreamResponse* write = nullptr;
+    grpc::Status status;
+  };
+  using Actions = std::deque<Op>;
+
+  void HandleRequestLocked();
+  void FailLocked(const absl::Status& status);
+  void SubmitNextLocked();
+  void OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
+                   std::chrono::steady_clock::time_point started);
+  void EnqueueLocked(v1::StreamResponse response);
+  void AdvanceLocked(Actions& actions);
+  // Moves `actions` to the op queue; returns true when the caller must run RunOps().
+  bool ClaimOpsLocked(Actions& actions);
+  void RunOps();
+  bool HeldFramesBelowLimitLocked() const;
+
+  const ServiceContext& context_;
+  std::mutex mu_;
+  std::unique_ptr<v1::StreamRequest> request_;  // target of the read in flight
+  bool reading_ = false;
+  bool reads_done_ = false;
+  bool started_ = false;
+  std::uint64_t last_sequence_ = 0;
+  double threshold_ = 0.0;
+  std::deque<PendingFrame> pending_;
+  bool processing_ = false;
+  std::deque<v1::StreamResponse> writes_;  // front is in flight when write_in_flight_
+  bool write_in_flight_ = false;
+  std::optional<grpc::Status> finish_status_;  // set: stream is ending with this status
+  bool finish_called_ = false;
+  std::deque<Op> ops_;
+  bool running_ops_ = false;
+  bool done_ = false;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_GRPC_STREAM_REACTOR_H_

@@ -1,0 +1,74 @@
+// pointcull-server: the cloud side. Parses flags/env, serves gRPC (and /metrics), and shuts down
+// gracefully on SIGTERM or SIGINT within --shutdown-grace seconds.
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "service/grpc/grpc_server.h"
+#include "service/metrics/metrics_endpoint.h"
+#include "service/server_config.h"
+
+namespace {
+
+int Run(int argc, char** argv) {
+  // Block the stop signals before any thread starts so only sigwait() below receives them.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto config = pointcull::service::ParseServerConfig(args, [](const char* n) { return std::getenv(n); });
+  if (!config.ok()) {
+    std::cerr << "pointcull-server: " << config.status().message() << "\n";
+    return 2;
+  }
+  if (config->show_help) {
+    std::cout << pointcull::service::ServerUsage();
+    return 0;
+  }
+
+  std::unique_ptr<pointcull::service::MetricsEndpoint> metrics;
+  if (!config->metrics_listen.empty()) {
+    auto started = pointcull::service::MetricsEndpoint::Start(config->metrics_listen);
+    if (!started.ok()) {
+      std::cerr << "pointcull-server: " << started.status().message() << "\n";
+      return 1;
+    }
+    metrics = std::move(started).value();
+  }
+
+  auto server = pointcull::service::GrpcServer::Start(*config);
+  if (!server.ok()) {
+    std::cerr << "pointcull-server: " << server.status().message() << "\n";
+    return 1;
+  }
+  std::cout << "pointcull-server listening on port " << (*server)->port() << std::endl;
+  if (!config->port_file.empty()) {
+    // Written then renamed, so a reader never sees a half-written port.
+    const std::string tmp = config->port_file + ".tmp";
+    std::ofstream(tmp) << (*server)->port() << "\n";
+    std::rename(tmp.c_str(), config->port_file.c_str());
+  }
+
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  std::cout << "pointcull-server: signal " << signal_number << ", shutting down (grace "
+            << config->shutdown_grace_seconds << " s)" << std::endl;
+  (*server)->Shutdown(std::chrono::milliseconds(
+      static_cast<long long>(config->shutdown_grace_seconds * 1000.0)));
+  (*server)->Wait();
+  std::cout << "pointcull-server: stopped" << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Run(argc, argv); }

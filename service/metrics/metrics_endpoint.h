@@ -1,0 +1,27 @@
+#ifndef POINTCULL_SERVICE_METRICS_METRICS_ENDPOINT_H_
+#define POINTCULL_SERVICE_METRICS_METRICS_ENDPOINT_H_
+
+#include <memory>
+#include <string>
+
+#include "pointcull/status.h"
+
+namespace pointcull::service {
+
+/// The Prometheus /metrics endpoint and the registry behind it. main() alone owns it.
+/// Thread-safety: construct and destroy on one thread; serving happens on its own threads.
+class MetricsEndpoint {
+ public:
+  /// Binds `address` (host:port) and publishes pointcull_build_info.
+  static Result<std::unique_ptr<MetricsEndpoint>> Start(const std::string& address);
+  ~MetricsEndpoint();
+
+ private:
+  struct Impl;
+  explicit MetricsEndpoint(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_METRICS_METRICS_ENDPOINT_H_

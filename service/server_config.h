@@ -1,0 +1,50 @@
+#ifndef POINTCULL_SERVICE_SERVER_CONFIG_H_
+#define POINTCULL_SERVICE_SERVER_CONFIG_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pointcull/status.h"
+
+namespace pointcull::service {
+
+/// Everything pointcull-server can be told, by flag (--name=value or --name value) or by
+/// environment variable (POINTCULL_NAME); a flag wins over the environment.
+struct ServerConfig {
+  std::string listen_address = "0.0.0.0:50051";
+  /// Prometheus /metrics endpoint; empty disables it.
+  std::string metrics_listen = "0.0.0.0:9464";
+  /// Classifier model file; empty uses the built-in default model.
+  std::string model_path;
+  /// Shown to clients and operators; defaults to the host name.
+  std::string replica_id;
+  /// When set, the bound gRPC port is written here once the server listens (for port 0).
+  std::string port_file;
+  int worker_threads = 0;  ///< 0 = one per core.
+  std::uint32_t max_message_bytes = 16u << 20;
+  std::uint32_t max_points_per_frame = 500000;
+  std::uint32_t max_in_flight_frames = 8;
+  std::uint32_t max_expansion_ratio = 256;
+  double shutdown_grace_seconds = 10.0;
+  /// Algorithm 2: start value for new sessions, step per cluster, ceiling.
+  double threshold_initial = 0.02;
+  double threshold_delta = 0.002;
+  double threshold_max = 0.1;
+  bool show_help = false;
+};
+
+using EnvLookup = std::function<const char*(const char*)>;
+
+/// Parses flags (args excludes the program name) over the environment over the defaults, then
+/// validates the result. Unknown flags and malformed values are kInvalidArgument errors naming
+/// the flag.
+Result<ServerConfig> ParseServerConfig(const std::vector<std::string>& args, const EnvLookup& env);
+
+/// The --help text.
+std::string ServerUsage();
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_SERVER_CONFIG_H_

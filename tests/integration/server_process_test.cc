@@ -1,0 +1,153 @@
+// pointcull-server as a real process: --help, bad flags, health over gRPC, graceful SIGTERM.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/test_server.h"
+#include "tools/health/health_check.h"
+
+namespace pointcull::testing {
+namespace {
+
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::vector<std::string> args) {
+    std::vector<char*> argv;
+    std::string binary = POINTCULL_SERVER_BINARY;
+    argv.push_back(binary.data());
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      execv(binary.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  // Exit code, or -1 if it did not exit within `timeout`.
+  int WaitExit(std::chrono::seconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return -1;
+  }
+  void Signal(int sig) { kill(pid_, sig); }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          (name + "." + std::to_string(getpid()) + "." + std::to_string(std::rand())))
+      .string();
+}
+
+int WaitForPort(const std::string& port_file) {
+  for (int i = 0; i < 500; ++i) {
+    std::ifstream in(port_file);
+    int port = 0;
+    if (in >> port && port > 0) return port;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return 0;
+}
+
+int HealthStatus(const std::string& address, const std::string& service) {
+  return static_cast<int>(health::CheckHealth(address, service));
+}
+
+TEST(ServerProcessTest, HelpExitsZero) {
+  ServerProcess p({"--help"});
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(10)), 0);
+}
+
+TEST(ServerProcessTest, UnknownFlagExitsTwo) {
+  ServerProcess p({"--no-such-flag=1"});
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(10)), 2);
+}
+
+TEST(ServerProcessTest, ServesHealthAndStreamsThenStopsGracefullyOnSigterm) {
+  const std::string port_file = TempPath("pointcull-port");
+  ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file,
+                   "--shutdown-grace=2"});
+  const int port = WaitForPort(port_file);
+  ASSERT_GT(port, 0) << "server did not write its port";
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  EXPECT_EQ(HealthStatus(address, ""), 1);
+  EXPECT_EQ(HealthStatus(address, "pointcull.v1.ClassifierService"), 1);
+
+  auto stub = v1::ClassifierService::NewStub(
+      grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  {
+    TestStream stream(*stub);
+    ASSERT_TRUE(stream.Start("robot-process"));
+    EXPECT_TRUE(stream.Finish().ok());
+  }
+  p.Signal(SIGTERM);
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(15)), 0);
+  EXPECT_EQ(HealthStatus(address, ""), -1) << "nothing answers after the stop";
+  std::filesystem::remove(port_file);
+}
+
+TEST(ServerProcessTest, HealthProbeToolAgreesWithTheServer) {
+  const std::string port_file = TempPath("pointcull-port");
+  ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file});
+  const int port = WaitForPort(port_file);
+  ASSERT_GT(port, 0);
+  const std::string probe = std::string(POINTCULL_HEALTH_BINARY) + " --target 127.0.0.1:" +
+                            std::to_string(port) + " >/dev/null";
+  EXPECT_EQ(std::system(probe.c_str()), 0);
+  p.Signal(SIGTERM);
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(15)), 0);
+  EXPECT_NE(std::system(probe.c_str()), 0);
+  std::filesystem::remove(port_file);
+}
+
+TEST(ServerProcessTest, SigtermWithAnOpenStreamEndsWithinTheGrace) {
+  const std::string port_file = TempPath("pointcull-port");
+  ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file,
+                   "--shutdown-grace=1"});
+  const int port = WaitForPort(port_file);
+  ASSERT_GT(port, 0);
+  auto stub = v1::ClassifierService::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-lingering"));
+  p.Signal(SIGTERM);
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(15)), 0);
+  // The stream the server had to cut is told so, not left hanging: it ends with a non-OK status.
+  v1::StreamResponse response;
+  int extra = 0;
+  while (stream.Read(&response)) {
+    EXPECT_TRUE(response.has_threshold_update()) << "only the start's threshold update was due";
+    ASSERT_LT(++extra, 5);
+  }
+  EXPECT_FALSE(stream.Finish().ok());
+  std::filesystem::remove(port_file);
+}
+
+}  // namespace
+}  // namespace pointcull::testing

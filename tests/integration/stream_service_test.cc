@@ -1,0 +1,338 @@
+// The v1 stream against a real GrpcServer on 127.0.0.1:0 through a real TCP channel.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <thread>
+
+#include "pointcull/codec.h"
+#include "pointcull/payload_header.h"
+#include "pointcull/pcd_io.h"
+#include "tests/support/test_data.h"
+#include "tests/support/test_server.h"
+#include "tools/sim/synthetic_scene.h"
+
+namespace pointcull::testing {
+namespace {
+
+PointCloud SmallCloud(int index = 0) {
+  sim::SyntheticSceneOptions options;
+  options.points_per_m2 = 3000;
+  return sim::MakeSyntheticTabletop(index, options);
+}
+
+std::vector<std::uint8_t> Encode(const PointCloud& cloud, Codec codec) {
+  auto payload = EncodePayload(cloud, EncodeOptions{.codec = codec});
+  EXPECT_TRUE(payload.ok()) << payload.status().ToString();
+  return payload.ok() ? *payload : std::vector<std::uint8_t>{};
+}
+
+void Reseal(std::vector<std::uint8_t>& payload) {
+  auto header = ParsePayloadHeader(payload, DecodeLimits{});
+  ASSERT_TRUE(header.ok());
+  header->body_crc32 = Crc32({payload.data() + kPayloadHeaderBytes, header->body_bytes});
+  WritePayloadHeader(*header, payload);
+}
+
+class StreamServiceTest : public ::testing::Test {
+ protected:
+  TestServer server_;
+  std::unique_ptr<v1::ClassifierService::Stub> stub_ = server_.NewStub();
+};
+
+TEST_F(StreamServiceTest, SessionIsAcceptedWithLimitsPolicyAndAnInitialThresholdUpdate) {
+  TestStream stream(*stub_);
+  v1::StreamRequest start;
+  start.mutable_start()->set_robot_id("robot-1");
+  start.mutable_start()->set_entropy_threshold(0.5);
+  ASSERT_TRUE(stream.Write(start));
+  v1::StreamResponse response;
+  ASSERT_TRUE(stream.Read(&response));
+  ASSERT_TRUE(response.has_accepted());
+  const auto& accepted = response.accepted();
+  EXPECT_EQ(accepted.session_id().size(), 32U);
+  EXPECT_EQ(accepted.replica_id(), "test-replica");
+  EXPECT_GT(accepted.limits().max_message_bytes(), 0U);
+  EXPECT_GT(accepted.threshold_policy().delta(), 0.0);
+  ASSERT_TRUE(stream.Read(&response));
+  ASSERT_TRUE(response.has_threshold_update());
+  EXPECT_EQ(response.threshold_update().reason(), v1::THRESHOLD_CHANGE_REASON_SESSION_START);
+  EXPECT_DOUBLE_EQ(response.threshold_update().previous_threshold(), 0.5);
+  EXPECT_DOUBLE_EQ(response.threshold_update().threshold(), accepted.entropy_threshold());
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-real"));
+  std::uint64_t sequence = 0;
+  for (const std::string& file : RealFrameFiles()) {
+    POINTCULL_NEED_DATA(file);
+    auto cloud = LoadPcd(DataPath(file));
+    ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
+    const PointCloud finite = RemoveNonFinite(*cloud);
+    for (Codec codec : {Codec::kDraco, Codec::kRaw}) {
+      ++sequence;
+      ASSERT_TRUE(stream.SendFrame(sequence, codec, Encode(finite, codec),
+                                   static_cast<std::uint32_t>(finite.size())));
+      v1::FrameResult result;
+      ASSERT_TRUE(stream.ReadResult(&result));
+      EXPECT_EQ(result.sequence(), sequence);
+      EXPECT_FALSE(result.has_error()) << file << " " << CodecName(codec) << ": "
+                                       << result.error().message();
+      EXPECT_EQ(result.decoded_point_count(), finite.size()) << file;
+      EXPECT_GT(result.timings().decode_us(), 0U);
+      EXPECT_GE(result.timings().total_us(), result.timings().decode_us());
+    }
+  }
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+TEST_F(StreamServiceTest, PipelinedFramesAllGetResultsInSequenceOrder) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-pipelined"));
+  constexpr int kFrames = 40;
+  std::vector<std::uint32_t> sizes;
+  for (int i = 1; i <= kFrames; ++i) {
+    PointCloud cloud = SmallCloud(i);
+    sizes.push_back(static_cast<std::uint32_t>(cloud.size()));
+    ASSERT_TRUE(stream.SendFrame(static_cast<std::uint64_t>(i) * 3, Codec::kDraco,
+                                 Encode(cloud, Codec::kDraco), sizes.back()));
+  }
+  for (int i = 1; i <= kFrames; ++i) {
+    v1::FrameResult result;
+    ASSERT_TRUE(stream.ReadResult(&result)) << i;
+    EXPECT_EQ(result.sequence(), static_cast<std::uint64_t>(i) * 3);
+    EXPECT_EQ(result.decoded_point_count(), sizes[static_cast<std::size_t>(i) - 1]);
+  }
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+// --- protocol misuse ends the stream with a precise status -------------------------------------
+
+struct MisuseCase {
+  const char* name;
+  std::vector<v1::StreamRequest> (*messages)();
+  grpc::StatusCode expected;
+  const char* message_part;
+};
+// Names the case in test listings instead of dumping its bytes.
+void PrintTo(const MisuseCase& c, std::ostream* os) { *os << c.name; }
+
+
+v1::StreamRequest Start(const std::string& robot) {
+  v1::StreamRequest r;
+  r.mutable_start()->set_robot_id(robot);
+  return r;
+}
+
+v1::StreamRequest FrameMsg(std::uint64_t seq, int codec) {
+  v1::StreamRequest r;
+  r.mutable_frame()->set_sequence(seq);
+  r.mutable_frame()->set_codec(static_cast<v1::Codec>(codec));
+  return r;
+}
+
+class ProtocolMisuseTest : public StreamServiceTest,
+                           public ::testing::WithParamInterface<MisuseCase> {};
+
+TEST_P(ProtocolMisuseTest, EndsTheStreamWithThePreciseStatus) {
+  TestStream stream(*stub_);
+  for (const v1::StreamRequest& m : GetParam().messages()) {
+    if (!stream.Write(m)) break;
+  }
+  grpc::Status status = stream.Finish();
+  EXPECT_EQ(status.error_code(), GetParam().expected) << status.error_message();
+  EXPECT_NE(status.error_message().find(GetParam().message_part), std::string::npos)
+      << status.error_message();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ProtocolMisuseTest,
+    ::testing::Values(
+        MisuseCase{"FrameBeforeStart", [] { return std::vector{FrameMsg(1, v1::CODEC_RAW)}; },
+                   grpc::StatusCode::FAILED_PRECONDITION, "before SessionStart"},
+        MisuseCase{"SecondStart", [] { return std::vector{Start("a"), Start("a")}; },
+                   grpc::StatusCode::FAILED_PRECONDITION, "twice"},
+        MisuseCase{"EmptyMessage", [] { return std::vector{Start("a"), v1::StreamRequest{}}; },
+                   grpc::StatusCode::INVALID_ARGUMENT, "neither start nor frame"},
+        MisuseCase{"UnknownCodec", [] { return std::vector{Start("a"), FrameMsg(1, 99)}; },
+                   grpc::StatusCode::INVALID_ARGUMENT, "unknown codec"},
+        MisuseCase{"UnspecifiedCodec",
+                   [] { return std::vector{Start("a"), FrameMsg(1, v1::CODEC_UNSPECIFIED)}; },
+                   grpc::StatusCode::INVALID_ARGUMENT, "unknown codec"},
+        MisuseCase{"SequenceGoesBack",
+                   [] {
+                     return std::vector{Start("a"), FrameMsg(5, v1::CODEC_RAW),
+                                        FrameMsg(5, v1::CODEC_RAW)};
+                   },
+                   grpc::StatusCode::INVALID_ARGUMENT, "does not increase"},
+        MisuseCase{"MissingRobotId", [] { return std::vector{Start("")}; },
+                   grpc::StatusCode::INVALID_ARGUMENT, "robot_id"},
+        MisuseCase{"MalformedSessionId",
+                   [] {
+                     auto s = Start("a");
+                     s.mutable_start()->set_session_id("xyz");
+                     return std::vector{s};
+                   },
+                   grpc::StatusCode::INVALID_ARGUMENT, "session_id"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(ProtocolLimitsTest, OversizedMessageIsResourceExhausted) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_message_bytes = 64 * 1024;
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-big"));
+  std::vector<std::uint8_t> big(200 * 1024, 7);
+  stream.SendFrame(1, Codec::kRaw, big, 100);
+  grpc::Status status = stream.Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+}
+
+// --- a bad frame is a per-frame error; the session goes on -------------------------------------
+
+struct BadFrameCase {
+  const char* name;
+  // Turns a good RAW/Draco payload into a bad one; may change the declared codec or count.
+  void (*spoil)(std::vector<std::uint8_t>& payload, Codec& codec, std::uint32_t& points);
+  v1::FrameErrorCode expected;
+};
+// Names the case in test listings instead of dumping its bytes.
+void PrintTo(const BadFrameCase& c, std::ostream* os) { *os << c.name; }
+
+
+class BadFrameTest : public StreamServiceTest, public ::testing::WithParamInterface<BadFrameCase> {};
+
+TEST_P(BadFrameTest, GetsAFrameErrorAndTheNextGoodFrameStillGetsItsResult) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-bad-frames"));
+  const PointCloud cloud = SmallCloud();
+  Codec codec = Codec::kRaw;
+  std::uint32_t points = static_cast<std::uint32_t>(cloud.size());
+  std::vector<std::uint8_t> payload = Encode(cloud, codec);
+  GetParam().spoil(payload, codec, points);
+  ASSERT_TRUE(stream.SendFrame(1, codec, payload, points));
+  v1::FrameResult bad;
+  ASSERT_TRUE(stream.ReadResult(&bad));
+  EXPECT_EQ(bad.sequence(), 1U);
+  ASSERT_TRUE(bad.has_error());
+  EXPECT_EQ(bad.error().code(), GetParam().expected)
+      << v1::FrameErrorCode_Name(bad.error().code()) << ": " << bad.error().message();
+  EXPECT_FALSE(bad.error().message().empty());
+
+  ASSERT_TRUE(stream.SendFrame(2, Codec::kDraco, Encode(cloud, Codec::kDraco),
+                               static_cast<std::uint32_t>(cloud.size())));
+  v1::FrameResult good;
+  ASSERT_TRUE(stream.ReadResult(&good));
+  EXPECT_EQ(good.sequence(), 2U);
+  EXPECT_FALSE(good.has_error()) << good.error().message();
+  EXPECT_EQ(good.decoded_point_count(), cloud.size());
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadFrameTest,
+    ::testing::Values(
+        BadFrameCase{"FlippedByte", [](auto& p, auto&, auto&) { p[p.size() / 2] ^= 1; },
+                     v1::FRAME_ERROR_CORRUPT},
+        BadFrameCase{"Truncated", [](auto& p, auto&, auto&) { p.resize(p.size() / 2); },
+                     v1::FRAME_ERROR_TRUNCATED},
+        BadFrameCase{"TooShortForAHeader", [](auto& p, auto&, auto&) { p.resize(5); },
+                     v1::FRAME_ERROR_TRUNCATED},
+        BadFrameCase{"BadMagic", [](auto& p, auto&, auto&) { p[1] = 'X'; },
+                     v1::FRAME_ERROR_CORRUPT},
+        BadFrameCase{"CodecDisagreesWithHeader", [](auto&, Codec& c, auto&) { c = Codec::kDraco; },
+                     v1::FRAME_ERROR_CODEC_MISMATCH},
+        BadFrameCase{"CodecNotEnabled",
+                     [](auto& p, Codec& c, auto&) {
+                       p[5] = static_cast<std::uint8_t>(Codec::kPclOctree);
+                       c = Codec::kPclOctree;
+                     },
+                     v1::FRAME_ERROR_CODEC_MISMATCH},
+        BadFrameCase{"DeclaredCountDisagrees", [](auto&, auto&, std::uint32_t& n) { n += 1; },
+                     v1::FRAME_ERROR_POINT_COUNT_MISMATCH},
+        BadFrameCase{"NaNPoint",
+                     [](auto& p, auto&, auto&) {
+                       const float nan = std::numeric_limits<float>::quiet_NaN();
+                       std::memcpy(p.data() + kPayloadHeaderBytes + 4, &nan, 4);
+                       Reseal(p);
+                     },
+                     v1::FRAME_ERROR_NON_FINITE_POINT},
+        BadFrameCase{"Empty",
+                     [](auto& p, auto&, std::uint32_t& n) {
+                       p = *EncodePayload(PointCloud{}, EncodeOptions{.codec = Codec::kRaw});
+                       n = 0;
+                     },
+                     v1::FRAME_ERROR_EMPTY},
+        BadFrameCase{"DecompressionBomb",
+                     [](auto& p, Codec& c, std::uint32_t& n) {
+                       // 400k points declared in a few hundred bytes.
+                       PointCloud tiny;
+                       tiny.points.resize(10);
+                       p = *EncodePayload(tiny, EncodeOptions{.codec = Codec::kDraco});
+                       c = Codec::kDraco;
+                       n = 400000;
+                       auto h = ParsePayloadHeader(p, DecodeLimits{});
+                       h->point_count = n;
+                       WritePayloadHeader(*h, p);
+                     },
+                     v1::FRAME_ERROR_SIZE_LIMIT}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(FrameLimitsTest, TooManyPointsIsAFrameError) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_points_per_frame = 100;
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-many"));
+  const PointCloud cloud = SmallCloud();
+  ASSERT_GT(cloud.size(), 100U);
+  ASSERT_TRUE(stream.SendFrame(1, Codec::kDraco, Encode(cloud, Codec::kDraco),
+                               static_cast<std::uint32_t>(cloud.size())));
+  v1::FrameResult result;
+  ASSERT_TRUE(stream.ReadResult(&result));
+  EXPECT_EQ(result.error().code(), v1::FRAME_ERROR_TOO_MANY_POINTS) << result.error().message();
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+TEST_F(StreamServiceTest, AMisbehavingSessionDoesNotDisturbAnother) {
+  TestStream good(*stub_);
+  ASSERT_TRUE(good.Start("robot-good"));
+  auto other_stub = server_.NewStub();
+  {
+    TestStream bad(*other_stub);
+    ASSERT_TRUE(bad.Start("robot-bad"));
+    bad.Write(v1::StreamRequest{});
+    EXPECT_EQ(bad.Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  const PointCloud cloud = SmallCloud();
+  ASSERT_TRUE(good.SendFrame(1, Codec::kDraco, Encode(cloud, Codec::kDraco),
+                             static_cast<std::uint32_t>(cloud.size())));
+  v1::FrameResult result;
+  ASSERT_TRUE(good.ReadResult(&result));
+  EXPECT_FALSE(result.has_error());
+  EXPECT_TRUE(good.Finish().ok());
+}
+
+TEST_F(StreamServiceTest, ClientCancellingMidStreamLeavesTheServerServing) {
+  {
+    TestStream stream(*stub_);
+    ASSERT_TRUE(stream.Start("robot-cancel"));
+    const PointCloud cloud = SmallCloud();
+    for (int i = 1; i <= 5; ++i) {
+      stream.SendFrame(static_cast<std::uint64_t>(i), Codec::kDraco, Encode(cloud, Codec::kDraco),
+                       static_cast<std::uint32_t>(cloud.size()));
+    }
+    // Destructor cancels with results still in flight.
+  }
+  TestStream after(*stub_);
+  ASSERT_TRUE(after.Start("robot-after"));
+  EXPECT_TRUE(after.Finish().ok());
+}
+
+}  // namespace
+}  // namespace pointcull::testing

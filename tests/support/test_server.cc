@@ -1,0 +1,94 @@
+#include "tests/support/test_server.h"
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+
+namespace pointcull::testing {
+
+service::ServerConfig TestServer::DefaultConfig() {
+  service::ServerConfig c;
+  c.listen_address = "127.0.0.1:0";
+  c.metrics_listen.clear();
+  c.worker_threads = 2;
+  c.shutdown_grace_seconds = 1.0;
+  c.replica_id = "test-replica";
+  return c;
+}
+
+TestServer::TestServer(service::ServerConfig config) {
+  auto started = service::GrpcServer::Start(config);
+  if (!started.ok()) throw std::runtime_error(std::string(started.status().message()));
+  server_ = std::move(started).value();
+}
+
+TestServer::~TestServer() {
+  server_->Shutdown(std::chrono::milliseconds(500));
+  server_->Wait();
+}
+
+std::unique_ptr<v1::ClassifierService::Stub> TestServer::NewStub() const {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(64 << 20);
+  args.SetMaxSendMessageSize(64 << 20);
+  // A fresh channel per stub, so tests do not share connections.
+  static std::atomic<int> next_channel{0};
+  args.SetInt("pointcull.test.channel", next_channel++);
+  return v1::ClassifierService::NewStub(
+      grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args));
+}
+
+TestStream::TestStream(v1::ClassifierService::Stub& stub) {
+  context_.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  stream_ = stub.Stream(&context_);
+}
+
+TestStream::~TestStream() {
+  if (!finished_) {
+    context_.TryCancel();
+    stream_->Finish();
+  }
+}
+
+bool TestStream::ReadResult(v1::FrameResult* result) {
+  v1::StreamResponse response;
+  while (stream_->Read(&response)) {
+    if (response.has_result()) {
+      *result = response.result();
+      return true;
+    }
+  }
+  return false;
+}
+
+grpc::Status TestStream::Finish() {
+  stream_->WritesDone();
+  v1::StreamResponse ignored;
+  while (stream_->Read(&ignored)) {
+  }
+  finished_ = true;
+  return stream_->Finish();
+}
+
+bool TestStream::Start(const std::string& robot_id, v1::SessionAccepted* accepted) {
+  v1::StreamRequest request;
+  request.mutable_start()->set_robot_id(robot_id);
+  if (!stream_->Write(request)) return false;
+  v1::StreamResponse response;
+  if (!stream_->Read(&response) || !response.has_accepted()) return false;
+  if (accepted != nullptr) *accepted = response.accepted();
+  return true;
+}
+
+bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
+                           const std::vector<std::uint8_t>& payload, std::uint32_t point_count) {
+  v1::StreamRequest request;
+  v1::Frame* f = request.mutable_frame();
+  f->set_sequence(sequence);
+  f->set_codec(static_cast<v1::Codec>(codec));
+  f->set_payload(payload.data(), payload.size());
+  f->set_point_count(point_count);
+  return stream_->Write(request);
+}
+
+}  // namespace pointcull::testing

@@ -1,0 +1,100 @@
+#include "service/grpc/protocol_rules.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace pointcull::service {
+namespace {
+
+v1::SessionStart ValidStart() {
+  v1::SessionStart s;
+  s.set_robot_id("robot-7");
+  s.set_entropy_threshold(0.05);
+  return s;
+}
+
+TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
+  ServerConfig config;
+  auto a = AcceptSessionStart(ValidStart(), config, "replica-a", "model-x");
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->accepted.session_id().size(), 32U);
+  EXPECT_FALSE(a->accepted.resumed());
+  EXPECT_DOUBLE_EQ(a->accepted.entropy_threshold(), config.threshold_initial);
+  EXPECT_TRUE(a->threshold_changed);
+  EXPECT_EQ(a->accepted.replica_id(), "replica-a");
+  EXPECT_EQ(a->accepted.model().model_id(), "model-x");
+  EXPECT_DOUBLE_EQ(a->accepted.threshold_policy().delta(), config.threshold_delta);
+  EXPECT_EQ(a->accepted.limits().max_points_per_frame(), config.max_points_per_frame);
+}
+
+TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
+  ServerConfig config;
+  v1::SessionStart s = ValidStart();
+  s.set_session_id("0123456789abcdef0123456789abcdef");
+  s.set_entropy_threshold(0.07);
+  auto a = AcceptSessionStart(s, config, "r", "m");
+  ASSERT_TRUE(a.ok());
+  EXPECT_TRUE(a->accepted.resumed());
+  EXPECT_EQ(a->accepted.session_id(), s.session_id());
+  EXPECT_DOUBLE_EQ(a->accepted.entropy_threshold(), 0.07);
+  EXPECT_FALSE(a->threshold_changed);
+
+  s.set_entropy_threshold(5.0);
+  auto clamped = AcceptSessionStart(s, config, "r", "m");
+  ASSERT_TRUE(clamped.ok());
+  EXPECT_DOUBLE_EQ(clamped->accepted.entropy_threshold(), config.threshold_max);
+}
+
+TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
+  ServerConfig config;
+  auto expect_invalid = [&](v1::SessionStart s, const char* why) {
+    auto a = AcceptSessionStart(s, config, "r", "m");
+    ASSERT_FALSE(a.ok()) << why;
+    EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument) << why;
+  };
+  v1::SessionStart s = ValidStart();
+  s.clear_robot_id();
+  expect_invalid(s, "no robot id");
+  s = ValidStart();
+  s.set_robot_id("has space");
+  expect_invalid(s, "space in robot id");
+  s = ValidStart();
+  s.set_session_id("not-hex");
+  expect_invalid(s, "bad session id");
+  s = ValidStart();
+  s.set_entropy_threshold(std::nan(""));
+  expect_invalid(s, "NaN threshold");
+  s = ValidStart();
+  s.set_entropy_threshold(-1);
+  expect_invalid(s, "negative threshold");
+  s = ValidStart();
+  s.add_supported_codecs(v1::CODEC_PCL_OCTREE);
+  expect_invalid(s, "no common codec");
+}
+
+TEST(ProtocolRulesTest, FrameRules) {
+  v1::Frame f;
+  f.set_sequence(5);
+  f.set_codec(v1::CODEC_DRACO);
+  EXPECT_TRUE(CheckFrameMessage(f, 4).ok());
+  EXPECT_EQ(CheckFrameMessage(f, 5).code(), absl::StatusCode::kInvalidArgument);
+  f.set_codec(v1::CODEC_UNSPECIFIED);
+  EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
+  f.set_codec(static_cast<v1::Codec>(42));
+  EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(ProtocolRulesTest, SessionIdsAreHexAndDistinct) {
+  std::set<std::string> ids;
+  for (int i = 0; i < 1000; ++i) {
+    std::string id = NewSessionId();
+    ASSERT_EQ(id.find_first_not_of("0123456789abcdef"), std::string::npos);
+    ids.insert(id);
+  }
+  EXPECT_EQ(ids.size(), 1000U);
+}
+
+}  // namespace
+}  // namespace pointcull::service

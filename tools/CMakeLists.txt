@@ -1,0 +1,15 @@
+# Tools: the quick synthetic scene, the demo stream client.
+add_library(pointcull_sim STATIC sim/synthetic_scene.cc)
+add_library(pointcull::sim ALIAS pointcull_sim)
+target_include_directories(pointcull_sim PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk PRIVATE pointcull_warnings)
+
+add_executable(pointcull-stream stream_client/stream_client_main.cc)
+target_link_libraries(pointcull-stream PRIVATE pointcull::sim pointcull::proto pointcull_warnings)
+
+add_library(pointcull_health_check STATIC health/health_check.cc)
+target_include_directories(pointcull_health_check PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcull_warnings)
+add_executable(pointcull-health health/health_main.cc)
+target_link_libraries(pointcull-health PRIVATE pointcull_health_check pointcull_warnings)
+install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

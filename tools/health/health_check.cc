@@ -1,0 +1,40 @@
+#include "tools/health/health_check.h"
+
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+
+#include <future>
+#include <vector>
+
+namespace pointcull::health {
+
+Serving CheckHealth(const std::string& address, const std::string& service,
+                    std::chrono::milliseconds timeout) {
+  if (service.size() > 127) return Serving::kUnknown;  // one-byte varint length below
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  grpc::GenericStub stub(channel);
+  // HealthCheckRequest { string service = 1; }
+  std::string request;
+  request.push_back(0x0A);
+  request.push_back(static_cast<char>(service.size()));
+  request += service;
+  grpc::Slice slice(request);
+  grpc::ByteBuffer request_buffer(&slice, 1);
+  grpc::ByteBuffer response_buffer;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + timeout);
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request_buffer,
+                 &response_buffer, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+  const grpc::Status status = done.get_future().get();
+  if (!status.ok()) return Serving::kUnreachable;
+  std::vector<grpc::Slice> slices;
+  if (!response_buffer.Dump(&slices).ok()) return Serving::kUnknown;
+  std::string bytes;
+  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  // HealthCheckResponse { ServingStatus status = 1; }: an empty message means UNKNOWN (0).
+  if (bytes.size() == 2 && bytes[0] == 0x08) return static_cast<Serving>(bytes[1]);
+  return Serving::kUnknown;
+}
+
+}  // namespace pointcull::health

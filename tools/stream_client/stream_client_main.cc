@@ -1,0 +1,159 @@
+// pointcull-stream: streams frames to a pointcull-server and prints every result. Frames come from
+// PCD files (--pcd, repeatable) or from the synthetic tabletop. Used by the README's demo until
+// the SDK session takes its place.
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/pcd_io.h"
+#include "pointcull/v1/classifier.grpc.pb.h"
+#include "pointcull/version.h"
+#include "tools/sim/synthetic_scene.h"
+
+namespace {
+
+struct Args {
+  std::string target = "127.0.0.1:50051";
+  std::string robot_id = "demo-robot";
+  int frames = 10;
+  pointcull::Codec codec = pointcull::Codec::kDraco;
+  std::vector<std::string> pcd_files;
+};
+
+void Usage() {
+  std::cout << "usage: pointcull-stream [--target host:port] [--frames N] [--codec draco|raw]\n"
+               "                        [--robot-id ID] [--pcd FILE ...]\n"
+               "Streams N frames (the synthetic tabletop, or the given PCD files in turn) on one\n"
+               "session and prints each result.\n";
+}
+
+bool Parse(int argc, char** argv, Args& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    const char* v = nullptr;
+    if (f == "--help" || f == "-h") {
+      Usage();
+      std::exit(0);
+    } else if (f == "--target" && (v = next())) {
+      a.target = v;
+    } else if (f == "--robot-id" && (v = next())) {
+      a.robot_id = v;
+    } else if (f == "--frames" && (v = next())) {
+      a.frames = std::atoi(v);
+    } else if (f == "--pcd" && (v = next())) {
+      a.pcd_files.emplace_back(v);
+    } else if (f == "--codec" && (v = next())) {
+      auto c = pointcull::ParseCodec(v);
+      if (!c.ok()) {
+        std::cerr << c.status().message() << "\n";
+        return false;
+      }
+      a.codec = *c;
+    } else {
+      std::cerr << "pointcull-stream: bad argument '" << f << "'\n";
+      Usage();
+      return false;
+    }
+  }
+  return a.frames > 0;
+}
+
+pointcull::Result<pointcull::PointCloud> FrameCloud(const Args& a, int index) {
+  if (a.pcd_files.empty()) {
+    return pointcull::sim::MakeSyntheticTabletop(index, pointcull::sim::SyntheticSceneOptions{});
+  }
+  auto cloud = pointcull::LoadPcd(a.pcd_files[static_cast<std::size_t>(index) % a.pcd_files.size()]);
+  if (!cloud.ok()) return cloud.status();
+  return pointcull::RemoveNonFinite(*cloud);
+}
+
+void PrintResult(const pointcull::v1::FrameResult& r, std::size_t payload_bytes) {
+  std::cout << "frame " << std::setw(3) << r.sequence() << "  payload " << std::setw(8)
+            << payload_bytes << " B  decoded " << std::setw(7) << r.decoded_point_count()
+            << " pts  decode " << std::setw(6) << r.timings().decode_us() << " us  total "
+            << std::setw(6) << r.timings().total_us() << " us  objects " << r.objects_size();
+  if (r.has_error()) {
+    std::cout << "  ERROR " << pointcull::v1::FrameErrorCode_Name(r.error().code()) << ": "
+              << r.error().message();
+  }
+  std::cout << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (!Parse(argc, argv, a)) return 2;
+  auto channel = grpc::CreateChannel(a.target, grpc::InsecureChannelCredentials());
+  auto stub = pointcull::v1::ClassifierService::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(5));
+  auto stream = stub->Stream(&ctx);
+
+  pointcull::v1::StreamRequest start;
+  start.mutable_start()->set_robot_id(a.robot_id);
+  start.mutable_start()->set_sdk_version(POINTCULL_VERSION_STRING);
+  start.mutable_start()->add_supported_codecs(static_cast<pointcull::v1::Codec>(a.codec));
+  pointcull::v1::StreamResponse response;
+  if (!stream->Write(start) || !stream->Read(&response) || !response.has_accepted()) {
+    grpc::Status s = stream->Finish();
+    std::cerr << "pointcull-stream: session not accepted: " << s.error_message() << "\n";
+    return 1;
+  }
+  std::cout << "session " << response.accepted().session_id() << " on replica "
+            << response.accepted().replica_id() << ", threshold "
+            << response.accepted().entropy_threshold() << "\n";
+
+  int errors = 0;
+  for (int i = 0; i < a.frames; ++i) {
+    auto cloud = FrameCloud(a, i);
+    if (!cloud.ok()) {
+      std::cerr << "pointcull-stream: " << cloud.status().ToString() << "\n";
+      return 1;
+    }
+    pointcull::EncodeOptions options;
+    options.codec = a.codec;
+    auto payload = pointcull::EncodePayload(*cloud, options);
+    if (!payload.ok()) {
+      std::cerr << "pointcull-stream: encode: " << payload.status().ToString() << "\n";
+      return 1;
+    }
+    pointcull::v1::StreamRequest req;
+    pointcull::v1::Frame* f = req.mutable_frame();
+    f->set_sequence(static_cast<std::uint64_t>(i) + 1);
+    f->set_codec(static_cast<pointcull::v1::Codec>(a.codec));
+    f->set_payload(payload->data(), payload->size());
+    f->set_point_count(static_cast<std::uint32_t>(cloud->size()));
+    f->set_raw_bytes(cloud->RawBytes());
+    if (!stream->Write(req)) break;
+    // Lock-step: read until this frame's result, printing threshold updates on the way.
+    while (stream->Read(&response)) {
+      if (response.has_threshold_update()) {
+        std::cout << "threshold -> " << response.threshold_update().threshold() << "\n";
+        continue;
+      }
+      if (response.has_result()) {
+        PrintResult(response.result(), payload->size());
+        errors += response.result().has_error() ? 1 : 0;
+        break;
+      }
+    }
+  }
+  stream->WritesDone();
+  grpc::Status status = stream->Finish();
+  if (!status.ok()) {
+    std::cerr << "pointcull-stream: stream ended with " << status.error_code() << ": "
+              << status.error_message() << "\n";
+    return 1;
+  }
+  std::cout << a.frames << " frames sent, " << errors << " frame errors\n";
+  return errors == 0 ? 0 : 1;
+}
