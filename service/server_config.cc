@@ -34,8 +34,8 @@ Setter Unsigned(T ServerConfig::*field, const char* flag, T min_value) {
   return [field, flag, min_value](ServerConfig& c, const std::string& v) {
     std::uint64_t parsed = 0;
     auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), parsed);
-    if (ec != std::errc() || end != v.data() + v.size() || v.empty() || parsed < min_value ||
-        parsed > std::numeric_limits<T>::max()) {
+    if (ec != std::errc() || end != v.data() + v.size() || v.empty() || parsed < static_cast<std::uint64_t>(min_value) ||
+        parsed > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) {
       return Bad(flag, v, "a whole number in range");
     }
     c.*field = static_cast<T>(parsed);
