@@ -10,6 +10,11 @@ add_library(pointcull_client_sdk SHARED
   src/raw_codec.cc
   src/draco_codec.cc
   src/pcd_io.cc
+  src/scene_entropy.cc
+  src/plane_fit.cc
+  src/frame_filter.cc
+  src/cull_policy.cc
+  src/culler.cc
 )
 add_library(pointcull::client_sdk ALIAS pointcull_client_sdk)
 set_target_properties(pointcull_client_sdk PROPERTIES
@@ -23,7 +28,7 @@ target_include_directories(pointcull_client_sdk PUBLIC
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 target_compile_features(pointcull_client_sdk PUBLIC cxx_std_20)
 target_link_libraries(pointcull_client_sdk
-  PRIVATE pointcull_warnings draco::draco ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)
+  PRIVATE pointcull_warnings draco::draco ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_include_directories(pointcull_client_sdk SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pointcull_client_sdk PRIVATE ${PCL_DEFINITIONS})
 

@@ -13,3 +13,14 @@ target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcu
 add_executable(pointcull-health health/health_main.cc)
 target_link_libraries(pointcull-health PRIVATE pointcull_health_check pointcull_warnings)
 install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Stock-PCL yardsticks for benchmarks and parity tests (PCL stays inside this one .cc).
+add_library(pointcull_pcl_reference STATIC reference/pcl_reference.cc)
+target_include_directories(pointcull_pcl_reference PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_pcl_reference SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(pointcull_pcl_reference PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk ${PCL_LIBRARIES}
+  PRIVATE pointcull_warnings)
+
+add_executable(pointcull-filter-bench bench/filter_bench_main.cc)
+target_link_libraries(pointcull-filter-bench PRIVATE pointcull_pcl_reference pointcull_warnings)

@@ -1,0 +1,97 @@
+#ifndef POINTCULL_FRAME_FILTER_H_
+#define POINTCULL_FRAME_FILTER_H_
+
+/// \file
+/// The robot-side frame filter: range cut, outlier removal, dominant plane removal (RANSAC) and
+/// downsampling into a world-aligned voxel grid, in one pass over the frame plus passes over its
+/// voxels. Its voxel point counts feed SceneEntropy().
+///
+/// Why not stock PCL: PassThrough -> StatisticalOutlierRemoval -> SACSegmentation -> VoxelGrid takes
+/// 290-780 ms on a VGA frame (SOR alone 285-610 ms). This filter bins the frame once into 1 cm
+/// voxels and does the rest on the voxels (~10-40 k instead of ~250 k points): outliers are voxels
+/// in sparsely populated coarse cells, and RANSAC scores plane hypotheses on a voxel subsample.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "pointcull/point_cloud.h"
+#include "pointcull/status.h"
+
+namespace pointcull {
+
+struct FilterOptions {
+  /// Keep points with min_range_m <= z <= max_range_m (depth along the optical axis).
+  bool range_enabled = true;
+  float min_range_m = 0.8F;
+  float max_range_m = 3.5F;
+
+  /// A voxel is an outlier when the coarse cell (outlier_cell_m edge, world-aligned) it falls in
+  /// holds fewer than outlier_min_points points: isolated flying pixels and speckle.
+  bool outlier_enabled = true;
+  float outlier_cell_m = 0.03F;
+  std::uint32_t outlier_min_points = 6;
+
+  /// Dominant plane removal: voxels whose centroid lies within plane_distance_m of the best RANSAC
+  /// plane are removed, when that plane holds at least plane_min_fraction of the points.
+  bool plane_enabled = true;
+  float plane_distance_m = 0.015F;
+  int plane_iterations = 150;
+  std::uint32_t plane_sample_voxels = 3000;
+  float plane_min_fraction = 0.05F;
+  std::uint64_t plane_seed = 0x5eed;
+
+  /// Edge of the world-aligned voxels (origin at 0), metres. Also the entropy grid.
+  float voxel_size_m = 0.01F;
+};
+
+/// Validates options: sizes positive, range ordered, etc.
+Status ValidateFilterOptions(const FilterOptions& options);
+
+struct FilterStats {
+  std::uint32_t input_points = 0;
+  std::uint32_t finite_points = 0;  ///< points with a depth (z not NaN)
+  std::uint32_t in_range_points = 0;
+  std::uint32_t outlier_points = 0;
+  std::uint32_t plane_points = 0;
+  std::uint32_t kept_points = 0;  ///< points in kept voxels (the entropy's d_t)
+  std::uint32_t kept_voxels = 0;
+  bool plane_found = false;
+  /// a x + b y + c z + d = 0 with (a, b, c) unit length; zeros when no plane was found.
+  std::array<float, 4> plane{};
+  /// Microseconds per stage: binning (range cut + voxelization), outliers, plane, output.
+  std::uint32_t bin_us = 0, outlier_us = 0, plane_us = 0, output_us = 0;
+};
+
+/// What survives the filter: one point per kept voxel (centroid, mean colour) and its point count.
+struct FilteredFrame {
+  PointCloud cloud;
+  std::vector<std::uint32_t> voxel_counts;  ///< same order as cloud.points
+  FilterStats stats;
+};
+
+/// Reusable filter: keeps its buffers between frames so steady-state filtering does not allocate.
+/// Thread-safety: not thread-safe; use one FrameFilter per thread.
+class FrameFilter {
+ public:
+  explicit FrameFilter(const FilterOptions& options = {});
+  ~FrameFilter();
+  FrameFilter(FrameFilter&&) noexcept;
+  FrameFilter& operator=(FrameFilter&&) noexcept;
+
+  /// Filters `frame` (organized or not; NaN points are skipped) into `out`. When `kept_mask` is
+  /// given it receives one flag per input point: 1 when the point ended in a kept voxel.
+  void Apply(const PointCloud& frame, FilteredFrame& out,
+             std::vector<std::uint8_t>* kept_mask = nullptr);
+
+  const FilterOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pointcull
+
+#endif  // POINTCULL_FRAME_FILTER_H_

@@ -1,0 +1,278 @@
+#include "pointcull/frame_filter.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "plane_fit.h"
+#include "voxel_index_map.h"
+
+namespace pointcull {
+namespace {
+
+struct VoxelAccumulator {
+  std::uint32_t count;
+  float sx, sy, sz;
+  std::uint32_t sr, sg, sb;
+};
+
+enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
+
+}  // namespace
+
+Status ValidateFilterOptions(const FilterOptions& o) {
+  auto bad = [](const std::string& what) { return Status(ErrorCode::kInvalidArgument, what); };
+  if (!(o.voxel_size_m > 0.0005F && o.voxel_size_m < 10.0F)) return bad("voxel_size_m out of range");
+  if (o.range_enabled && !(o.min_range_m >= 0 && o.max_range_m > o.min_range_m)) {
+    return bad("range must satisfy 0 <= min_range_m < max_range_m");
+  }
+  if (o.outlier_enabled && !(o.outlier_cell_m >= o.voxel_size_m)) {
+    return bad("outlier_cell_m must be at least voxel_size_m");
+  }
+  if (o.plane_enabled && !(o.plane_distance_m > 0 && o.plane_iterations > 0 &&
+                           o.plane_sample_voxels >= 3 && o.plane_min_fraction >= 0 &&
+                           o.plane_min_fraction <= 1)) {
+    return bad("plane options out of range");
+  }
+  return Status();
+}
+
+struct FrameFilter::Impl {
+  FilterOptions options;
+  detail::VoxelIndexMap voxels;
+  detail::VoxelIndexMap coarse;
+  std::vector<VoxelAccumulator> acc;
+  std::vector<std::uint32_t> coarse_counts;
+  std::vector<std::uint32_t> coarse_of_voxel;
+  std::vector<VoxelFate> fate;
+  std::vector<std::uint32_t> voxel_of_point;
+  std::vector<detail::WeightedPoint> centroids;
+  struct RowEntry {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  std::vector<RowEntry> above;
+
+  void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
+  void RemoveOutliers(FilterStats& stats);
+  void RemovePlane(FilterStats& stats);
+};
+
+void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterStats& stats) {
+  const bool range = options.range_enabled;
+  const float zmin = options.min_range_m, zmax = options.max_range_m;
+  voxels.Clear();
+  acc.clear();
+  if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
+  std::uint64_t last_key = ~0ULL;
+  std::uint32_t last_index = 0;
+  // Organized frames: the voxel of the pixel above is the next best guess after the pixel to the
+  // left, and checking it avoids most hash probes (cache misses on large tables).
+  const std::size_t width = frame.IsOrganized() ? frame.width : 0;
+  above.assign(width, RowEntry{~0ULL, 0});
+  std::size_t column = 0;
+  VoxelAccumulator run{};
+  auto flush = [&] {
+    if (run.count == 0) return;
+    VoxelAccumulator& a = acc[last_index];
+    a.count += run.count;
+    a.sx += run.sx;
+    a.sy += run.sy;
+    a.sz += run.sz;
+    a.sr += run.sr;
+    a.sg += run.sg;
+    a.sb += run.sb;
+    run = VoxelAccumulator{};
+  };
+  std::uint32_t finite = 0, in_range = 0;
+  const std::size_t n = frame.points.size();
+  // Offsetting by kVoxelKeyOffset makes every in-grid coordinate positive, so truncation is floor
+  // and one comparison per axis rejects NaN, infinities and points off the grid alike. Double keeps
+  // the voxel boundaries exact after the offset (a float would blur them by 1/8 voxel).
+  const double inv_d = 1.0 / static_cast<double>(options.voxel_size_m);
+  const double offset = detail::kVoxelKeyOffset;
+  const double grid_max = 2.0 * detail::kVoxelKeyOffset - 1.0;
+  for (std::size_t i = 0; i < n; ++i, ++column) {
+    if (column == width) column = 0;
+    const PointXYZRGB& p = frame.points[i];
+    if (p.z != p.z) continue;  // no depth: the driver's NaN pixel
+    ++finite;
+    if (range && !(p.z >= zmin && p.z <= zmax)) continue;
+    const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
+    if (!(fx >= 1.0 && fx < grid_max && fy >= 1.0 && fy < grid_max && fz >= 1.0 &&
+          fz < grid_max)) {
+      continue;
+    }
+    ++in_range;
+    const std::uint64_t key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(fx),
+                                                         static_cast<std::uint32_t>(fy),
+                                                         static_cast<std::uint32_t>(fz));
+    // Neighbouring pixels of an organized frame mostly share a voxel: they are summed in registers
+    // and flushed to the voxel's accumulator when the voxel changes, so neither the hash nor a
+    // store-to-load dependency through memory is paid per point.
+    if (key != last_key) {
+      flush();
+      if (width != 0 && above[column].key == key) {
+        last_index = above[column].index;
+      } else {
+        bool inserted = false;
+        last_index = voxels.FindOrInsert(key, inserted);
+        if (inserted) acc.push_back(VoxelAccumulator{});
+      }
+      last_key = key;
+    }
+    if (width != 0) above[column] = RowEntry{key, last_index};
+    ++run.count;
+    run.sx += p.x;
+    run.sy += p.y;
+    run.sz += p.z;
+    run.sr += p.r;
+    run.sg += p.g;
+    run.sb += p.b;
+    if (record_points) voxel_of_point[i] = last_index;
+  }
+  flush();
+  stats.finite_points = finite;
+  stats.in_range_points = in_range;
+  fate.assign(acc.size(), VoxelFate::kKept);
+  centroids.resize(acc.size());
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    const VoxelAccumulator& a = acc[v];
+    const float k = 1.0F / static_cast<float>(a.count);
+    centroids[v] = detail::WeightedPoint{a.sx * k, a.sy * k, a.sz * k, a.count};
+  }
+}
+
+void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
+  coarse.Clear();
+  coarse_counts.clear();
+  coarse_of_voxel.resize(acc.size());
+  const double inv_d = 1.0 / static_cast<double>(options.outlier_cell_m);
+  const double offset = detail::kVoxelKeyOffset;
+  std::uint64_t last_key = ~0ULL;
+  std::uint32_t cell = 0;
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    const detail::WeightedPoint& c = centroids[v];
+    // Centroids lie on the voxel grid, which is in key range, so the coarse cell is too.
+    const std::uint64_t key =
+        detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(c.x * inv_d + offset),
+                                   static_cast<std::uint32_t>(c.y * inv_d + offset),
+                                   static_cast<std::uint32_t>(c.z * inv_d + offset));
+    if (key != last_key) {
+      bool inserted = false;
+      cell = coarse.FindOrInsert(key, inserted);
+      if (inserted) coarse_counts.push_back(0);
+      last_key = key;
+    }
+    coarse_counts[cell] += c.weight;
+    coarse_of_voxel[v] = cell;
+  }
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    if (coarse_counts[coarse_of_voxel[v]] < options.outlier_min_points) {
+      fate[v] = VoxelFate::kOutlier;
+      stats.outlier_points += acc[v].count;
+    }
+  }
+}
+
+void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
+  std::vector<detail::WeightedPoint>& candidates = centroids;  // outliers are skipped by weight 0
+  std::uint64_t candidate_points = 0;
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    if (fate[v] == VoxelFate::kOutlier) {
+      candidates[v].weight = 0;
+    } else {
+      candidate_points += candidates[v].weight;
+    }
+  }
+  detail::PlaneFitOptions fit;
+  fit.distance = options.plane_distance_m;
+  fit.iterations = options.plane_iterations;
+  fit.sample_size = options.plane_sample_voxels;
+  fit.seed = options.plane_seed;
+  const auto plane = detail::FitDominantPlane(candidates, fit);
+  if (!plane) return;
+  const auto& pl = *plane;
+  std::uint64_t inlier_points = 0;
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    const detail::WeightedPoint& c = candidates[v];
+    if (c.weight > 0 && std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance) {
+      inlier_points += c.weight;
+    }
+  }
+  if (candidate_points == 0 ||
+      static_cast<double>(inlier_points) < options.plane_min_fraction * static_cast<double>(candidate_points)) {
+    return;
+  }
+  stats.plane_found = true;
+  stats.plane = pl;
+  for (std::size_t v = 0; v < acc.size(); ++v) {
+    const detail::WeightedPoint& c = candidates[v];
+    if (c.weight > 0 && std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance) {
+      fate[v] = VoxelFate::kPlane;
+      stats.plane_points += acc[v].count;
+    }
+  }
+}
+
+FrameFilter::FrameFilter(const FilterOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+}
+FrameFilter::~FrameFilter() = default;
+FrameFilter::FrameFilter(FrameFilter&&) noexcept = default;
+FrameFilter& FrameFilter::operator=(FrameFilter&&) noexcept = default;
+
+const FilterOptions& FrameFilter::options() const { return impl_->options; }
+
+void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
+                        std::vector<std::uint8_t>* kept_mask) {
+  Impl& s = *impl_;
+  out.stats = FilterStats{};
+  out.stats.input_points = static_cast<std::uint32_t>(frame.points.size());
+  using Clock = std::chrono::steady_clock;
+  auto us_since = [](Clock::time_point t) {
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t).count());
+  };
+  auto t = Clock::now();
+  s.Bin(frame, kept_mask != nullptr, out.stats);
+  out.stats.bin_us = us_since(t);
+  t = Clock::now();
+  if (s.options.outlier_enabled) s.RemoveOutliers(out.stats);
+  out.stats.outlier_us = us_since(t);
+  t = Clock::now();
+  if (s.options.plane_enabled) s.RemovePlane(out.stats);
+  out.stats.plane_us = us_since(t);
+  t = Clock::now();
+
+  out.cloud.points.clear();
+  out.voxel_counts.clear();
+  out.cloud.points.reserve(s.acc.size());
+  out.voxel_counts.reserve(s.acc.size());
+  for (std::size_t v = 0; v < s.acc.size(); ++v) {
+    if (s.fate[v] != VoxelFate::kKept) continue;
+    const VoxelAccumulator& a = s.acc[v];
+    const detail::WeightedPoint& c = s.centroids[v];
+    const std::uint32_t half = a.count / 2;  // round the mean colour
+    out.cloud.points.push_back(PointXYZRGB{c.x, c.y, c.z,
+                                           static_cast<std::uint8_t>((a.sr + half) / a.count),
+                                           static_cast<std::uint8_t>((a.sg + half) / a.count),
+                                           static_cast<std::uint8_t>((a.sb + half) / a.count), 255});
+    out.voxel_counts.push_back(a.count);
+    out.stats.kept_points += a.count;
+  }
+  out.stats.kept_voxels = static_cast<std::uint32_t>(out.voxel_counts.size());
+  out.cloud.width = out.stats.kept_voxels;
+  out.cloud.height = 1;
+  out.stats.output_us = us_since(t);
+
+  if (kept_mask != nullptr) {
+    kept_mask->assign(frame.points.size(), 0);
+    for (std::size_t i = 0; i < frame.points.size(); ++i) {
+      const std::uint32_t v = s.voxel_of_point[i];
+      if (v != detail::VoxelIndexMap::kNotFound && s.fate[v] == VoxelFate::kKept) (*kept_mask)[i] = 1;
+    }
+  }
+}
+
+}  // namespace pointcull

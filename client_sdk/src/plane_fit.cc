@@ -1,0 +1,142 @@
+#include "plane_fit.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace pointcull::detail {
+namespace {
+
+using Plane = std::array<float, 4>;
+constexpr int kMinIterations = 25;
+
+// Structure-of-arrays copy of the scoring sample, so the inner loop vectorises: the integer weight
+// is masked in rather than branched on.
+struct Sample {
+  std::vector<float> x, y, z;
+  std::vector<std::uint32_t> w;
+  std::uint64_t total = 0;
+};
+
+std::optional<Plane> PlaneThrough(const Sample& s, std::size_t i, std::size_t j, std::size_t k) {
+  const float ux = s.x[j] - s.x[i], uy = s.y[j] - s.y[i], uz = s.z[j] - s.z[i];
+  const float vx = s.x[k] - s.x[i], vy = s.y[k] - s.y[i], vz = s.z[k] - s.z[i];
+  float a = uy * vz - uz * vy, b = uz * vx - ux * vz, c = ux * vy - uy * vx;
+  const float n = std::sqrt(a * a + b * b + c * c);
+  if (n < 1e-9F) return std::nullopt;
+  a /= n;
+  b /= n;
+  c /= n;
+  return Plane{a, b, c, -(a * s.x[i] + b * s.y[i] + c * s.z[i])};
+}
+
+std::uint64_t Score(const Sample& s, const Plane& pl, float dist) {
+  const std::size_t n = s.w.size();
+  const float* x = s.x.data();
+  const float* y = s.y.data();
+  const float* z = s.z.data();
+  const std::uint32_t* w = s.w.data();
+  std::uint64_t score = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = std::fabs(pl[0] * x[i] + pl[1] * y[i] + pl[2] * z[i] + pl[3]);
+    score += w[i] & (0U - static_cast<std::uint32_t>(d <= dist));
+  }
+  return score;
+}
+
+inline bool Inlier(const Plane& pl, const WeightedPoint& p, float dist) {
+  return p.weight > 0 && std::fabs(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3]) <= dist;
+}
+
+// Least-squares plane through the weighted inliers of `plane`, in one pass: first and second
+// moments about a reference point (to keep the subtraction well conditioned), then the normal is
+// the eigenvector of the covariance's smallest eigenvalue.
+std::optional<Plane> Refine(std::span<const WeightedPoint> points, const Plane& plane, float dist,
+                            const Eigen::Vector3d& ref) {
+  double w = 0;
+  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+  for (const WeightedPoint& p : points) {
+    if (!Inlier(plane, p, dist)) continue;
+    const double pw = p.weight;
+    const double dx = p.x - ref.x(), dy = p.y - ref.y(), dz = p.z - ref.z();
+    w += pw;
+    s1 += pw * Eigen::Vector3d(dx, dy, dz);
+    s2(0, 0) += pw * dx * dx;
+    s2(0, 1) += pw * dx * dy;
+    s2(0, 2) += pw * dx * dz;
+    s2(1, 1) += pw * dy * dy;
+    s2(1, 2) += pw * dy * dz;
+    s2(2, 2) += pw * dz * dz;
+  }
+  if (w <= 0) return std::nullopt;
+  const Eigen::Vector3d mean = s1 / w;
+  Eigen::Matrix3d cov = s2 / w - mean * mean.transpose();
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  if (solver.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Vector3d n = solver.eigenvectors().col(0).normalized();
+  const Eigen::Vector3d centre = mean + ref;
+  return Plane{static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
+               static_cast<float>(-n.dot(centre))};
+}
+
+}  // namespace
+
+std::optional<Plane> FitDominantPlane(std::span<const WeightedPoint> points,
+                                      const PlaneFitOptions& options) {
+  // Score hypotheses on an evenly strided sample of the weighted points: deterministic and
+  // cache-friendly.
+  Sample s;
+  const std::size_t want = std::min<std::size_t>(points.size(), std::max(3U, options.sample_size));
+  const double stride = want ? static_cast<double>(points.size()) / static_cast<double>(want) : 0;
+  for (std::size_t i = 0; i < want; ++i) {
+    const WeightedPoint& p = points[static_cast<std::size_t>(static_cast<double>(i) * stride)];
+    if (p.weight == 0) continue;
+    s.x.push_back(p.x);
+    s.y.push_back(p.y);
+    s.z.push_back(p.z);
+    s.w.push_back(p.weight);
+    s.total += p.weight;
+  }
+  if (s.w.size() < 3) return std::nullopt;
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, s.w.size() - 1);
+
+  std::optional<Plane> best;
+  std::uint64_t best_score = 0;
+  // Standard adaptive stop: after k hypotheses with best inlier share w, the chance of never having
+  // drawn an all-inlier triple is (1 - w^3)^k; stop once it falls below 1e-3.
+  int needed = options.iterations;
+  for (int it = 0; it < needed; ++it) {
+    const auto plane = PlaneThrough(s, pick(rng), pick(rng), pick(rng));
+    if (!plane) continue;
+    const std::uint64_t score = Score(s, *plane, options.distance);
+    if (score <= best_score) continue;
+    best_score = score;
+    best = plane;
+    const double w = static_cast<double>(score) / static_cast<double>(s.total);
+    const double miss = 1.0 - w * w * w;
+    if (miss <= 0.0) {
+      needed = std::min(needed, it + 1);
+    } else if (miss < 1.0) {
+      const double k = std::log(1e-3) / std::log(miss);
+      needed = std::min(needed, std::max(kMinIterations, static_cast<int>(std::ceil(k))));
+    }
+  }
+  if (!best) return std::nullopt;
+  const Eigen::Vector3d ref(s.x[0], s.y[0], s.z[0]);
+  // Two refinement rounds: the first recentres on the inliers, the second settles the tilt.
+  for (int round = 0; round < 2; ++round) {
+    auto refined = Refine(points, *best, options.distance, ref);
+    if (!refined) break;
+    best = refined;
+  }
+  return best;
+}
+
+}  // namespace pointcull::detail

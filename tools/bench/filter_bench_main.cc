@@ -1,0 +1,243 @@
+// pointcull-filter-bench: the SDK's decision (filter + voxelize + entropy + decide) and codecs on the
+// real VGA frames, beside the same work done with stock PCL; and filter quality on the 45 labelled
+// mOSD scenes. Prints tables; exits non-zero when a target of the SDK is missed.
+//   pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference] [--only speed|codec|quality]
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/cull_policy.h"
+#include "pointcull/frame_filter.h"
+#include "pointcull/pcd_io.h"
+#include "pointcull/scene_entropy.h"
+#include "tools/bench/bench_support.h"
+#include "tools/reference/pcl_reference.h"
+
+namespace pointcull {
+namespace {
+
+struct Args {
+  std::string data;
+  int reps = 20;
+  bool reference = true;
+  std::string only;
+};
+
+const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
+                                          "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
+
+bool speed_ok = true, codec_ok = true, quality_ok = true;
+
+void SpeedTable(const Args& a) {
+  std::printf("\n== Decision time per VGA frame (one core; filter + voxelize + entropy + decide) ==\n");
+  std::printf("%-38s %8s %8s %8s %8s %9s %9s %8s\n", "frame", "points", "kept_vx", "sdk_med",
+              "sdk_p90", "stock_ms", "stock_sor", "speedup");
+  for (const std::string& name : kFrames) {
+    auto cloud = LoadPcd(a.data + "/real/" + name);
+    if (!cloud.ok()) {
+      std::printf("%-38s %s\n", name.c_str(), cloud.status().ToString().c_str());
+      speed_ok = false;
+      continue;
+    }
+    FrameFilter filter;
+    CullPolicy policy;
+    FilteredFrame out;
+    std::vector<double> times;
+    for (int r = 0; r < a.reps + 2; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      filter.Apply(*cloud, out);
+      const double h = SceneEntropy(out.voxel_counts);
+      policy.Decide(h, std::chrono::steady_clock::now());
+      const double ms = bench::MsSince(t0);
+      if (r >= 2) times.push_back(ms);  // first two warm the buffers
+    }
+    const double med = bench::Percentile(times, 0.5);
+    double stock = 0, sor = 0;
+    if (a.reference) {
+      std::vector<double> st, so;
+      for (int r = 0; r < 3; ++r) {
+        auto t = reference::RunStockPipeline(*cloud, 0.8F, 3.5F);
+        st.push_back(t.total_ms);
+        so.push_back(t.sor_ms);
+      }
+      stock = bench::Percentile(st, 0.5);
+      sor = bench::Percentile(so, 0.5);
+    }
+    std::printf("%-38s %8zu %8u %8.2f %8.2f %9.1f %9.1f %7.0fx\n", name.c_str(), cloud->size(),
+                out.stats.kept_voxels, med, bench::Percentile(times, 0.9), stock, sor,
+                stock > 0 ? stock / med : 0.0);
+    std::printf("    stages (last run, us): bin %u, outliers %u, plane %u, output %u\n",
+                out.stats.bin_us, out.stats.outlier_us, out.stats.plane_us, out.stats.output_us);
+    if (med > 5.0 || (a.reference && stock / med < 50)) speed_ok = false;
+  }
+}
+
+struct GeometricError {
+  double mean_mm = 0, max_mm = 0;
+};
+
+// Symmetric nearest-neighbour error between two clouds: the worse direction's mean and the max.
+GeometricError Compare(const PointCloud& original, const PointCloud& decoded) {
+  auto to_pcl = [](const PointCloud& c) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : c.points) out->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    return out;
+  };
+  auto one_way = [](const pcl::PointCloud<pcl::PointXYZ>::Ptr& from,
+                    const pcl::PointCloud<pcl::PointXYZ>::Ptr& to, double& mean, double& max) {
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(to);
+    std::vector<int> idx(1);
+    std::vector<float> d2(1);
+    double sum = 0;
+    max = 0;
+    for (const auto& p : from->points) {
+      tree.nearestKSearch(p, 1, idx, d2);
+      const double d = std::sqrt(d2[0]);
+      sum += d;
+      max = std::max(max, d);
+    }
+    mean = from->empty() ? 0 : sum / static_cast<double>(from->size());
+  };
+  auto o = to_pcl(original), d = to_pcl(decoded);
+  double m1, x1, m2, x2;
+  one_way(d, o, m1, x1);
+  one_way(o, d, m2, x2);
+  return GeometricError{1000 * std::max(m1, m2), 1000 * std::max(x1, x2)};
+}
+
+void CodecTable(const Args& a) {
+  std::printf("\n== Wire size of a filtered frame: PCL MED_RES_ONLINE_COMPRESSION_WITH_COLOR vs SDK ==\n");
+  std::printf("%-38s %6s | %8s %6s %7s %7s | %8s %6s %7s %7s %7s %6s\n", "frame", "points",
+              "pcl_B", "bit/pt", "mean_mm", "max_mm", "sdk_B", "bit/pt", "mean_mm", "max_mm",
+              "enc+dec", "ratio");
+  EncodeOptions options;  // the SDK's defaults
+  for (const std::string& name : kFrames) {
+    auto cloud = LoadPcd(a.data + "/real/" + name);
+    if (!cloud.ok()) continue;
+    FrameFilter filter;
+    FilteredFrame filtered;
+    filter.Apply(*cloud, filtered);
+    const PointCloud& f = filtered.cloud;
+    PointCloud pcl_decoded;
+    const std::string pcl_bytes = reference::PclOctreeCompress(f, &pcl_decoded);
+    const GeometricError pcl_err = Compare(f, pcl_decoded);
+
+    std::vector<double> times;
+    std::vector<std::uint8_t> payload;
+    PointCloud decoded;
+    for (int r = 0; r < std::max(3, a.reps / 2); ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      payload = std::move(EncodePayload(f, options)).value();
+      decoded = std::move(DecodePayload(payload, DecodeLimits{})).value();
+      times.push_back(bench::MsSince(t0));
+    }
+    const GeometricError err = Compare(f, decoded);
+    const double n = static_cast<double>(f.size());
+    const double ratio = static_cast<double>(pcl_bytes.size()) / static_cast<double>(payload.size());
+    std::printf("%-38s %6zu | %8zu %6.1f %7.2f %7.2f | %8zu %6.1f %7.2f %7.2f %6.2fms %5.2fx\n",
+                name.c_str(), f.size(), pcl_bytes.size(), 8.0 * pcl_bytes.size() / n,
+                pcl_err.mean_mm, pcl_err.max_mm, payload.size(), 8.0 * payload.size() / n,
+                err.mean_mm, err.max_mm, bench::Percentile(times, 0.5), ratio);
+    if (ratio < 2.0 || err.mean_mm > pcl_err.mean_mm || err.max_mm > pcl_err.max_mm ||
+        bench::Percentile(times, 0.5) > 2.0) {
+      codec_ok = false;
+    }
+  }
+}
+
+void QualityTable(const Args& a) {
+  std::printf("\n== Filter quality on mOSD learn scenes (range 0.5-3.5 m; counted before downsampling) ==\n");
+  std::printf("%-10s %8s %8s %9s %8s %9s %8s\n", "scene", "objects", "obj_pts", "obj_kept%",
+              "table_pts", "table_rm%", "plane");
+  FilterOptions options;
+  options.min_range_m = 0.5F;
+  FrameFilter filter(options);
+  std::vector<double> survival;
+  double worst_table = 100;
+  for (int i = 0; i < 45; ++i) {
+    const std::string scene = "learn" + std::to_string(i);
+    std::vector<std::uint32_t> labels;
+    auto cloud = LoadPcd(a.data + "/real/mosd/learn/" + scene + ".pcd", &labels);
+    if (!cloud.ok() || labels.size() != cloud->size()) {
+      std::printf("%-10s unreadable\n", scene.c_str());
+      quality_ok = false;
+      continue;
+    }
+    FilteredFrame out;
+    std::vector<std::uint8_t> kept;
+    filter.Apply(*cloud, out, &kept);
+    std::uint64_t obj = 0, obj_kept = 0, table = 0, table_kept = 0;
+    std::map<std::uint32_t, int> objects;
+    for (std::size_t p = 0; p < labels.size(); ++p) {
+      if (!cloud->points[p].IsFinite()) continue;
+      const std::uint32_t l = labels[p];
+      if (l >= 1 && l <= 9) {
+        ++table;
+        table_kept += kept[p];
+      } else if (l >= 20) {
+        ++obj;
+        obj_kept += kept[p];
+        objects[l / 10] = 1;
+      }
+    }
+    const double s = obj ? 100.0 * obj_kept / obj : 100.0;
+    const double t = table ? 100.0 - 100.0 * table_kept / table : 100.0;
+    survival.push_back(s);
+    worst_table = std::min(worst_table, t);
+    std::printf("%-10s %8zu %8llu %9.1f %8llu %9.1f %8s\n", scene.c_str(), objects.size(),
+                static_cast<unsigned long long>(obj), s, static_cast<unsigned long long>(table), t,
+                out.stats.plane_found ? "yes" : "no");
+    if (s < 85.0 || t < 95.0) quality_ok = false;
+  }
+  if (survival.empty()) return;
+  std::printf("object points kept: min %.1f%%  median %.1f%%;  table points removed: min %.1f%%\n",
+              *std::min_element(survival.begin(), survival.end()), bench::Percentile(survival, 0.5),
+              worst_table);
+  if (bench::Percentile(survival, 0.5) < 92.0) quality_ok = false;
+}
+
+}  // namespace
+}  // namespace pointcull
+
+int main(int argc, char** argv) {
+  pointcull::Args a;
+  std::string data_flag;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    if (f == "--data" && i + 1 < argc) {
+      data_flag = argv[++i];
+    } else if (f == "--reps" && i + 1 < argc) {
+      a.reps = std::max(1, std::atoi(argv[++i]));
+    } else if (f == "--skip-reference") {
+      a.reference = false;
+    } else if (f == "--only" && i + 1 < argc) {
+      a.only = argv[++i];
+    } else {
+      std::cout << "usage: pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference]\n"
+                   "                              [--only speed|codec|quality]\n";
+      return f == "--help" ? 0 : 2;
+    }
+  }
+  a.data = pointcull::bench::DataDir(data_flag);
+  if (!std::filesystem::exists(a.data + "/real")) {
+    std::cerr << "pointcull-filter-bench: no real data at " << a.data << " (use --data)\n";
+    return 2;
+  }
+  if (a.only.empty() || a.only == "speed") pointcull::SpeedTable(a);
+  if (a.only.empty() || a.only == "codec") pointcull::CodecTable(a);
+  if (a.only.empty() || a.only == "quality") pointcull::QualityTable(a);
+  std::printf("\ntargets: speed %s, codec %s, quality %s\n", pointcull::speed_ok ? "met" : "MISSED",
+              pointcull::codec_ok ? "met" : "MISSED", pointcull::quality_ok ? "met" : "MISSED");
+  return pointcull::speed_ok && pointcull::codec_ok && pointcull::quality_ok ? 0 : 1;
+}

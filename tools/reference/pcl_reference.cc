@@ -1,0 +1,138 @@
+#include "tools/reference/pcl_reference.h"
+
+#include <pcl/common/common.h>
+#include <pcl/compression/octree_pointcloud_compression.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/passthrough.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/octree/octree_pointcloud_pointvector.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "pointcull/pcl_adapter.h"
+#include "pointcull/scene_entropy.h"
+
+namespace pointcull::reference {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
+
+double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double EntropyOfOctree(pcl::octree::OctreePointCloudPointVector<pcl::PointXYZRGB>& octree,
+                       std::uint32_t* leaf_count) {
+  std::vector<std::uint32_t> counts;
+  for (auto it = octree.leaf_depth_begin(); it != octree.leaf_depth_end(); ++it) {
+    counts.push_back(static_cast<std::uint32_t>(it.getLeafContainer().getSize()));
+  }
+  if (leaf_count != nullptr) *leaf_count = static_cast<std::uint32_t>(counts.size());
+  return SceneEntropy(counts);
+}
+
+}  // namespace
+
+double OctreeEntropy(const PointCloud& cloud, double resolution, std::uint32_t* leaf_count) {
+  Cloud::Ptr pcl_cloud(new Cloud(ToPcl<pcl::PointXYZRGB>(RemoveNonFinite(cloud))));
+  if (pcl_cloud->empty()) return 0.0;
+  pcl::PointXYZRGB lo, hi;
+  pcl::getMinMax3D(*pcl_cloud, lo, hi);
+  pcl::octree::OctreePointCloudPointVector<pcl::PointXYZRGB> octree(resolution);
+  // Snap the box outward to multiples of the resolution: leaf k then spans [k r, (k+1) r).
+  auto down = [&](float v) { return std::floor(v / resolution) * resolution; };
+  auto up = [&](float v) { return (std::floor(v / resolution) + 1) * resolution; };
+  octree.defineBoundingBox(down(lo.x), down(lo.y), down(lo.z), up(hi.x), up(hi.y), up(hi.z));
+  octree.setInputCloud(pcl_cloud);
+  octree.addPointsFromInputCloud();
+  return EntropyOfOctree(octree, leaf_count);
+}
+
+double OctreeEntropyDataAligned(const PointCloud& cloud, double resolution) {
+  Cloud::Ptr pcl_cloud(new Cloud(ToPcl<pcl::PointXYZRGB>(RemoveNonFinite(cloud))));
+  if (pcl_cloud->empty()) return 0.0;
+  pcl::octree::OctreePointCloudPointVector<pcl::PointXYZRGB> octree(resolution);
+  octree.setInputCloud(pcl_cloud);
+  octree.addPointsFromInputCloud();
+  return EntropyOfOctree(octree, nullptr);
+}
+
+ReferenceTimes RunStockPipeline(const PointCloud& frame, float min_z, float max_z) {
+  ReferenceTimes t;
+  Cloud::Ptr input(new Cloud(ToPcl<pcl::PointXYZRGB>(frame)));
+  const auto t0 = std::chrono::steady_clock::now();
+  Cloud::Ptr ranged(new Cloud);
+  pcl::PassThrough<pcl::PointXYZRGB> pass;
+  pass.setInputCloud(input);
+  pass.setFilterFieldName("z");
+  pass.setFilterLimits(min_z, max_z);
+  pass.filter(*ranged);
+  const auto t1 = std::chrono::steady_clock::now();
+  Cloud::Ptr clean(new Cloud);
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZRGB> sor;
+  sor.setInputCloud(ranged);
+  sor.setMeanK(50);
+  sor.setStddevMulThresh(1.0);
+  sor.filter(*clean);
+  const auto t2 = std::chrono::steady_clock::now();
+  pcl::ModelCoefficients coefficients;
+  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+  pcl::SACSegmentation<pcl::PointXYZRGB> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(0.015);
+  seg.setMaxIterations(150);
+  seg.setInputCloud(clean);
+  seg.segment(*inliers, coefficients);
+  Cloud::Ptr objects(new Cloud);
+  pcl::ExtractIndices<pcl::PointXYZRGB> extract;
+  extract.setInputCloud(clean);
+  extract.setIndices(inliers);
+  extract.setNegative(true);
+  extract.filter(*objects);
+  const auto t3 = std::chrono::steady_clock::now();
+  Cloud::Ptr voxels(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZRGB> grid;
+  grid.setInputCloud(objects);
+  grid.setLeafSize(0.01F, 0.01F, 0.01F);
+  grid.filter(*voxels);
+  const auto t4 = std::chrono::steady_clock::now();
+  pcl::octree::OctreePointCloudPointVector<pcl::PointXYZRGB> octree(0.01);
+  octree.setInputCloud(objects);
+  octree.addPointsFromInputCloud();
+  t.entropy = EntropyOfOctree(octree, nullptr);
+  const auto t5 = std::chrono::steady_clock::now();
+  t.pass_ms = Ms(t0, t1);
+  t.sor_ms = Ms(t1, t2);
+  t.plane_ms = Ms(t2, t3);
+  t.voxel_ms = Ms(t3, t4);
+  t.entropy_ms = Ms(t4, t5);
+  t.total_ms = Ms(t0, t5);
+  t.output_points = static_cast<std::uint32_t>(voxels->size());
+  return t;
+}
+
+std::string PclOctreeCompress(const PointCloud& cloud, PointCloud* decoded) {
+  Cloud::Ptr input(new Cloud(ToPcl<pcl::PointXYZRGB>(cloud)));
+  pcl::io::OctreePointCloudCompression<pcl::PointXYZRGB> encoder(
+      pcl::io::MED_RES_ONLINE_COMPRESSION_WITH_COLOR, false);
+  std::stringstream stream;
+  encoder.encodePointCloud(input, stream);
+  std::string bytes = stream.str();
+  if (decoded != nullptr) {
+    pcl::io::OctreePointCloudCompression<pcl::PointXYZRGB> decoder;
+    std::stringstream in(bytes);
+    Cloud::Ptr out(new Cloud);
+    decoder.decodePointCloud(in, out);
+    *decoded = FromPcl(*out);
+  }
+  return bytes;
+}
+
+}  // namespace pointcull::reference
