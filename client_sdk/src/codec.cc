@@ -14,16 +14,17 @@ const char* CodecName(Codec codec) {
     case Codec::kRaw: return "raw";
     case Codec::kDraco: return "draco";
     case Codec::kPclOctree: return "pcl_octree";
+    case Codec::kVoxel: return "voxel";
   }
   return "unknown";
 }
 
 Result<Codec> ParseCodec(const char* name) {
-  for (Codec c : {Codec::kRaw, Codec::kDraco, Codec::kPclOctree}) {
+  for (Codec c : {Codec::kRaw, Codec::kDraco, Codec::kPclOctree, Codec::kVoxel}) {
     if (std::strcmp(name, CodecName(c)) == 0) return c;
   }
   return Status(ErrorCode::kInvalidArgument,
-                std::string("unknown codec '") + name + "' (raw, draco, pcl_octree)");
+                std::string("unknown codec '") + name + "' (raw, draco, pcl_octree, voxel)");
 }
 
 Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
@@ -53,6 +54,12 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
         break;
       case Codec::kDraco:
         status = detail::AppendDracoBody(cloud, options, out);
+        break;
+      case Codec::kVoxel:
+        status = detail::AppendVoxelBody(cloud, options, out);
+        break;
+      case Codec::kPclOctree:
+        status = detail::AppendPclOctreeBody(cloud, options, out);
         break;
       default:
         status = Status(ErrorCode::kCodecMismatch,
@@ -87,6 +94,10 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
     switch (header->codec) {
       case Codec::kRaw: status = detail::DecodeRawBody(body, *header, cloud); break;
       case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, cloud); break;
+      case Codec::kVoxel: status = detail::DecodeVoxelBody(body, *header, cloud); break;
+      case Codec::kPclOctree:
+        status = detail::DecodePclOctreeBody(body, *header, limits, cloud);
+        break;
       default:
         status = Status(ErrorCode::kCodecMismatch,
                         std::string("codec ") + CodecName(header->codec) +

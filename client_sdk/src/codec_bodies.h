@@ -24,6 +24,16 @@ Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                        PointCloud& out);
 
+Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
+                       std::vector<std::uint8_t>& out);
+Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
+                       PointCloud& out);
+
+Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
+                           std::vector<std::uint8_t>& out);
+Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
+                           const DecodeLimits& limits, PointCloud& out);
+
 }  // namespace pointcull::detail
 
 #endif  // POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_

@@ -5,7 +5,9 @@
 #include <draco/compression/encode.h>
 #include <draco/point_cloud/point_cloud_builder.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "codec_bodies.h"
@@ -13,7 +15,24 @@
 namespace pointcull::detail {
 namespace {
 
+// Bits that make the quantization step over the cloud's largest extent at most `step`.
+int BitsForStep(const PointCloud& cloud, double step) {
+  float lo[3] = {cloud.points[0].x, cloud.points[0].y, cloud.points[0].z};
+  float hi[3] = {lo[0], lo[1], lo[2]};
+  for (const PointXYZRGB& p : cloud.points) {
+    lo[0] = std::min(lo[0], p.x), hi[0] = std::max(hi[0], p.x);
+    lo[1] = std::min(lo[1], p.y), hi[1] = std::max(hi[1], p.y);
+    lo[2] = std::min(lo[2], p.z), hi[2] = std::max(hi[2], p.z);
+  }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const int bits = static_cast<int>(std::ceil(std::log2(extent / step + 1.0)));
+  return std::clamp(bits, 1, 30);
+}
+
 Status CheckOptions(const EncodeOptions& o) {
+  if (!(o.draco_position_step_m >= 0.0) || o.draco_position_step_m > 10.0) {
+    return Status(ErrorCode::kInvalidArgument, "draco_position_step_m must be 0..10");
+  }
   if (o.draco_position_bits < 1 || o.draco_position_bits > 30) {
     return Status(ErrorCode::kInvalidArgument, "draco_position_bits must be 1..30");
   }
@@ -66,7 +85,10 @@ Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
   if (!pc) return Status(ErrorCode::kInternal, "draco could not build the point cloud");
 
   draco::Encoder encoder;
-  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.draco_position_bits);
+  const int position_bits = options.draco_position_step_m > 0
+                                ? BitsForStep(cloud, options.draco_position_step_m)
+                                : options.draco_position_bits;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, position_bits);
   encoder.SetSpeedOptions(options.draco_encode_speed, options.draco_decode_speed);
   draco::EncoderBuffer buffer;
   const draco::Status status = encoder.EncodePointCloudToBuffer(*pc, &buffer);

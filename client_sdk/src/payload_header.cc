@@ -39,7 +39,8 @@ std::uint32_t GetU32(const std::uint8_t* p) {
 bool IsKnownCodec(std::uint8_t value) {
   return value == static_cast<std::uint8_t>(Codec::kRaw) ||
          value == static_cast<std::uint8_t>(Codec::kDraco) ||
-         value == static_cast<std::uint8_t>(Codec::kPclOctree);
+         value == static_cast<std::uint8_t>(Codec::kPclOctree) ||
+         value == static_cast<std::uint8_t>(Codec::kVoxel);
 }
 
 }  // namespace

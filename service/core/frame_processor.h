@@ -55,7 +55,7 @@ struct FrameOutcome {
 struct FrameProcessorOptions {
   DecodeLimits limits;
   /// Codecs this server accepts; others get a codec_mismatch frame error.
-  std::vector<Codec> codecs = {Codec::kRaw, Codec::kDraco};
+  std::vector<Codec> codecs = {Codec::kRaw, Codec::kDraco, Codec::kVoxel};
 };
 
 /// Decodes a frame and runs the vision pipeline on it.

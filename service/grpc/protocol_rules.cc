@@ -27,7 +27,9 @@ bool IsValidSessionId(const std::string& id) {
 
 }  // namespace
 
-bool ServerDecodes(v1::Codec codec) { return codec == v1::CODEC_RAW || codec == v1::CODEC_DRACO; }
+bool ServerDecodes(v1::Codec codec) {
+  return codec == v1::CODEC_RAW || codec == v1::CODEC_DRACO || codec == v1::CODEC_VOXEL;
+}
 
 std::string NewSessionId() {
   thread_local std::mt19937_64 rng = [] {
@@ -65,7 +67,7 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
       std::none_of(start.supported_codecs().begin(), start.supported_codecs().end(),
                    [](int c) { return ServerDecodes(static_cast<v1::Codec>(c)); })) {
     return absl::InvalidArgumentError(
-        "no codec in common: this server decodes CODEC_RAW and CODEC_DRACO");
+        "no codec in common: this server decodes CODEC_RAW, CODEC_DRACO and CODEC_VOXEL");
   }
 
   AcceptedSession out;
@@ -86,6 +88,7 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   limits->set_max_in_flight_frames(config.max_in_flight_frames);
   limits->add_codecs(v1::CODEC_RAW);
   limits->add_codecs(v1::CODEC_DRACO);
+  limits->add_codecs(v1::CODEC_VOXEL);
 
   v1::ThresholdPolicy* policy = a.mutable_threshold_policy();
   policy->set_delta(config.threshold_delta);

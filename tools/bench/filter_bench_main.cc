@@ -31,6 +31,7 @@ struct Args {
   int reps = 20;
   bool reference = true;
   std::string only;
+  EncodeOptions encode;
 };
 
 const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
@@ -121,7 +122,7 @@ void CodecTable(const Args& a) {
   std::printf("%-38s %6s | %8s %6s %7s %7s | %8s %6s %7s %7s %7s %6s\n", "frame", "points",
               "pcl_B", "bit/pt", "mean_mm", "max_mm", "sdk_B", "bit/pt", "mean_mm", "max_mm",
               "enc+dec", "ratio");
-  EncodeOptions options;  // the SDK's defaults
+  const EncodeOptions& options = a.encode;
   for (const std::string& name : kFrames) {
     auto cloud = LoadPcd(a.data + "/real/" + name);
     if (!cloud.ok()) continue;
@@ -221,11 +222,24 @@ int main(int argc, char** argv) {
       a.reps = std::max(1, std::atoi(argv[++i]));
     } else if (f == "--skip-reference") {
       a.reference = false;
+    } else if (f == "--draco-step" && i + 1 < argc) {
+      a.encode.draco_position_step_m = std::atof(argv[++i]);
+    } else if (f == "--codec" && i + 1 < argc) {
+      a.encode.codec = *pointcull::ParseCodec(argv[++i]);
+    } else if (f == "--offset-bits" && i + 1 < argc) {
+      a.encode.voxel_offset_bits = std::atoi(argv[++i]);
+    } else if (f == "--voxel-color-bits" && i + 1 < argc) {
+      a.encode.voxel_color_bits = std::atoi(argv[++i]);
+    } else if (f == "--color-bits" && i + 1 < argc) {
+      a.encode.draco_color_bits = std::atoi(argv[++i]);
+    } else if (f == "--speed" && i + 1 < argc) {
+      a.encode.draco_encode_speed = a.encode.draco_decode_speed = std::atoi(argv[++i]);
     } else if (f == "--only" && i + 1 < argc) {
       a.only = argv[++i];
     } else {
       std::cout << "usage: pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference]\n"
-                   "                              [--only speed|codec|quality]\n";
+                   "                              [--only speed|codec|quality]\n"
+                   "                              [--draco-step M] [--color-bits N] [--speed S]\n";
       return f == "--help" ? 0 : 2;
     }
   }

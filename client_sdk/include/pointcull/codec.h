@@ -22,20 +22,39 @@ enum class Codec : std::uint8_t {
   kRaw = 1,        ///< 16 bytes a point, uncompressed; for debugging.
   kDraco = 2,      ///< Google Draco, quantized positions and colours.
   kPclOctree = 3,  ///< PCL octree compression inside a validated container.
+  kVoxel = 4,      ///< PointCull's voxel octree + range coder, for filtered (voxelized) frames.
 };
 
-/// "raw", "draco", "pcl_octree", or "unknown".
+/// "raw", "draco", "pcl_octree", "voxel", or "unknown".
 const char* CodecName(Codec codec);
 /// Parses CodecName's output. kInvalidArgument for anything else.
 Result<Codec> ParseCodec(const char* name);
 
-/// How to encode. Defaults suit an Xtion-class sensor at 0.8-3.5 m.
+/// PCL octree compression profiles (pcl::io::*_ONLINE_COMPRESSION_WITH_COLOR).
+enum class PclOctreeProfile { kLowRes, kMedRes, kHighRes };
+
+/// How to encode. Defaults suit an Xtion-class sensor at 0.8-3.5 m and frames the SDK filtered.
 struct EncodeOptions {
-  Codec codec = Codec::kDraco;
-  /// Draco: bits per position coordinate (1..30). 11 bits over a 3 m box is ~1.5 mm.
+  Codec codec = Codec::kVoxel;
+  /// Draco: quantization step for positions, metres. When > 0 the bits per coordinate are chosen per
+  /// frame from its bounding box so the step is at most this (the worst error is half a step per
+  /// axis). 0 uses draco_position_bits as given.
+  double draco_position_step_m = 0.0;
+  /// Draco: bits per position coordinate (1..30) when draco_position_step_m is 0. 11 bits over a
+  /// 3 m box is ~1.5 mm.
   int draco_position_bits = 11;
   /// Draco: bits kept of each 8-bit colour channel (1..8); the descriptor needs no more than ~5.
   int draco_color_bits = 8;
+  /// Voxel codec: edge of its world-aligned voxels, metres (match the filter's voxel size).
+  double voxel_size_m = 0.01;
+  /// Voxel codec: bits per axis for a point's position inside its voxel (0..4). 1 bit halves the
+  /// voxel: worst error a quarter voxel per axis.
+  int voxel_offset_bits = 1;
+  /// Voxel codec: bits kept of each colour channel (1..8). 4 bits (16 levels) is what the
+  /// covariance descriptor needs and keeps a filtered frame under half of PCL's medium profile.
+  int voxel_color_bits = 4;
+  /// PCL octree codec profile.
+  PclOctreeProfile pcl_octree_profile = PclOctreeProfile::kMedRes;
   /// Draco: encoder speed 0 (smallest) .. 10 (fastest).
   int draco_encode_speed = 7;
   /// Draco: decoder speed 0 .. 10.
@@ -51,6 +70,11 @@ struct DecodeLimits {
   /// Largest ratio of decoded bytes (16 a point) to body bytes; guards against decompression bombs.
   /// A legitimate Draco frame sits near 5-10.
   std::uint32_t max_expansion_ratio = 256;
+  /// PCL's octree decoder hangs, crashes or allocates without bound on crafted input, so it runs in
+  /// a forked child process with this wall-clock limit and a memory limit (`pcl_octree_memory_mb`
+  /// above the parent's size); a child that overruns either is killed and the frame is corrupt.
+  std::uint32_t pcl_octree_timeout_ms = 2000;
+  std::uint32_t pcl_octree_memory_mb = 512;
 };
 
 /// Encodes `cloud` as header + body. Non-finite points are an error (kNonFinitePoint): filter
