@@ -5,7 +5,7 @@
 #include <string>
 
 #include "plane_fit.h"
-#include "voxel_index_map.h"
+#include "voxel_block_grid.h"
 
 namespace pointcull {
 namespace {
@@ -26,9 +26,6 @@ Status ValidateFilterOptions(const FilterOptions& o) {
   if (o.range_enabled && !(o.min_range_m >= 0 && o.max_range_m > o.min_range_m)) {
     return bad("range must satisfy 0 <= min_range_m < max_range_m");
   }
-  if (o.outlier_enabled && !(o.outlier_cell_m >= o.voxel_size_m)) {
-    return bad("outlier_cell_m must be at least voxel_size_m");
-  }
   if (o.plane_enabled && !(o.plane_distance_m > 0 && o.plane_iterations > 0 &&
                            o.plane_sample_voxels >= 3 && o.plane_min_fraction >= 0 &&
                            o.plane_min_fraction <= 1)) {
@@ -39,11 +36,10 @@ Status ValidateFilterOptions(const FilterOptions& o) {
 
 struct FrameFilter::Impl {
   FilterOptions options;
-  detail::VoxelIndexMap voxels;
-  detail::VoxelIndexMap coarse;
+  detail::VoxelBlockGrid voxels;
   std::vector<VoxelAccumulator> acc;
-  std::vector<std::uint32_t> coarse_counts;
-  std::vector<std::uint32_t> coarse_of_voxel;
+  std::vector<std::uint32_t> block_counts;    // points per block (the outlier cell)
+  std::vector<std::uint32_t> block_of_voxel;
   std::vector<VoxelFate> fate;
   std::vector<std::uint32_t> voxel_of_point;
   std::vector<detail::WeightedPoint> centroids;
@@ -63,6 +59,8 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   const float zmin = options.min_range_m, zmax = options.max_range_m;
   voxels.Clear();
   acc.clear();
+  block_counts.clear();
+  block_of_voxel.clear();
   if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
   std::uint64_t last_key = ~0ULL;
   std::uint32_t last_index = 0;
@@ -75,6 +73,7 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   auto flush = [&] {
     if (run.count == 0) return;
     VoxelAccumulator& a = acc[last_index];
+    block_counts[block_of_voxel[last_index]] += run.count;
     a.count += run.count;
     a.sx += run.sx;
     a.sy += run.sy;
@@ -104,9 +103,9 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
       continue;
     }
     ++in_range;
-    const std::uint64_t key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(fx),
-                                                         static_cast<std::uint32_t>(fy),
-                                                         static_cast<std::uint32_t>(fz));
+    const auto ox = static_cast<std::uint32_t>(fx), oy = static_cast<std::uint32_t>(fy),
+               oz = static_cast<std::uint32_t>(fz);
+    const std::uint64_t key = detail::PackOffsetVoxelKey(ox, oy, oz);
     // Neighbouring pixels of an organized frame mostly share a voxel: they are summed in registers
     // and flushed to the voxel's accumulator when the voxel changes, so neither the hash nor a
     // store-to-load dependency through memory is paid per point.
@@ -116,8 +115,13 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
         last_index = above[column].index;
       } else {
         bool inserted = false;
-        last_index = voxels.FindOrInsert(key, inserted);
-        if (inserted) acc.push_back(VoxelAccumulator{});
+        std::uint32_t block = 0;
+        last_index = voxels.FindOrInsert(ox, oy, oz, inserted, block);
+        if (inserted) {
+          acc.push_back(VoxelAccumulator{});
+          block_of_voxel.push_back(block);
+          if (block >= block_counts.size()) block_counts.resize(block + 1, 0);
+        }
       }
       last_key = key;
     }
@@ -144,31 +148,8 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
 }
 
 void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
-  coarse.Clear();
-  coarse_counts.clear();
-  coarse_of_voxel.resize(acc.size());
-  const double inv_d = 1.0 / static_cast<double>(options.outlier_cell_m);
-  const double offset = detail::kVoxelKeyOffset;
-  std::uint64_t last_key = ~0ULL;
-  std::uint32_t cell = 0;
   for (std::size_t v = 0; v < acc.size(); ++v) {
-    const detail::WeightedPoint& c = centroids[v];
-    // Centroids lie on the voxel grid, which is in key range, so the coarse cell is too.
-    const std::uint64_t key =
-        detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(c.x * inv_d + offset),
-                                   static_cast<std::uint32_t>(c.y * inv_d + offset),
-                                   static_cast<std::uint32_t>(c.z * inv_d + offset));
-    if (key != last_key) {
-      bool inserted = false;
-      cell = coarse.FindOrInsert(key, inserted);
-      if (inserted) coarse_counts.push_back(0);
-      last_key = key;
-    }
-    coarse_counts[cell] += c.weight;
-    coarse_of_voxel[v] = cell;
-  }
-  for (std::size_t v = 0; v < acc.size(); ++v) {
-    if (coarse_counts[coarse_of_voxel[v]] < options.outlier_min_points) {
+    if (block_counts[block_of_voxel[v]] < options.outlier_min_points) {
       fate[v] = VoxelFate::kOutlier;
       stats.outlier_points += acc[v].count;
     }

@@ -158,11 +158,11 @@ void CodecTable(const Args& a) {
 }
 
 void QualityTable(const Args& a) {
-  std::printf("\n== Filter quality on mOSD learn scenes (range 0.5-3.5 m; counted before downsampling) ==\n");
+  std::printf("\n== Filter quality on mOSD learn scenes (range 0.4-3.5 m; counted before downsampling) ==\n");
   std::printf("%-10s %8s %8s %9s %8s %9s %8s\n", "scene", "objects", "obj_pts", "obj_kept%",
               "table_pts", "table_rm%", "plane");
   FilterOptions options;
-  options.min_range_m = 0.5F;
+  options.min_range_m = 0.4F;  // mOSD depths start at 0.46 m (learn28), below the Xtion range
   FrameFilter filter(options);
   std::vector<double> survival;
   double worst_table = 100;

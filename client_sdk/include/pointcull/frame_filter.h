@@ -8,8 +8,8 @@
 ///
 /// Why not stock PCL: PassThrough -> StatisticalOutlierRemoval -> SACSegmentation -> VoxelGrid takes
 /// 290-780 ms on a VGA frame (SOR alone 285-610 ms). This filter bins the frame once into 1 cm
-/// voxels and does the rest on the voxels (~10-40 k instead of ~250 k points): outliers are voxels
-/// in sparsely populated coarse cells, and RANSAC scores plane hypotheses on a voxel subsample.
+/// voxels and does the rest on the voxels (~10-60 k instead of ~250 k points): outliers are voxels
+/// in sparsely populated 4x4x4-voxel blocks, and RANSAC scores plane hypotheses on a voxel sample.
 
 #include <array>
 #include <cstdint>
@@ -27,11 +27,10 @@ struct FilterOptions {
   float min_range_m = 0.8F;
   float max_range_m = 3.5F;
 
-  /// A voxel is an outlier when the coarse cell (outlier_cell_m edge, world-aligned) it falls in
-  /// holds fewer than outlier_min_points points: isolated flying pixels and speckle.
+  /// A voxel is an outlier when the world-aligned block of 4x4x4 voxels it lies in holds fewer than
+  /// outlier_min_points points: isolated flying pixels and speckle.
   bool outlier_enabled = true;
-  float outlier_cell_m = 0.03F;
-  std::uint32_t outlier_min_points = 6;
+  std::uint32_t outlier_min_points = 8;
 
   /// Dominant plane removal: voxels whose centroid lies within plane_distance_m of the best RANSAC
   /// plane are removed, when that plane holds at least plane_min_fraction of the points.
