@@ -15,14 +15,21 @@ add_executable(pointcull_unit_tests
   unit/server_config_test.cc
   unit/protocol_rules_test.cc
   unit/worker_pool_test.cc
+  unit/scene_entropy_test.cc
+  unit/entropy_parity_test.cc
+  unit/cull_policy_test.cc
+  unit/frame_filter_test.cc
+  unit/culler_test.cc
+  unit/voxel_codec_test.cc
 )
-target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support GTest::gtest_main
-  pointcull_warnings)
+target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
+  GTest::gtest_main pointcull_warnings)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(pointcull_integration_tests
   integration/stream_service_test.cc
   integration/server_process_test.cc
+  integration/filter_quality_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_health_check
@@ -34,3 +41,12 @@ add_dependencies(pointcull_integration_tests pointcull-server pointcull-health)
 
 gtest_discover_tests(pointcull_integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 300)
+
+# The example robot program builds against the installed SDK (find_package(PointCull)).
+# It streams a synthetic frame the simulator writes, so it needs no outside data.
+add_executable(pointcull_write_test_frame support/write_test_frame_main.cc)
+target_link_libraries(pointcull_write_test_frame PRIVATE pointcull::sim pointcull_warnings)
+add_test(NAME SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk
+  COMMAND bash -c "$<TARGET_FILE:pointcull_write_test_frame> $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd && ${CMAKE_CURRENT_SOURCE_DIR}/integration/sdk_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd")
+set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTIES
+  LABELS integration TIMEOUT 300 PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1")

@@ -114,6 +114,9 @@ class RangeDecoder {
 
   /// Bytes read beyond the end of the input (a well-formed stream needs none).
   std::size_t overrun() const { return overrun_; }
+  /// True when decoding consumed the input exactly: the decoder reads one byte for each byte the
+  /// encoder wrote, so anything else is a truncated or padded stream.
+  bool ConsumedExactly() const { return overrun_ == 0 && pos_ == in_.size(); }
 
  private:
   std::uint32_t NextByte() {

@@ -300,7 +300,10 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
     pt.b = ExpandColour(previous[2], color_bits);
     pt.a = 255;
   }
-  if (dec.overrun() > 8) return Status(ErrorCode::kTruncated, "voxel stream ends early");
+  if (dec.overrun() > 0) return Status(ErrorCode::kTruncated, "voxel stream ends early");
+  if (!dec.ConsumedExactly()) {
+    return Status(ErrorCode::kCorrupt, "voxel stream has bytes after its last symbol");
+  }
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;
   return Status();

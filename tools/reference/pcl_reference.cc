@@ -10,6 +10,7 @@
 #include <pcl/point_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -44,10 +45,14 @@ double OctreeEntropy(const PointCloud& cloud, double resolution, std::uint32_t* 
   pcl::PointXYZRGB lo, hi;
   pcl::getMinMax3D(*pcl_cloud, lo, hi);
   pcl::octree::OctreePointCloudPointVector<pcl::PointXYZRGB> octree(resolution);
-  // Snap the box outward to multiples of the resolution: leaf k then spans [k r, (k+1) r).
+  // Start the box on multiples of the resolution, so leaf k spans [k r, (k+1) r), and make it a cube
+  // of exactly 2^depth leaves: PCL pads any other box equally on both sides, which would move the
+  // origin off the grid again.
   auto down = [&](float v) { return std::floor(v / resolution) * resolution; };
-  auto up = [&](float v) { return (std::floor(v / resolution) + 1) * resolution; };
-  octree.defineBoundingBox(down(lo.x), down(lo.y), down(lo.z), up(hi.x), up(hi.y), up(hi.z));
+  const double x0 = down(lo.x), y0 = down(lo.y), z0 = down(lo.z);
+  const double extent = std::max({hi.x - x0, hi.y - y0, hi.z - z0}) / resolution + 1.0;
+  const double side = std::exp2(std::ceil(std::log2(extent))) * resolution;
+  octree.defineBoundingBox(x0, y0, z0, x0 + side, y0 + side, z0 + side);
   octree.setInputCloud(pcl_cloud);
   octree.addPointsFromInputCloud();
   return EntropyOfOctree(octree, leaf_count);

@@ -1,6 +1,7 @@
-// pointcull-stream: streams frames to a pointcull-server and prints every result. Frames come from
-// PCD files (--pcd, repeatable) or from the synthetic tabletop. Used by the README's demo until
-// the SDK session takes its place.
+// pointcull-stream: a robot in a loop. Each frame (PCD files given with --pcd, or the synthetic
+// tabletop) goes through the SDK's culler; frames it sends are streamed to a pointcull-server, and
+// the server's results and threshold updates are printed (updates are applied to the culler). Used
+// by the README's demo until the SDK session takes its place.
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "pointcull/codec.h"
+#include "pointcull/culler.h"
 #include "pointcull/pcd_io.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "pointcull/version.h"
@@ -23,15 +25,15 @@ struct Args {
   std::string target = "127.0.0.1:50051";
   std::string robot_id = "demo-robot";
   int frames = 10;
-  pointcull::Codec codec = pointcull::Codec::kDraco;
+  pointcull::Codec codec = pointcull::Codec::kVoxel;
   std::vector<std::string> pcd_files;
 };
 
 void Usage() {
-  std::cout << "usage: pointcull-stream [--target host:port] [--frames N] [--codec draco|raw]\n"
+  std::cout << "usage: pointcull-stream [--target host:port] [--frames N] [--codec voxel|draco|raw]\n"
                "                        [--robot-id ID] [--pcd FILE ...]\n"
-               "Streams N frames (the synthetic tabletop, or the given PCD files in turn) on one\n"
-               "session and prints each result.\n";
+               "Culls N frames (the synthetic tabletop, or the given PCD files in turn), streams\n"
+               "the ones the culler sends on one session and prints each result.\n";
 }
 
 bool Parse(int argc, char** argv, Args& a) {
@@ -70,14 +72,13 @@ pointcull::Result<pointcull::PointCloud> FrameCloud(const Args& a, int index) {
   if (a.pcd_files.empty()) {
     return pointcull::sim::MakeSyntheticTabletop(index, pointcull::sim::SyntheticSceneOptions{});
   }
-  auto cloud = pointcull::LoadPcd(a.pcd_files[static_cast<std::size_t>(index) % a.pcd_files.size()]);
-  if (!cloud.ok()) return cloud.status();
-  return pointcull::RemoveNonFinite(*cloud);
+  return pointcull::LoadPcd(a.pcd_files[static_cast<std::size_t>(index) % a.pcd_files.size()]);
 }
 
-void PrintResult(const pointcull::v1::FrameResult& r, std::size_t payload_bytes) {
-  std::cout << "frame " << std::setw(3) << r.sequence() << "  payload " << std::setw(8)
-            << payload_bytes << " B  decoded " << std::setw(7) << r.decoded_point_count()
+void PrintResult(const pointcull::v1::FrameResult& r, std::size_t payload_bytes, double entropy) {
+  std::cout << "frame " << std::setw(3) << r.sequence() << "  sent     H " << std::fixed
+            << std::setprecision(4) << entropy << "  payload " << std::setw(6) << payload_bytes
+            << " B  decoded " << std::setw(6) << r.decoded_point_count()
             << " pts  decode " << std::setw(6) << r.timings().decode_us() << " us  total "
             << std::setw(6) << r.timings().total_us() << " us  objects " << r.objects_size();
   if (r.has_error()) {
@@ -112,6 +113,14 @@ int main(int argc, char** argv) {
             << response.accepted().replica_id() << ", threshold "
             << response.accepted().entropy_threshold() << "\n";
 
+  pointcull::CullerOptions culler_options;
+  culler_options.encode.codec = a.codec;
+  culler_options.policy.initial_threshold = response.accepted().entropy_threshold();
+  auto culler = pointcull::Culler::Create(culler_options);
+  if (!culler.ok()) {
+    std::cerr << "pointcull-stream: " << culler.status().ToString() << "\n";
+    return 1;
+  }
   int errors = 0;
   for (int i = 0; i < a.frames; ++i) {
     auto cloud = FrameCloud(a, i);
@@ -119,29 +128,40 @@ int main(int argc, char** argv) {
       std::cerr << "pointcull-stream: " << cloud.status().ToString() << "\n";
       return 1;
     }
-    pointcull::EncodeOptions options;
-    options.codec = a.codec;
-    auto payload = pointcull::EncodePayload(*cloud, options);
-    if (!payload.ok()) {
-      std::cerr << "pointcull-stream: encode: " << payload.status().ToString() << "\n";
+    const std::uint64_t sequence = static_cast<std::uint64_t>(i) + 1;
+    pointcull::CullResult culled = (*culler)->Process(*cloud, std::chrono::steady_clock::now());
+    if (culled.outcome == pointcull::CullOutcome::kError) {
+      std::cerr << "pointcull-stream: " << culled.error.ToString() << "\n";
       return 1;
+    }
+    if (culled.outcome == pointcull::CullOutcome::kCulled) {
+      std::cout << "frame " << std::setw(3) << sequence << "  culled   H " << std::fixed
+                << std::setprecision(4) << culled.entropy << "  (threshold " << culled.threshold
+                << ")\n";
+      continue;
     }
     pointcull::v1::StreamRequest req;
     pointcull::v1::Frame* f = req.mutable_frame();
-    f->set_sequence(static_cast<std::uint64_t>(i) + 1);
+    f->set_sequence(sequence);
     f->set_codec(static_cast<pointcull::v1::Codec>(a.codec));
-    f->set_payload(payload->data(), payload->size());
-    f->set_point_count(static_cast<std::uint32_t>(cloud->size()));
-    f->set_raw_bytes(cloud->RawBytes());
+    f->set_payload(culled.payload.data(), culled.payload.size());
+    f->set_point_count(culled.point_count);
+    f->set_scene_entropy(culled.entropy);
+    f->set_raw_bytes(culled.raw_bytes);
+    f->set_culled_frames_since_last(culled.culled_frames_since_last);
+    f->set_culled_raw_bytes_since_last(culled.culled_raw_bytes_since_last);
+    f->set_forced(culled.forced);
     if (!stream->Write(req)) break;
-    // Lock-step: read until this frame's result, printing threshold updates on the way.
+    // Lock-step: read until this frame's result; threshold updates go to the culler on the way.
     while (stream->Read(&response)) {
       if (response.has_threshold_update()) {
-        std::cout << "threshold -> " << response.threshold_update().threshold() << "\n";
+        const double t = response.threshold_update().threshold();
+        (*culler)->SetThreshold(t);
+        std::cout << "           threshold -> " << t << "\n";
         continue;
       }
       if (response.has_result()) {
-        PrintResult(response.result(), payload->size());
+        PrintResult(response.result(), culled.payload.size(), culled.entropy);
         errors += response.result().has_error() ? 1 : 0;
         break;
       }
@@ -154,6 +174,11 @@ int main(int argc, char** argv) {
               << status.error_message() << "\n";
     return 1;
   }
-  std::cout << a.frames << " frames sent, " << errors << " frame errors\n";
+  const pointcull::CullerCounters c = (*culler)->counters();
+  std::cout << "captured " << c.captured << ", sent " << c.sent << ", culled " << c.culled
+            << "; raw " << c.raw_bytes << " B, on the wire " << c.wire_bytes << " B ("
+            << std::setprecision(0)
+            << (c.wire_bytes ? static_cast<double>(c.raw_bytes) / c.wire_bytes : 0.0)
+            << "x fewer); " << errors << " frame errors\n";
   return errors == 0 ? 0 : 1;
 }
