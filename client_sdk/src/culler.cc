@@ -1,20 +1,13 @@
 #include "pointcull/culler.h"
 
+#include "pointcull/detail/micros.h"
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
 
 namespace pointcull {
-namespace {
-
-std::uint32_t MicrosSince(std::chrono::steady_clock::time_point start) {
-  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
-  return static_cast<std::uint32_t>(std::clamp<long long>(us, 0, UINT32_MAX));
-}
-
-}  // namespace
+using detail::MicrosSince;
 
 Result<std::unique_ptr<Culler>> Culler::Create(const CullerOptions& options) {
   if (Status s = ValidateFilterOptions(options.filter); !s.ok()) return s;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "plane_fit.h"
+#include "pointcull/detail/micros.h"
 #include "voxel_block_grid.h"
 
 namespace pointcull {
@@ -211,19 +212,16 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.stats = FilterStats{};
   out.stats.input_points = static_cast<std::uint32_t>(frame.points.size());
   using Clock = std::chrono::steady_clock;
-  auto us_since = [](Clock::time_point t) {
-    return static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t).count());
-  };
+  using detail::MicrosSince;
   auto t = Clock::now();
   s.Bin(frame, kept_mask != nullptr, out.stats);
-  out.stats.bin_us = us_since(t);
+  out.stats.bin_us = MicrosSince(t);
   t = Clock::now();
   if (s.options.outlier_enabled) s.RemoveOutliers(out.stats);
-  out.stats.outlier_us = us_since(t);
+  out.stats.outlier_us = MicrosSince(t);
   t = Clock::now();
   if (s.options.plane_enabled) s.RemovePlane(out.stats);
-  out.stats.plane_us = us_since(t);
+  out.stats.plane_us = MicrosSince(t);
   t = Clock::now();
 
   out.cloud.points.clear();
@@ -245,7 +243,7 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.stats.kept_voxels = static_cast<std::uint32_t>(out.voxel_counts.size());
   out.cloud.width = out.stats.kept_voxels;
   out.cloud.height = 1;
-  out.stats.output_us = us_since(t);
+  out.stats.output_us = MicrosSince(t);
 
   if (kept_mask != nullptr) {
     kept_mask->assign(frame.points.size(), 0);

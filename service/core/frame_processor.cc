@@ -5,19 +5,11 @@
 #include <exception>
 #include <span>
 
+#include "pointcull/detail/micros.h"
 #include "pointcull/payload_header.h"
 
 namespace pointcull::service {
-namespace {
-
-std::uint32_t MicrosSince(std::chrono::steady_clock::time_point start) {
-  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
-  return static_cast<std::uint32_t>(std::clamp<long long>(us, 0, UINT32_MAX));
-}
-
-}  // namespace
+using detail::MicrosSince;
 
 FrameProcessor::FrameProcessor(FrameProcessorOptions options) : options_(std::move(options)) {}
 

@@ -4,17 +4,14 @@
 #include <exception>
 #include <string>
 
+#include "pointcull/detail/micros.h"
 #include "service/grpc/protocol_rules.h"
 #include "service/grpc/status_mapping.h"
 
 namespace pointcull::service {
 namespace {
 
-std::uint32_t MicrosBetween(std::chrono::steady_clock::time_point a,
-                            std::chrono::steady_clock::time_point b) {
-  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(b - a).count();
-  return static_cast<std::uint32_t>(std::clamp<long long>(us, 0, UINT32_MAX));
-}
+using detail::MicrosBetween;
 
 void SetVec3(v1::Vec3* v, const std::array<float, 3>& a) {
   v->set_x(a[0]);
