@@ -43,6 +43,20 @@ Setter Unsigned(T ServerConfig::*field, const char* flag, T min_value) {
   };
 }
 
+Status SetCodecs(ServerConfig& c, const std::string& v) {
+  std::vector<Codec> codecs;
+  std::stringstream in(v);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    auto codec = ParseCodec(name.c_str());
+    if (!codec.ok()) return Bad("codecs", v, "a comma-separated list of raw, draco, voxel, pcl_octree");
+    codecs.push_back(*codec);
+  }
+  if (codecs.empty()) return Bad("codecs", v, "a non-empty codec list");
+  c.codecs = std::move(codecs);
+  return Status();
+}
+
 Setter Double(double ServerConfig::*field, const char* flag) {
   return [field, flag](ServerConfig& c, const std::string& v) {
     std::istringstream in(v);
@@ -77,6 +91,7 @@ const std::vector<Option>& Options() {
        Unsigned<std::uint32_t>(&ServerConfig::max_in_flight_frames, "max-in-flight", 1)},
       {"max-expansion", "POINTCULL_MAX_EXPANSION", "decoded/payload size ratio limit",
        Unsigned<std::uint32_t>(&ServerConfig::max_expansion_ratio, "max-expansion", 1)},
+      {"codecs", "POINTCULL_CODECS", "codecs to decode (voxel,draco,raw,pcl_octree)", SetCodecs},
       {"shutdown-grace", "POINTCULL_SHUTDOWN_GRACE", "seconds SIGTERM waits for streams",
        Double(&ServerConfig::shutdown_grace_seconds, "shutdown-grace")},
       {"threshold-initial", "POINTCULL_THRESHOLD_INITIAL", "entropy threshold of new sessions",

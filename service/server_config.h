@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pointcull/codec.h"
 #include "pointcull/status.h"
 
 namespace pointcull::service {
@@ -27,6 +28,8 @@ struct ServerConfig {
   std::uint32_t max_points_per_frame = 500000;
   std::uint32_t max_in_flight_frames = 8;
   std::uint32_t max_expansion_ratio = 256;
+  /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.
+  std::vector<Codec> codecs = {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree};
   double shutdown_grace_seconds = 10.0;
   /// Algorithm 2: start value for new sessions, step per cluster, ceiling.
   double threshold_initial = 0.02;

@@ -40,6 +40,7 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   o.limits.max_points = config.max_points_per_frame;
   o.limits.max_payload_bytes = config.max_message_bytes;
   o.limits.max_expansion_ratio = config.max_expansion_ratio;
+  o.codecs = config.codecs;
   return o;
 }
 

@@ -27,9 +27,6 @@ bool IsValidSessionId(const std::string& id) {
 
 }  // namespace
 
-bool ServerDecodes(v1::Codec codec) {
-  return codec == v1::CODEC_RAW || codec == v1::CODEC_DRACO || codec == v1::CODEC_VOXEL;
-}
 
 std::string NewSessionId() {
   thread_local std::mt19937_64 rng = [] {
@@ -63,11 +60,15 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   if (!std::isfinite(start.entropy_threshold()) || start.entropy_threshold() < 0) {
     return absl::InvalidArgumentError("SessionStart.entropy_threshold must be finite and >= 0");
   }
+  auto decodes = [&config](int c) {
+    return std::find(config.codecs.begin(), config.codecs.end(), static_cast<Codec>(c)) !=
+           config.codecs.end();
+  };
   if (start.supported_codecs_size() > 0 &&
-      std::none_of(start.supported_codecs().begin(), start.supported_codecs().end(),
-                   [](int c) { return ServerDecodes(static_cast<v1::Codec>(c)); })) {
-    return absl::InvalidArgumentError(
-        "no codec in common: this server decodes CODEC_RAW, CODEC_DRACO and CODEC_VOXEL");
+      std::none_of(start.supported_codecs().begin(), start.supported_codecs().end(), decodes)) {
+    std::string names;
+    for (Codec c : config.codecs) names += std::string(names.empty() ? "" : ", ") + CodecName(c);
+    return absl::InvalidArgumentError("no codec in common: this server decodes " + names);
   }
 
   AcceptedSession out;
@@ -86,9 +87,7 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   limits->set_max_message_bytes(config.max_message_bytes);
   limits->set_max_points_per_frame(config.max_points_per_frame);
   limits->set_max_in_flight_frames(config.max_in_flight_frames);
-  limits->add_codecs(v1::CODEC_RAW);
-  limits->add_codecs(v1::CODEC_DRACO);
-  limits->add_codecs(v1::CODEC_VOXEL);
+  for (Codec c : config.codecs) limits->add_codecs(static_cast<v1::Codec>(c));
 
   v1::ThresholdPolicy* policy = a.mutable_threshold_policy();
   policy->set_delta(config.threshold_delta);

@@ -35,8 +35,6 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
 /// unspecified or unknown codec or a sequence that does not increase.
 absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence);
 
-/// Codecs this server decodes.
-bool ServerDecodes(v1::Codec codec);
 
 /// 32 lower-case hex characters from a CSPRNG-seeded generator.
 std::string NewSessionId();

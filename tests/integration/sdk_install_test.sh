@@ -11,6 +11,8 @@ cmake -S "$source_dir/client_sdk/examples/robot_stream" -B "$scratch/build" -G N
   -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$scratch/build" >/dev/null
 # The example must not have picked up the build tree: it links the installed library.
-ldd "$scratch/build/robot_cull" | grep -q "$scratch/prefix" || {
-  echo "robot_cull is not linked against the installed SDK"; ldd "$scratch/build/robot_cull"; exit 1; }
+libs=$(ldd "$scratch/build/robot_cull")  # not piped into grep -q: SIGPIPE would fail the pipeline
+if [[ "$libs" != *"$scratch/prefix/lib/libpointcull_client_sdk"* ]]; then
+  echo "robot_cull is not linked against the installed SDK:"; echo "$libs"; exit 1
+fi
 "$scratch/build/robot_cull" "$frame" "$frame"

@@ -72,7 +72,7 @@ TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
     auto cloud = LoadPcd(DataPath(file));
     ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
     const PointCloud finite = RemoveNonFinite(*cloud);
-    for (Codec codec : {Codec::kDraco, Codec::kRaw}) {
+    for (Codec codec : {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree}) {
       ++sequence;
       ASSERT_TRUE(stream.SendFrame(sequence, codec, Encode(finite, codec),
                                    static_cast<std::uint32_t>(finite.size())));
@@ -246,12 +246,12 @@ INSTANTIATE_TEST_SUITE_P(
                      v1::FRAME_ERROR_CORRUPT},
         BadFrameCase{"CodecDisagreesWithHeader", [](auto&, Codec& c, auto&) { c = Codec::kDraco; },
                      v1::FRAME_ERROR_CODEC_MISMATCH},
-        BadFrameCase{"CodecNotEnabled",
+        BadFrameCase{"PclOctreeHeaderOnARawBody",
                      [](auto& p, Codec& c, auto&) {
                        p[5] = static_cast<std::uint8_t>(Codec::kPclOctree);
                        c = Codec::kPclOctree;
                      },
-                     v1::FRAME_ERROR_CODEC_MISMATCH},
+                     v1::FRAME_ERROR_CORRUPT},
         BadFrameCase{"DeclaredCountDisagrees", [](auto&, auto&, std::uint32_t& n) { n += 1; },
                      v1::FRAME_ERROR_POINT_COUNT_MISMATCH},
         BadFrameCase{"NaNPoint",
@@ -281,6 +281,23 @@ INSTANTIATE_TEST_SUITE_P(
                      },
                      v1::FRAME_ERROR_SIZE_LIMIT}),
     [](const auto& info) { return std::string(info.param.name); });
+
+TEST(FrameLimitsTest, ACodecThisReplicaDoesNotDecodeIsAFrameError) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.codecs = {Codec::kVoxel, Codec::kDraco};
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-raw"));
+  const PointCloud cloud = SmallCloud();
+  ASSERT_TRUE(stream.SendFrame(1, Codec::kRaw, Encode(cloud, Codec::kRaw),
+                               static_cast<std::uint32_t>(cloud.size())));
+  v1::FrameResult result;
+  ASSERT_TRUE(stream.ReadResult(&result));
+  EXPECT_EQ(result.error().code(), v1::FRAME_ERROR_CODEC_MISMATCH) << result.error().message();
+  EXPECT_NE(result.error().message().find("not enabled"), std::string::npos);
+  EXPECT_TRUE(stream.Finish().ok());
+}
 
 TEST(FrameLimitsTest, TooManyPointsIsAFrameError) {
   service::ServerConfig config = TestServer::DefaultConfig();

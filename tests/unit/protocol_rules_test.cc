@@ -71,7 +71,13 @@ TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
   expect_invalid(s, "negative threshold");
   s = ValidStart();
   s.add_supported_codecs(v1::CODEC_PCL_OCTREE);
-  expect_invalid(s, "no common codec");
+  ServerConfig no_octree;
+  no_octree.codecs = {Codec::kVoxel, Codec::kDraco};
+  auto refused = AcceptSessionStart(s, no_octree, "r", "m");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("voxel, draco"), std::string::npos);
+  EXPECT_TRUE(AcceptSessionStart(s, config, "r", "m").ok()) << "the default server decodes it";
 }
 
 TEST(ProtocolRulesTest, FrameRules) {

@@ -56,6 +56,14 @@ TEST(ServerConfigTest, ErrorsNameTheFlag) {
   EXPECT_FALSE(inconsistent.ok());
 }
 
+TEST(ServerConfigTest, CodecListIsParsedAndValidated) {
+  auto c = ParseServerConfig({"--codecs=draco,raw"}, FakeEnv({}));
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->codecs, (std::vector<Codec>{Codec::kDraco, Codec::kRaw}));
+  EXPECT_FALSE(ParseServerConfig({"--codecs=draco,zip"}, FakeEnv({})).ok());
+  EXPECT_FALSE(ParseServerConfig({"--codecs="}, FakeEnv({})).ok());
+}
+
 TEST(ServerConfigTest, HelpListsEveryFlag) {
   auto c = ParseServerConfig({"--help"}, FakeEnv({}));
   ASSERT_TRUE(c.ok());
