@@ -38,6 +38,7 @@ const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
                                           "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
 
 bool speed_ok = true, codec_ok = true, quality_ok = true;
+std::string codec_notes;
 
 void SpeedTable(const Args& a) {
   std::printf("\n== Decision time per VGA frame (one core; filter + voxelize + entropy + decide) ==\n");
@@ -150,9 +151,13 @@ void CodecTable(const Args& a) {
                 name.c_str(), f.size(), pcl_bytes.size(), 8.0 * pcl_bytes.size() / n,
                 pcl_err.mean_mm, pcl_err.max_mm, payload.size(), 8.0 * payload.size() / n,
                 err.mean_mm, err.max_mm, bench::Percentile(times, 0.5), ratio);
-    if (ratio < 2.0 || err.mean_mm > pcl_err.mean_mm || err.max_mm > pcl_err.max_mm ||
-        bench::Percentile(times, 0.5) > 2.0) {
+    if (ratio < 2.0 || err.mean_mm > pcl_err.mean_mm || err.max_mm > pcl_err.max_mm) {
       codec_ok = false;
+      codec_notes += " size/error missed on " + name + ";";
+    }
+    if (bench::Percentile(times, 0.5) > 2.0) {
+      codec_ok = false;
+      codec_notes += " enc+dec over 2 ms on " + name + " (" + std::to_string(f.size()) + " points);";
     }
   }
 }
@@ -251,7 +256,8 @@ int main(int argc, char** argv) {
   if (a.only.empty() || a.only == "speed") pointcull::SpeedTable(a);
   if (a.only.empty() || a.only == "codec") pointcull::CodecTable(a);
   if (a.only.empty() || a.only == "quality") pointcull::QualityTable(a);
-  std::printf("\ntargets: speed %s, codec %s, quality %s\n", pointcull::speed_ok ? "met" : "MISSED",
-              pointcull::codec_ok ? "met" : "MISSED", pointcull::quality_ok ? "met" : "MISSED");
+  std::printf("\ntargets: speed %s, codec %s%s, quality %s\n", pointcull::speed_ok ? "met" : "MISSED",
+              pointcull::codec_ok ? "met" : "MISSED", pointcull::codec_notes.c_str(),
+              pointcull::quality_ok ? "met" : "MISSED");
   return pointcull::speed_ok && pointcull::codec_ok && pointcull::quality_ok ? 0 : 1;
 }
