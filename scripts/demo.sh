@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The demo session end to end: installs and builds, starts pointcull-server on loopback, streams a
-# synthetic tabletop scene through a client and prints every result, then stops the server.
-# Extra arguments go to pointcull-stream (e.g. --frames 31 --codec raw, or --pcd FILE).
+# The demo session end to end: installs and builds, starts pointcull-server on loopback, and runs a
+# simulated robot's lap around object set A through the SDK's culler; the frames it sends stream to
+# the server, every result is printed, then the server stops.
+# Extra arguments go to pointcull-stream (e.g. --set C, --codec draco, or --pcd FILE ...).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -30,4 +31,4 @@ if [[ ! -s "$work/port" ]]; then
 fi
 port=$(cat "$work/port")
 echo "demo: pointcull-server on 127.0.0.1:$port"
-"$build_dir/tools/pointcull-stream" --target "127.0.0.1:$port" --frames 10 "$@"
+"$build_dir/tools/pointcull-stream" --target "127.0.0.1:$port" --set A "$@"

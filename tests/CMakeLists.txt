@@ -21,8 +21,10 @@ add_executable(pointcull_unit_tests
   unit/frame_filter_test.cc
   unit/culler_test.cc
   unit/voxel_codec_test.cc
+  unit/simulator_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
+  pointcull::sim
   GTest::gtest_main pointcull_warnings)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 

@@ -1,8 +1,20 @@
-# Tools: the quick synthetic scene, the demo stream client.
-add_library(pointcull_sim STATIC sim/synthetic_scene.cc)
+# Tools: the sensor simulator, the demo stream client, health probe, benches.
+add_library(pointcull_sim STATIC
+  sim/synthetic_scene.cc
+  sim/scene.cc
+  sim/renderer.cc
+  sim/trajectory.cc
+  sim/simulation.cc
+  sim/ground_truth.cc
+  sim/png_writer.cc
+)
 add_library(pointcull::sim ALIAS pointcull_sim)
 target_include_directories(pointcull_sim PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk PRIVATE pointcull_warnings)
+
+add_executable(pointcull-sim sim/sim_main.cc)
+target_link_libraries(pointcull-sim PRIVATE pointcull::sim pointcull_warnings)
+install(TARGETS pointcull-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(pointcull-stream stream_client/stream_client_main.cc)
 target_link_libraries(pointcull-stream PRIVATE pointcull::sim pointcull::proto pointcull_warnings)
@@ -24,3 +36,6 @@ target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk ${PCL
 
 add_executable(pointcull-filter-bench bench/filter_bench_main.cc)
 target_link_libraries(pointcull-filter-bench PRIVATE pointcull_pcl_reference pointcull_warnings)
+
+add_executable(pointcull-sim-bench bench/sim_bench_main.cc)
+target_link_libraries(pointcull-sim-bench PRIVATE pointcull::sim pointcull_warnings)

@@ -9,8 +9,8 @@ namespace pointcull::sim {
 
 /// A tabletop seen by a robot that slowly circles it: a table top, a box and a cylinder, sampled
 /// as surface points with range-dependent depth noise. Deterministic for (frame, seed).
-/// This is the quick synthetic scene of the foundation; the ray-casting sensor simulator replaces
-/// it for training and the Table I runs.
+/// A cheap, small cloud for protocol and codec tests; the ray-casting sensor simulator
+/// (simulation.h) is what training, the demo and the Table I runs use.
 struct SyntheticSceneOptions {
   int frames_per_lap = 31;
   float distance_m = 1.6F;      ///< Camera to table centre.

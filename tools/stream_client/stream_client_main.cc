@@ -17,23 +17,25 @@
 #include "pointcull/pcd_io.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "pointcull/version.h"
-#include "tools/sim/synthetic_scene.h"
+#include "tools/sim/simulation.h"
 
 namespace {
 
 struct Args {
   std::string target = "127.0.0.1:50051";
   std::string robot_id = "demo-robot";
-  int frames = 10;
+  int frames = 0;  // 0: the whole simulated lap
+  std::string set = "A";
   pointcull::Codec codec = pointcull::Codec::kVoxel;
   std::vector<std::string> pcd_files;
 };
 
 void Usage() {
-  std::cout << "usage: pointcull-stream [--target host:port] [--frames N] [--codec voxel|draco|raw]\n"
-               "                        [--robot-id ID] [--pcd FILE ...]\n"
-               "Culls N frames (the synthetic tabletop, or the given PCD files in turn), streams\n"
-               "the ones the culler sends on one session and prints each result.\n";
+  std::cout << "usage: pointcull-stream [--target host:port] [--set A|B|C] [--frames N]\n"
+               "                        [--codec voxel|draco|raw] [--robot-id ID] [--pcd FILE ...]\n"
+               "Culls the frames of a simulated robot's lap around an object set (or the given\n"
+               "PCD files in turn), streams the ones the culler sends on one session and prints\n"
+               "each result. --frames N stops (or wraps around) after N frames.\n";
 }
 
 bool Parse(int argc, char** argv, Args& a) {
@@ -50,6 +52,8 @@ bool Parse(int argc, char** argv, Args& a) {
       a.robot_id = v;
     } else if (f == "--frames" && (v = next())) {
       a.frames = std::atoi(v);
+    } else if (f == "--set" && (v = next())) {
+      a.set = v;
     } else if (f == "--pcd" && (v = next())) {
       a.pcd_files.emplace_back(v);
     } else if (f == "--codec" && (v = next())) {
@@ -65,15 +69,36 @@ bool Parse(int argc, char** argv, Args& a) {
       return false;
     }
   }
-  return a.frames > 0;
+  return a.frames >= 0 && pointcull::sim::ParseSet(a.set).has_value();
 }
 
-pointcull::Result<pointcull::PointCloud> FrameCloud(const Args& a, int index) {
-  if (a.pcd_files.empty()) {
-    return pointcull::sim::MakeSyntheticTabletop(index, pointcull::sim::SyntheticSceneOptions{});
+// Frames from PCD files in turn, or the simulated robot's test run around an object set.
+class FrameSource {
+ public:
+  explicit FrameSource(const Args& a)
+      : args_(a), capture_(pointcull::sim::TestRunCapture(*pointcull::sim::ParseSet(a.set))) {}
+
+  int count() const {
+    if (args_.frames > 0) return args_.frames;
+    return args_.pcd_files.empty() ? static_cast<int>(capture_.poses.size())
+                                   : static_cast<int>(args_.pcd_files.size());
   }
-  return pointcull::LoadPcd(a.pcd_files[static_cast<std::size_t>(index) % a.pcd_files.size()]);
-}
+
+  pointcull::Result<pointcull::PointCloud> Frame(int index) {
+    if (!args_.pcd_files.empty()) {
+      return pointcull::LoadPcd(args_.pcd_files[static_cast<std::size_t>(index) % args_.pcd_files.size()]);
+    }
+    const std::size_t k = static_cast<std::size_t>(index) % capture_.poses.size();
+    pointcull::sim::RenderCaptureFrame(renderer_, capture_, k, 1, frame_);
+    return frame_.cloud;
+  }
+
+ private:
+  const Args& args_;
+  pointcull::sim::Capture capture_;
+  pointcull::sim::Renderer renderer_;
+  pointcull::sim::SimFrame frame_;
+};
 
 void PrintResult(const pointcull::v1::FrameResult& r, std::size_t payload_bytes, double entropy) {
   std::cout << "frame " << std::setw(3) << r.sequence() << "  sent     H " << std::fixed
@@ -122,8 +147,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   int errors = 0;
-  for (int i = 0; i < a.frames; ++i) {
-    auto cloud = FrameCloud(a, i);
+  FrameSource source(a);
+  for (int i = 0; i < source.count(); ++i) {
+    auto cloud = source.Frame(i);
     if (!cloud.ok()) {
       std::cerr << "pointcull-stream: " << cloud.status().ToString() << "\n";
       return 1;
