@@ -16,7 +16,6 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
-option(POINTCULL_BUILD_TOOLS "Build the demo, bench and simulator tools" ON)
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
 
@@ -27,9 +26,7 @@ include(GNUInstallDirs)
 add_subdirectory(protos)
 add_subdirectory(client_sdk)
 add_subdirectory(service)
-if(POINTCULL_BUILD_TOOLS)
-  add_subdirectory(tools)
-endif()
+add_subdirectory(tools)  # the simulator is also what pointcull-train renders training views with
 if(POINTCULL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -2,13 +2,32 @@
 add_library(pointcull_service_core STATIC
   core/worker_pool.cc
   core/frame_processor.cc
+  core/spd_log.cc
+  core/covariance_descriptor.cc
+  core/voxel_neighbourhood.cc
+  core/segmenter.cc
+  core/normals.cc
+  core/svm_classifier.cc
+  core/svm_training.cc
+  core/tracker.cc
+  core/threshold_controller.cc
+  core/frame_pipeline.cc
+  core/training_data.cc
   server_config.cc
 )
 add_library(pointcull::service_core ALIAS pointcull_service_core)
 target_include_directories(pointcull_service_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
-  PUBLIC pointcull::client_sdk Threads::Threads
-  PRIVATE pointcull_warnings)
+  PUBLIC pointcull::client_sdk Threads::Threads Eigen3::Eigen
+  PRIVATE pointcull_warnings LibSVM::LibSVM)
+
+# The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
+set(_default_model "${CMAKE_CURRENT_SOURCE_DIR}/models/default-sim6.model")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_default_model}")
+file(READ "${_default_model}" POINTCULL_DEFAULT_MODEL_TEXT)
+configure_file(models/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
+add_library(pointcull_default_model STATIC "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
+target_include_directories(pointcull_default_model PUBLIC "${PROJECT_SOURCE_DIR}")
 
 add_library(pointcull_service_grpc STATIC
   grpc/status_mapping.cc
@@ -19,7 +38,7 @@ add_library(pointcull_service_grpc STATIC
 add_library(pointcull::service_grpc ALIAS pointcull_service_grpc)
 target_link_libraries(pointcull_service_grpc
   PUBLIC pointcull::service_core pointcull::proto gRPC::grpc++ absl::status absl::statusor
-  PRIVATE pointcull_warnings gRPC::grpc++_reflection)
+  PRIVATE pointcull_warnings gRPC::grpc++_reflection pointcull_default_model)
 
 add_library(pointcull_service_metrics STATIC metrics/metrics_endpoint.cc)
 add_library(pointcull::service_metrics ALIAS pointcull_service_metrics)
@@ -31,3 +50,7 @@ add_executable(pointcull-server main.cc)
 target_link_libraries(pointcull-server PRIVATE pointcull::service_grpc pointcull::service_metrics
   pointcull_warnings)
 install(TARGETS pointcull-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(pointcull-train train_main.cc)
+target_link_libraries(pointcull-train PRIVATE pointcull::service_core pointcull::sim pointcull_warnings)
+install(TARGETS pointcull-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

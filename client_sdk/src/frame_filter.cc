@@ -182,7 +182,7 @@ void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
       inlier_points += c.weight;
     }
   }
-  if (candidate_points == 0 ||
+  if (candidate_points == 0 || inlier_points < options.plane_min_points ||
       static_cast<double>(inlier_points) < options.plane_min_fraction * static_cast<double>(candidate_points)) {
     return;
   }

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "voxel_index_map.h"
+#include "pointcull/detail/voxel_index_map.h"
 
 namespace pointcull::detail {
 

@@ -7,13 +7,15 @@
 
 #include "pointcull/detail/micros.h"
 #include "pointcull/payload_header.h"
+#include "service/core/frame_pipeline.h"
 
 namespace pointcull::service {
 using detail::MicrosSince;
 
-FrameProcessor::FrameProcessor(FrameProcessorOptions options) : options_(std::move(options)) {}
+FrameProcessor::FrameProcessor(FrameProcessorOptions options, const FramePipeline* pipeline)
+    : options_(std::move(options)), pipeline_(pipeline) {}
 
-FrameOutcome FrameProcessor::Process(const FrameInput& input) const {
+FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* session) const {
   FrameOutcome out;
   out.sequence = input.sequence;
   const auto start = std::chrono::steady_clock::now();
@@ -37,19 +39,28 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input) const {
     out.error = Status(ErrorCode::kPointCountMismatch,
                        "frame declares " + std::to_string(input.declared_points) +
                            " points, payload header " + std::to_string(header->point_count));
-  } else {
+  }
+  Result<PointCloud> cloud = out.error;
+  if (out.error.ok()) {
     try {
-      Result<PointCloud> cloud = DecodePayload(bytes, options_.limits);
-      if (!cloud.ok()) {
-        out.error = cloud.status();
-      } else {
-        out.decoded_points = static_cast<std::uint32_t>(cloud->size());
-      }
+      cloud = DecodePayload(bytes, options_.limits);
+      if (!cloud.ok()) out.error = cloud.status();
     } catch (const std::exception& e) {
       out.error = Status(ErrorCode::kInternal, std::string("decoder threw: ") + e.what());
     }
   }
   out.times.decode_us = MicrosSince(start);
+  if (!out.error.ok()) return out;
+  out.decoded_points = static_cast<std::uint32_t>(cloud->size());
+  if (pipeline_ != nullptr && session != nullptr) {
+    try {
+      FrameAnalysis analysis = pipeline_->Analyze(*cloud, *session, out.times);
+      out.objects = std::move(analysis.objects);
+      out.step = analysis.step;
+    } catch (const std::exception& e) {
+      out.error = Status(ErrorCode::kInternal, std::string("vision pipeline failed: ") + e.what());
+    }
+  }
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "pointcull/codec.h"
 #include "pointcull/status.h"
+#include "service/core/threshold_controller.h"
 
 namespace pointcull::service {
 
@@ -50,7 +51,12 @@ struct FrameOutcome {
   std::uint32_t decoded_points = 0;
   StageTimes times;
   std::vector<DetectedObjectOut> objects;
+  /// Algorithm 2's step for this frame (before == after when nothing changed).
+  ThresholdStep step;
 };
+
+struct SessionVision;
+class FramePipeline;
 
 struct FrameProcessorOptions {
   DecodeLimits limits;
@@ -59,16 +65,20 @@ struct FrameProcessorOptions {
 };
 
 /// Decodes a frame and runs the vision pipeline on it.
-/// Thread-safety: Process() is const and may run concurrently for different frames.
+/// Thread-safety: Process() is const and may run concurrently for frames of different sessions.
 class FrameProcessor {
  public:
-  explicit FrameProcessor(FrameProcessorOptions options);
+  /// `pipeline` may be null (decode only); it must outlive the processor.
+  FrameProcessor(FrameProcessorOptions options, const FramePipeline* pipeline);
 
-  FrameOutcome Process(const FrameInput& input) const;
+  /// Decodes `input` and, when a pipeline and `session` are given, analyses it with the session's
+  /// tracker and threshold.
+  FrameOutcome Process(const FrameInput& input, SessionVision* session) const;
   const FrameProcessorOptions& options() const { return options_; }
 
  private:
   FrameProcessorOptions options_;
+  const FramePipeline* pipeline_;
 };
 
 }  // namespace pointcull::service

@@ -8,7 +8,10 @@
 #include <mutex>
 #include <thread>
 
+#include "service/core/frame_pipeline.h"
 #include "service/core/frame_processor.h"
+#include "service/core/svm_classifier.h"
+#include "service/models/default_model.h"
 #include "service/core/worker_pool.h"
 #include "service/grpc/service_context.h"
 #include "service/grpc/stream_reactor.h"
@@ -52,16 +55,26 @@ int WorkerCount(const ServerConfig& config) {
 }  // namespace
 
 struct GrpcServer::Impl {
-  explicit Impl(const ServerConfig& config)
-      : processor(ProcessorOptions(config)), pool(WorkerCount(config)) {
+  Impl(const ServerConfig& config, std::unique_ptr<SvmClassifier> model)
+      : classifier(std::move(model)),
+        pipeline(PipelineOptions{}, classifier.get()),
+        processor(ProcessorOptions(config), &pipeline),
+        pool(WorkerCount(config)) {
     context.config = config;
     context.replica_id = config.replica_id.empty() ? HostName() : config.replica_id;
+    context.model.set_model_id(classifier->model_id());
+    context.model.set_version(classifier->version());
+    for (const std::string& l : classifier->labels()) context.model.add_labels(l);
+    context.policy = ThresholdPolicyConfig{config.threshold_delta, config.threshold_initial,
+                                           config.threshold_max};
     context.processor = &processor;
     context.pool = &pool;
   }
 
   // Declaration order is destruction order in reverse: the server goes first, then the pool
   // (which drains tasks still holding reactors), then what they used.
+  std::unique_ptr<SvmClassifier> classifier;
+  FramePipeline pipeline;
   FrameProcessor processor;
   ServiceContext context;
   WorkerPool pool;
@@ -79,7 +92,15 @@ GrpcServer::~GrpcServer() {
 }
 
 absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig& config) {
-  auto impl = std::make_unique<Impl>(config);
+  auto model = config.model_path.empty() ? SvmClassifier::Parse(DefaultModelText())
+                                          : SvmClassifier::Load(config.model_path);
+  if (!model.ok()) {
+    return absl::FailedPreconditionError("cannot use model " +
+                                         (config.model_path.empty() ? std::string("(built-in)")
+                                                                    : config.model_path) +
+                                         ": " + model.status().message());
+  }
+  auto impl = std::make_unique<Impl>(config, std::move(model).value());
   impl->service = std::make_unique<ClassifierService>(impl->context);
 
   grpc::EnableDefaultHealthCheckService(true);

@@ -46,7 +46,7 @@ std::string NewSessionId() {
 absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
                                                    const ServerConfig& config,
                                                    const std::string& replica_id,
-                                                   const std::string& model_id) {
+                                                   const v1::ModelInfo& model) {
   if (!IsValidRobotId(start.robot_id())) {
     return absl::InvalidArgumentError(
         "SessionStart.robot_id must be 1-128 printable characters without spaces");
@@ -94,7 +94,7 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   policy->set_initial(config.threshold_initial);
   policy->set_max(config.threshold_max);
 
-  a.mutable_model()->set_model_id(model_id);
+  *a.mutable_model() = model;
   a.set_server_version(POINTCULL_VERSION_STRING);
   a.set_replica_id(replica_id);
   return out;

@@ -29,7 +29,7 @@ struct AcceptedSession {
 absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
                                                    const ServerConfig& config,
                                                    const std::string& replica_id,
-                                                   const std::string& model_id);
+                                                   const v1::ModelInfo& model);
 
 /// Checks a frame message against the stream's state before it is queued: INVALID_ARGUMENT for an
 /// unspecified or unknown codec or a sequence that does not increase.

@@ -3,6 +3,9 @@
 
 #include <string>
 
+#include "pointcull/v1/classifier.pb.h"
+
+#include "service/core/frame_pipeline.h"
 #include "service/core/frame_processor.h"
 #include "service/core/worker_pool.h"
 #include "service/server_config.h"
@@ -13,7 +16,10 @@ namespace pointcull::service {
 struct ServiceContext {
   ServerConfig config;
   std::string replica_id;
-  std::string model_id;
+  /// The loaded model as SessionAccepted reports it.
+  v1::ModelInfo model;
+  ThresholdPolicyConfig policy;
+  TrackerOptions tracker;
   const FrameProcessor* processor = nullptr;
   WorkerPool* pool = nullptr;
 };

@@ -56,7 +56,7 @@ void StreamReactor::HandleRequestLocked() {
       absl::StatusOr<AcceptedSession> session;
       try {
         session = AcceptSessionStart(request->start(), context_.config, context_.replica_id,
-                                     context_.model_id);
+                                     context_.model);
       } catch (const std::exception& e) {
         session = absl::InternalError(std::string("session start failed: ") + e.what());
       }
@@ -66,6 +66,7 @@ void StreamReactor::HandleRequestLocked() {
       }
       started_ = true;
       threshold_ = session->accepted.entropy_threshold();
+      vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
       v1::StreamResponse accepted;
       *accepted.mutable_accepted() = session->accepted;
       EnqueueLocked(std::move(accepted));
@@ -117,8 +118,9 @@ void StreamReactor::SubmitNextLocked() {
   auto frame = std::make_shared<PendingFrame>(std::move(pending_.front()));
   pending_.pop_front();
   const FrameProcessor* processor = context_.processor;
+  SessionVision* vision = vision_.get();
   // The pool task owns the request; `this` stays alive until OnProcessed clears processing_.
-  context_.pool->Submit([this, processor, frame] {
+  context_.pool->Submit([this, processor, vision, frame] {
     const auto started = std::chrono::steady_clock::now();
     const v1::Frame& f = frame->request->frame();
     FrameInput input;
@@ -128,7 +130,7 @@ void StreamReactor::SubmitNextLocked() {
     input.declared_points = f.point_count();
     FrameOutcome outcome;
     try {
-      outcome = processor->Process(input);
+      outcome = processor->Process(input, vision);
     } catch (const std::exception& e) {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kInternal, std::string("processing failed: ") + e.what());
@@ -153,6 +155,7 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         v1::FrameResult* r = response.mutable_result();
         r->set_sequence(outcome.sequence);
         r->set_decoded_point_count(outcome.decoded_points);
+        if (outcome.error.ok()) threshold_ = outcome.step.after;
         r->set_entropy_threshold(threshold_);
         if (!outcome.error.ok()) {
           r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
@@ -179,6 +182,19 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         t->set_track_us(outcome.times.track_us);
         t->set_total_us(MicrosBetween(arrived, std::chrono::steady_clock::now()));
         EnqueueLocked(std::move(response));
+        if (outcome.error.ok() && outcome.step.changed()) {
+          v1::StreamResponse update;
+          v1::ThresholdUpdate* u = update.mutable_threshold_update();
+          u->set_threshold(outcome.step.after);
+          u->set_previous_threshold(outcome.step.before);
+          u->set_reason(outcome.step.mismatches > outcome.step.matches
+                            ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
+                            : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
+          u->set_caused_by_sequence(outcome.sequence);
+          u->set_mismatches(outcome.step.mismatches);
+          u->set_matches(outcome.step.matches);
+          EnqueueLocked(std::move(update));
+        }
       }
       SubmitNextLocked();
       AdvanceLocked(actions);

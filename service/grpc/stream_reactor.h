@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "pointcull/v1/classifier.grpc.pb.h"
+#include "service/core/frame_pipeline.h"
 #include "service/core/frame_processor.h"
 #include "service/grpc/service_context.h"
 
@@ -70,6 +71,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool started_ = false;
   std::uint64_t last_sequence_ = 0;
   double threshold_ = 0.0;
+  // The session's tracker and Algorithm 2 state; touched only by the frame on the pool (frames of
+  // a session are processed one at a time).
+  std::unique_ptr<SessionVision> vision_;
   std::deque<PendingFrame> pending_;
   bool processing_ = false;
   std::deque<v1::StreamResponse> writes_;  // front is in flight when write_in_flight_

@@ -8,6 +8,13 @@
 namespace pointcull::service {
 namespace {
 
+v1::ModelInfo Model(const std::string& id) {
+  v1::ModelInfo m;
+  m.set_model_id(id);
+  m.add_labels("box");
+  return m;
+}
+
 v1::SessionStart ValidStart() {
   v1::SessionStart s;
   s.set_robot_id("robot-7");
@@ -17,7 +24,7 @@ v1::SessionStart ValidStart() {
 
 TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
   ServerConfig config;
-  auto a = AcceptSessionStart(ValidStart(), config, "replica-a", "model-x");
+  auto a = AcceptSessionStart(ValidStart(), config, "replica-a", Model("model-x"));
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_EQ(a->accepted.session_id().size(), 32U);
   EXPECT_FALSE(a->accepted.resumed());
@@ -25,6 +32,7 @@ TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
   EXPECT_TRUE(a->threshold_changed);
   EXPECT_EQ(a->accepted.replica_id(), "replica-a");
   EXPECT_EQ(a->accepted.model().model_id(), "model-x");
+  EXPECT_EQ(a->accepted.model().labels(0), "box");
   EXPECT_DOUBLE_EQ(a->accepted.threshold_policy().delta(), config.threshold_delta);
   EXPECT_EQ(a->accepted.limits().max_points_per_frame(), config.max_points_per_frame);
 }
@@ -34,7 +42,7 @@ TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
   v1::SessionStart s = ValidStart();
   s.set_session_id("0123456789abcdef0123456789abcdef");
   s.set_entropy_threshold(0.07);
-  auto a = AcceptSessionStart(s, config, "r", "m");
+  auto a = AcceptSessionStart(s, config, "r", Model("m"));
   ASSERT_TRUE(a.ok());
   EXPECT_TRUE(a->accepted.resumed());
   EXPECT_EQ(a->accepted.session_id(), s.session_id());
@@ -42,7 +50,7 @@ TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
   EXPECT_FALSE(a->threshold_changed);
 
   s.set_entropy_threshold(5.0);
-  auto clamped = AcceptSessionStart(s, config, "r", "m");
+  auto clamped = AcceptSessionStart(s, config, "r", Model("m"));
   ASSERT_TRUE(clamped.ok());
   EXPECT_DOUBLE_EQ(clamped->accepted.entropy_threshold(), config.threshold_max);
 }
@@ -50,7 +58,7 @@ TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
 TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
   ServerConfig config;
   auto expect_invalid = [&](v1::SessionStart s, const char* why) {
-    auto a = AcceptSessionStart(s, config, "r", "m");
+    auto a = AcceptSessionStart(s, config, "r", Model("m"));
     ASSERT_FALSE(a.ok()) << why;
     EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument) << why;
   };
@@ -73,11 +81,11 @@ TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
   s.add_supported_codecs(v1::CODEC_PCL_OCTREE);
   ServerConfig no_octree;
   no_octree.codecs = {Codec::kVoxel, Codec::kDraco};
-  auto refused = AcceptSessionStart(s, no_octree, "r", "m");
+  auto refused = AcceptSessionStart(s, no_octree, "r", Model("m"));
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(refused.status().message().find("voxel, draco"), std::string::npos);
-  EXPECT_TRUE(AcceptSessionStart(s, config, "r", "m").ok()) << "the default server decodes it";
+  EXPECT_TRUE(AcceptSessionStart(s, config, "r", Model("m")).ok()) << "the default server decodes it";
 }
 
 TEST(ProtocolRulesTest, FrameRules) {

@@ -104,8 +104,12 @@ void PrintResult(const pointcull::v1::FrameResult& r, std::size_t payload_bytes,
   std::cout << "frame " << std::setw(3) << r.sequence() << "  sent     H " << std::fixed
             << std::setprecision(4) << entropy << "  payload " << std::setw(6) << payload_bytes
             << " B  decoded " << std::setw(6) << r.decoded_point_count()
-            << " pts  decode " << std::setw(6) << r.timings().decode_us() << " us  total "
-            << std::setw(6) << r.timings().total_us() << " us  objects " << r.objects_size();
+            << " pts  server " << std::setw(5) << r.timings().total_us() << " us ";
+  for (const auto& o : r.objects()) {
+    std::cout << " [" << o.track_id() << " " << o.label() << " " << std::setprecision(2)
+              << o.confidence() << "]";
+  }
+  std::cout << std::setprecision(4);
   if (r.has_error()) {
     std::cout << "  ERROR " << pointcull::v1::FrameErrorCode_Name(r.error().code()) << ": "
               << r.error().message();
@@ -194,6 +198,12 @@ int main(int argc, char** argv) {
     }
   }
   stream->WritesDone();
+  while (stream->Read(&response)) {  // what the server still had to say (a last update)
+    if (response.has_threshold_update()) {
+      (*culler)->SetThreshold(response.threshold_update().threshold());
+      std::cout << "           threshold -> " << response.threshold_update().threshold() << "\n";
+    }
+  }
   grpc::Status status = stream->Finish();
   if (!status.ok()) {
     std::cerr << "pointcull-stream: stream ended with " << status.error_code() << ": "

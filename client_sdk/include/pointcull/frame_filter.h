@@ -39,6 +39,9 @@ struct FilterOptions {
   int plane_iterations = 150;
   std::uint32_t plane_sample_voxels = 3000;
   float plane_min_fraction = 0.05F;
+  /// ... and at least this many points (a server re-checking a frame the robot already cleaned
+  /// sets it so that an object's face is never taken for the floor).
+  std::uint32_t plane_min_points = 0;
   std::uint64_t plane_seed = 0x5eed;
 
   /// Edge of the world-aligned voxels (origin at 0), metres. Also the entropy grid.

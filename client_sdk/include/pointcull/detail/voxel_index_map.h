@@ -1,6 +1,7 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_VOXEL_INDEX_MAP_H_
-#define POINTCULL_CLIENT_SDK_SRC_VOXEL_INDEX_MAP_H_
+#ifndef POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_
+#define POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_
 
+// Not public API (shared by the SDK filter and the service's neighbour search).
 // An open-addressing hash map from packed voxel keys to dense indices, cleared in O(1) between
 // frames by a generation stamp. It replaces std::unordered_map on the per-point hot path, where the
 // node allocations and pointer chasing cost more than the rest of the filter.
@@ -114,4 +115,4 @@ class VoxelIndexMap {
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_VOXEL_INDEX_MAP_H_
+#endif  // POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_

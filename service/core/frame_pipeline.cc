@@ -1,0 +1,128 @@
+#include "service/core/frame_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "pointcull/detail/micros.h"
+#include "service/core/normals.h"
+
+namespace pointcull::service {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::MicrosSince;
+
+FilterOptions LeftoverPlaneFilter(float voxel) {
+  FilterOptions f;
+  f.range_enabled = false;
+  f.outlier_enabled = false;
+  f.plane_enabled = true;
+  f.plane_min_fraction = 0.3F;
+  f.plane_min_points = 2000;
+  f.voxel_size_m = voxel;
+  return f;
+}
+
+}  // namespace
+
+FramePipeline::FramePipeline(const PipelineOptions& options, const SvmClassifier* classifier)
+    : options_(options), classifier_(classifier) {}
+
+FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
+                                                     StageTimes* times) const {
+  StageTimes local;
+  StageTimes& t = times ? *times : local;
+  DescribedFrame out;
+  auto start = Clock::now();
+  if (options_.remove_leftover_plane && input.size() >= 2000) {
+    FrameFilter filter(LeftoverPlaneFilter(options_.voxel_size_m));
+    FilteredFrame cleaned;
+    filter.Apply(input, cleaned);
+    if (cleaned.stats.plane_found) {
+      out.plane_removed = true;
+      out.cleaned = std::move(cleaned.cloud);
+    }
+  }
+  const PointCloud& cloud = out.points(input);
+  const Neighbourhood neighbours =
+      FindNeighbours(cloud.points, options_.voxel_size_m, options_.neighbour_radius_m);
+  auto clusters = ExtractClusters(cloud.points, neighbours, options_.segmenter);
+  t.segment_us = MicrosSince(start);
+
+  start = Clock::now();
+  const std::vector<Normal> normals = EstimateNormals(cloud.points, neighbours);
+  t.normals_us = MicrosSince(start);
+
+  start = Clock::now();
+  const DescriptorSettings settings = classifier_ ? classifier_->descriptor() : DescriptorSettings{};
+  out.clusters.reserve(clusters.size());
+  for (auto& c : clusters) {
+    Cluster cluster;
+    cluster.descriptor = DescribeCluster(cloud.points, normals, c, settings);
+    cluster.indices = std::move(c);
+    out.clusters.push_back(std::move(cluster));
+  }
+  t.describe_us = MicrosSince(start);
+  return out;
+}
+
+FrameAnalysis FramePipeline::Analyze(const PointCloud& input, SessionVision& session,
+                                     StageTimes& times) const {
+  FrameAnalysis analysis;
+  const DescribedFrame frame = Describe(input, &times);
+  const PointCloud& cloud = frame.points(input);
+
+  auto start = Clock::now();
+  std::vector<Prediction> predictions(frame.clusters.size());
+  if (classifier_ != nullptr) {
+    for (std::size_t i = 0; i < frame.clusters.size(); ++i) {
+      predictions[i] = classifier_->Predict(frame.clusters[i].descriptor);
+    }
+  }
+  times.classify_us = MicrosSince(start);
+
+  start = Clock::now();
+  std::vector<Observation> observations(frame.clusters.size());
+  for (std::size_t i = 0; i < frame.clusters.size(); ++i) {
+    observations[i] = Observation{frame.clusters[i].descriptor, predictions[i].label_id};
+  }
+  const std::vector<TrackResult> tracks = session.tracker.Update(observations);
+  if (classifier_ != nullptr) {
+    std::vector<ClusterVote> votes(tracks.size());
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+      votes[i] = ClusterVote{tracks[i].has_match, predictions[i].label_id, tracks[i].match_label_id};
+    }
+    analysis.step = session.threshold.Apply(votes);
+  } else {
+    analysis.step.before = analysis.step.after = session.threshold.threshold();
+  }
+  times.track_us = MicrosSince(start);
+
+  for (std::size_t i = 0; i < frame.clusters.size(); ++i) {
+    DetectedObjectOut o;
+    o.track_id = tracks[i].track_id;
+    o.label_id = predictions[i].label_id;
+    o.confidence = predictions[i].confidence;
+    if (classifier_ != nullptr && o.label_id >= 0 &&
+        static_cast<std::size_t>(o.label_id) < classifier_->labels().size()) {
+      o.label = classifier_->labels()[static_cast<std::size_t>(o.label_id)];
+    }
+    const auto& idx = frame.clusters[i].indices;
+    o.point_count = static_cast<std::uint32_t>(idx.size());
+    o.bbox_min = {1e9F, 1e9F, 1e9F};
+    o.bbox_max = {-1e9F, -1e9F, -1e9F};
+    double sx = 0, sy = 0, sz = 0;
+    for (std::uint32_t k : idx) {
+      const PointXYZRGB& p = cloud.points[k];
+      sx += p.x, sy += p.y, sz += p.z;
+      o.bbox_min = {std::min(o.bbox_min[0], p.x), std::min(o.bbox_min[1], p.y), std::min(o.bbox_min[2], p.z)};
+      o.bbox_max = {std::max(o.bbox_max[0], p.x), std::max(o.bbox_max[1], p.y), std::max(o.bbox_max[2], p.z)};
+    }
+    const double n = static_cast<double>(idx.size());
+    o.centroid = {static_cast<float>(sx / n), static_cast<float>(sy / n), static_cast<float>(sz / n)};
+    analysis.objects.push_back(std::move(o));
+  }
+  return analysis;
+}
+
+}  // namespace pointcull::service

@@ -1,0 +1,69 @@
+#ifndef POINTCULL_SERVICE_CORE_SVM_CLASSIFIER_H_
+#define POINTCULL_SERVICE_CORE_SVM_CLASSIFIER_H_
+
+// A libsvm C-SVC over log-Euclidean covariance descriptors. With the sqrt(2)-weighted upper
+// triangle of log C as the feature vector (spd_log.h), libsvm's own RBF kernel
+// exp(-gamma ||u - v||^2) is exactly exp(-gamma ||log C1 - log C2||_F^2), the paper's Eq. 5.
+//
+// Model file: a text header with the descriptor settings, labels and identity, then libsvm's own
+// model text:
+//   pointcull-model 1
+//   model_id <id>
+//   version <text>
+//   descriptor <DescriptorSettings::kName>
+//   epsilon <double>
+//   labels <n> <name 0> ... <name n-1>
+//   libsvm
+//   <svm_save_model output>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pointcull/status.h"
+#include "service/core/covariance_descriptor.h"
+#include "service/core/spd_log.h"
+
+struct svm_model;
+
+namespace pointcull::service {
+
+struct Prediction {
+  int label_id = -1;
+  float confidence = 0.0F;  ///< libsvm's probability estimate of label_id
+};
+
+/// Thread-safety: Predict() is const and safe to call concurrently.
+class SvmClassifier {
+ public:
+  /// Parses a model file's text; kInvalidArgument names what this server cannot reproduce
+  /// (another descriptor, format version, or a model without probability estimates).
+  static Result<std::unique_ptr<SvmClassifier>> Parse(const std::string& text);
+  static Result<std::unique_ptr<SvmClassifier>> Load(const std::string& path);
+  ~SvmClassifier();
+
+  Prediction Predict(const LogVector& descriptor) const;
+  std::string Serialize() const;
+
+  const std::string& model_id() const { return model_id_; }
+  const std::string& version() const { return version_; }
+  const std::vector<std::string>& labels() const { return labels_; }
+  const DescriptorSettings& descriptor() const { return descriptor_; }
+
+  /// Builds a classifier around a trained libsvm model (takes ownership).
+  static Result<std::unique_ptr<SvmClassifier>> FromTrained(svm_model* model, std::string model_id,
+                                                            std::string version,
+                                                            std::vector<std::string> labels,
+                                                            DescriptorSettings descriptor);
+
+ private:
+  SvmClassifier() = default;
+  svm_model* model_ = nullptr;
+  std::string model_id_, version_;
+  std::vector<std::string> labels_;
+  DescriptorSettings descriptor_;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_CORE_SVM_CLASSIFIER_H_

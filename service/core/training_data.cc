@@ -1,0 +1,19 @@
+#include "service/core/training_data.h"
+
+namespace pointcull::service {
+
+std::optional<TrainingSample> SampleFromView(const PointCloud& view, FrameFilter& filter,
+                                             const FramePipeline& pipeline, int label,
+                                             const std::string& group) {
+  FilteredFrame filtered;
+  filter.Apply(view, filtered);
+  const auto described = pipeline.Describe(filtered.cloud);
+  if (described.clusters.empty()) return std::nullopt;  // clusters come largest first
+  TrainingSample s;
+  s.x = described.clusters.front().descriptor;
+  s.label = label;
+  s.group = group;
+  return s;
+}
+
+}  // namespace pointcull::service
