@@ -22,9 +22,12 @@ add_executable(pointcull_unit_tests
   unit/culler_test.cc
   unit/voxel_codec_test.cc
   unit/simulator_test.cc
+  unit/descriptor_test.cc
+  unit/tracking_test.cc
+  unit/model_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
-  pointcull::sim
+  pointcull::sim pointcull_default_model LibSVM::LibSVM
   GTest::gtest_main pointcull_warnings)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -32,9 +35,10 @@ add_executable(pointcull_integration_tests
   integration/stream_service_test.cc
   integration/server_process_test.cc
   integration/filter_quality_test.cc
+  integration/vision_stream_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
-  pointcull_health_check
+  pointcull_health_check pointcull_default_model
   GTest::gtest_main pointcull_warnings)
 target_compile_definitions(pointcull_integration_tests PRIVATE
   POINTCULL_SERVER_BINARY="$<TARGET_FILE:pointcull-server>"

@@ -89,6 +89,14 @@ TEST(ServerProcessTest, UnknownFlagExitsTwo) {
   EXPECT_EQ(p.WaitExit(std::chrono::seconds(10)), 2);
 }
 
+TEST(ServerProcessTest, AModelItCannotUseStopsTheServerAtStart) {
+  const std::string bad = TempPath("pointcull-bad-model");
+  std::ofstream(bad) << "pointcull-model 1\nmodel_id x\ndescriptor some-other-descriptor\nlibsvm\n";
+  ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--model=" + bad});
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(10)), 1);
+  std::filesystem::remove(bad);
+}
+
 TEST(ServerProcessTest, ServesHealthAndStreamsThenStopsGracefullyOnSigterm) {
   const std::string port_file = TempPath("pointcull-port");
   ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file,
