@@ -19,7 +19,7 @@ add_library(pointcull::service_core ALIAS pointcull_service_core)
 target_include_directories(pointcull_service_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
   PUBLIC pointcull::client_sdk Threads::Threads Eigen3::Eigen
-  PRIVATE pointcull_warnings LibSVM::LibSVM)
+  PRIVATE pointcull_warnings LibSVM::LibSVM OpenMP::OpenMP_CXX)
 
 # The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
 set(_default_model "${CMAKE_CURRENT_SOURCE_DIR}/models/default-sim6.model")

@@ -1,5 +1,6 @@
 // pointcull-server: the cloud side. Parses flags/env, serves gRPC (and /metrics), and shuts down
 // gracefully on SIGTERM or SIGINT within --shutdown-grace seconds.
+#include <malloc.h>
 #include <signal.h>
 
 #include <chrono>
@@ -17,6 +18,10 @@
 namespace {
 
 int Run(int argc, char** argv) {
+  // Frames allocate megabyte-sized buffers: keep them on the heap for reuse rather than mapping
+  // and unmapping them per frame (page faults, and threads contending for the mm lock).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   // Block the stop signals before any thread starts so only sigwait() below receives them.
   sigset_t stop_signals;
   sigemptyset(&stop_signals);

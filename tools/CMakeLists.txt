@@ -39,3 +39,7 @@ target_link_libraries(pointcull-filter-bench PRIVATE pointcull_pcl_reference poi
 
 add_executable(pointcull-sim-bench bench/sim_bench_main.cc)
 target_link_libraries(pointcull-sim-bench PRIVATE pointcull::sim pointcull_warnings)
+
+add_executable(pointcull-vision-bench bench/vision_bench_main.cc)
+target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core pointcull_default_model
+  pointcull_pcl_reference pointcull_warnings)

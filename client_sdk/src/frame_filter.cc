@@ -44,6 +44,7 @@ struct FrameFilter::Impl {
   std::vector<VoxelFate> fate;
   std::vector<std::uint32_t> voxel_of_point;
   std::vector<detail::WeightedPoint> centroids;
+  std::vector<std::uint32_t> output_of_voxel;
   struct RowEntry {
     std::uint64_t key;
     std::uint32_t index;
@@ -207,14 +208,16 @@ FrameFilter& FrameFilter::operator=(FrameFilter&&) noexcept = default;
 const FilterOptions& FrameFilter::options() const { return impl_->options; }
 
 void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
-                        std::vector<std::uint8_t>* kept_mask) {
+                        std::vector<std::uint8_t>* kept_mask,
+                        std::vector<std::uint32_t>* point_to_output) {
   Impl& s = *impl_;
   out.stats = FilterStats{};
   out.stats.input_points = static_cast<std::uint32_t>(frame.points.size());
   using Clock = std::chrono::steady_clock;
   using detail::MicrosSince;
   auto t = Clock::now();
-  s.Bin(frame, kept_mask != nullptr, out.stats);
+  const bool per_point = kept_mask != nullptr || point_to_output != nullptr;
+  s.Bin(frame, per_point, out.stats);
   out.stats.bin_us = MicrosSince(t);
   t = Clock::now();
   if (s.options.outlier_enabled) s.RemoveOutliers(out.stats);
@@ -228,8 +231,10 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.voxel_counts.clear();
   out.cloud.points.reserve(s.acc.size());
   out.voxel_counts.reserve(s.acc.size());
+  if (per_point) s.output_of_voxel.assign(s.acc.size(), kDropped);
   for (std::size_t v = 0; v < s.acc.size(); ++v) {
     if (s.fate[v] != VoxelFate::kKept) continue;
+    if (per_point) s.output_of_voxel[v] = static_cast<std::uint32_t>(out.cloud.points.size());
     const VoxelAccumulator& a = s.acc[v];
     const detail::WeightedPoint& c = s.centroids[v];
     const std::uint32_t half = a.count / 2;  // round the mean colour
@@ -245,11 +250,14 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.cloud.height = 1;
   out.stats.output_us = MicrosSince(t);
 
-  if (kept_mask != nullptr) {
-    kept_mask->assign(frame.points.size(), 0);
+  if (per_point) {
+    if (kept_mask != nullptr) kept_mask->assign(frame.points.size(), 0);
+    if (point_to_output != nullptr) point_to_output->assign(frame.points.size(), kDropped);
     for (std::size_t i = 0; i < frame.points.size(); ++i) {
       const std::uint32_t v = s.voxel_of_point[i];
-      if (v != detail::VoxelIndexMap::kNotFound && s.fate[v] == VoxelFate::kKept) (*kept_mask)[i] = 1;
+      if (v == detail::VoxelBlockGrid::kNotFound || s.fate[v] != VoxelFate::kKept) continue;
+      if (kept_mask != nullptr) (*kept_mask)[i] = 1;
+      if (point_to_output != nullptr) (*point_to_output)[i] = s.output_of_voxel[v];
     }
   }
 }

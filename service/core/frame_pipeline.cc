@@ -35,9 +35,16 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
   DescribedFrame out;
   auto start = Clock::now();
   if (options_.remove_leftover_plane && input.size() >= 2000) {
-    FrameFilter filter(LeftoverPlaneFilter(options_.voxel_size_m));
+    // One filter per worker thread: its buffers are reused frame after frame instead of being
+    // mapped and faulted in anew (which also serialises threads on the kernel's mm lock).
+    thread_local std::unique_ptr<FrameFilter> filter;
+    thread_local float filter_voxel = 0;
+    if (!filter || filter_voxel != options_.voxel_size_m) {
+      filter = std::make_unique<FrameFilter>(LeftoverPlaneFilter(options_.voxel_size_m));
+      filter_voxel = options_.voxel_size_m;
+    }
     FilteredFrame cleaned;
-    filter.Apply(input, cleaned);
+    filter->Apply(input, cleaned);
     if (cleaned.stats.plane_found) {
       out.plane_removed = true;
       out.cleaned = std::move(cleaned.cloud);
@@ -46,12 +53,16 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
   const PointCloud& cloud = out.points(input);
   const Neighbourhood neighbours =
       FindNeighbours(cloud.points, options_.voxel_size_m, options_.neighbour_radius_m);
-  auto clusters = ExtractClusters(cloud.points, neighbours, options_.segmenter);
   t.segment_us = MicrosSince(start);
 
+  // Normals first: the segmenter cuts concave creases with them.
   start = Clock::now();
   const std::vector<Normal> normals = EstimateNormals(cloud.points, neighbours);
   t.normals_us = MicrosSince(start);
+
+  start = Clock::now();
+  auto clusters = ExtractClusters(cloud.points, neighbours, options_.segmenter, normals);
+  t.segment_us += MicrosSince(start);
 
   start = Clock::now();
   const DescriptorSettings settings = classifier_ ? classifier_->descriptor() : DescriptorSettings{};

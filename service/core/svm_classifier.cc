@@ -1,5 +1,6 @@
 #include "service/core/svm_classifier.h"
 
+#include <omp.h>
 #include <svm.h>
 #include <unistd.h>
 
@@ -36,6 +37,8 @@ class TempFile {
 void Silence(const char*) {}
 
 }  // namespace
+
+void SvmClassifier::SingleThreadedKernels() { omp_set_num_threads(1); }
 
 SvmClassifier::~SvmClassifier() {
   if (model_ != nullptr) svm_free_and_destroy_model(&model_);

@@ -34,8 +34,14 @@ struct Prediction {
 };
 
 /// Thread-safety: Predict() is const and safe to call concurrently.
+/// Debian's libsvm evaluates kernels in an OpenMP parallel loop; a server that already runs one
+/// frame per core calls SingleThreadedKernels() on each worker thread so that predictions do not
+/// start thread teams of their own on cores the other workers are using.
 class SvmClassifier {
  public:
+  /// Makes libsvm's OpenMP loops run on the calling thread only.
+  static void SingleThreadedKernels();
+
   /// Parses a model file's text; kInvalidArgument names what this server cannot reproduce
   /// (another descriptor, format version, or a model without probability estimates).
   static Result<std::unique_ptr<SvmClassifier>> Parse(const std::string& text);

@@ -4,10 +4,15 @@
 
 namespace pointcull::service {
 
-WorkerPool::WorkerPool(int threads) {
+WorkerPool::WorkerPool(int threads, std::function<void()> thread_init) {
   const int n = std::max(1, threads);
   threads_.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) threads_.emplace_back([this] { Run(); });
+  for (int i = 0; i < n; ++i) {
+    threads_.emplace_back([this, thread_init] {
+      if (thread_init) thread_init();
+      Run();
+    });
+  }
 }
 
 WorkerPool::~WorkerPool() {

@@ -16,7 +16,8 @@ namespace pointcull::service {
 /// Thread-safety: every method may be called from any thread.
 class WorkerPool {
  public:
-  explicit WorkerPool(int threads);
+  /// `thread_init` runs first on every worker thread (e.g. to set per-thread library state).
+  explicit WorkerPool(int threads, std::function<void()> thread_init = {});
   /// Runs the tasks already queued, then joins the threads.
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;

@@ -59,7 +59,7 @@ struct GrpcServer::Impl {
       : classifier(std::move(model)),
         pipeline(PipelineOptions{}, classifier.get()),
         processor(ProcessorOptions(config), &pipeline),
-        pool(WorkerCount(config)) {
+        pool(WorkerCount(config), [] { SvmClassifier::SingleThreadedKernels(); }) {
     context.config = config;
     context.replica_id = config.replica_id.empty() ? HostName() : config.replica_id;
     context.model.set_model_id(classifier->model_id());

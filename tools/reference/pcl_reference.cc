@@ -8,6 +8,9 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/octree/octree_pointcloud_pointvector.h>
 #include <pcl/point_types.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -120,6 +123,37 @@ ReferenceTimes RunStockPipeline(const PointCloud& frame, float min_z, float max_
   t.entropy_ms = Ms(t4, t5);
   t.total_ms = Ms(t0, t5);
   t.output_points = static_cast<std::uint32_t>(voxels->size());
+  return t;
+}
+
+StockVisionTimes RunStockSegmentationAndNormals(const PointCloud& frame, float tolerance,
+                                                float normal_radius, int min_points, int max_points) {
+  StockVisionTimes t;
+  Cloud::Ptr cloud(new Cloud(ToPcl<pcl::PointXYZRGB>(frame)));
+  const auto t0 = std::chrono::steady_clock::now();
+  pcl::search::KdTree<pcl::PointXYZRGB>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZRGB>);
+  tree->setInputCloud(cloud);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZRGB> ec;
+  ec.setClusterTolerance(tolerance);
+  ec.setMinClusterSize(min_points);
+  ec.setMaxClusterSize(max_points);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(cloud);
+  ec.extract(clusters);
+  const auto t1 = std::chrono::steady_clock::now();
+  pcl::NormalEstimation<pcl::PointXYZRGB, pcl::Normal> ne;
+  ne.setInputCloud(cloud);
+  ne.setSearchMethod(tree);
+  ne.setRadiusSearch(normal_radius);
+  ne.setViewPoint(0, 0, 0);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  const auto t2 = std::chrono::steady_clock::now();
+  t.clusters_ms = Ms(t0, t1);
+  t.normals_ms = Ms(t1, t2);
+  t.total_ms = Ms(t0, t2);
+  t.clusters = clusters.size();
   return t;
 }
 

@@ -29,6 +29,15 @@ struct ReferenceTimes {
 /// The stock pipeline on `frame`, timed stage by stage.
 ReferenceTimes RunStockPipeline(const PointCloud& frame, float min_z, float max_z);
 
+struct StockVisionTimes {
+  double clusters_ms = 0, normals_ms = 0, total_ms = 0;
+  std::size_t clusters = 0;
+};
+
+/// kd-tree EuclideanClusterExtraction + NormalEstimation (radius search) on `cloud`, timed.
+StockVisionTimes RunStockSegmentationAndNormals(const PointCloud& cloud, float tolerance,
+                                                float normal_radius, int min_points, int max_points);
+
 /// PCL octree compression (MED_RES_ONLINE_COMPRESSION_WITH_COLOR) of `cloud`: encoded bytes, and
 /// the decoded cloud when `decoded` is given.
 std::string PclOctreeCompress(const PointCloud& cloud, PointCloud* decoded = nullptr);

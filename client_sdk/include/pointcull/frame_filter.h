@@ -83,9 +83,13 @@ class FrameFilter {
   FrameFilter& operator=(FrameFilter&&) noexcept;
 
   /// Filters `frame` (organized or not; NaN points are skipped) into `out`. When `kept_mask` is
-  /// given it receives one flag per input point: 1 when the point ended in a kept voxel.
+  /// given it receives one flag per input point: 1 when the point ended in a kept voxel. When
+  /// `point_to_output` is given it receives, per input point, the index of its voxel's point in
+  /// out.cloud, or kDropped.
+  static constexpr std::uint32_t kDropped = 0xFFFFFFFFU;
   void Apply(const PointCloud& frame, FilteredFrame& out,
-             std::vector<std::uint8_t>* kept_mask = nullptr);
+             std::vector<std::uint8_t>* kept_mask = nullptr,
+             std::vector<std::uint32_t>* point_to_output = nullptr);
 
   const FilterOptions& options() const;
 

@@ -1,0 +1,354 @@
+// pointcull-vision-bench: the server's vision pipeline, measured.
+//   --only speed         payload -> result on the real VGA frames after the SDK's filtering, beside
+//                        stock PCL (kd-tree EuclideanClusterExtraction + NormalEstimation); stage
+//                        breakdown; 2 sessions on 2 threads
+//   --only segmentation  mOSD: share of ground-truth objects recovered as one cluster (IoU >= 0.8)
+//   --only real-model    mOSD box vs cylinder model, leave-one-scene-out accuracy
+//   pointcull-vision-bench [--data DIR] [--reps N] [--only ...]
+#include <malloc.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/frame_filter.h"
+#include "pointcull/pcd_io.h"
+#include "service/core/frame_pipeline.h"
+#include "service/core/frame_processor.h"
+#include "service/core/normals.h"
+#include "service/core/svm_classifier.h"
+#include "service/core/svm_training.h"
+#include "service/models/default_model.h"
+#include "tools/bench/bench_support.h"
+#include "tools/reference/pcl_reference.h"
+
+namespace pointcull {
+namespace {
+
+using service::FramePipeline;
+using service::StageTimes;
+
+struct Args {
+  std::string data;
+  int reps = 30;
+  std::string only;
+  bool verbose = false;
+};
+
+bool ok_speed = true, ok_segmentation = true, ok_model = true;
+
+service::FrameOutcome ProcessOnce(const service::FrameProcessor& processor,
+                                  const std::vector<std::uint8_t>& payload, std::uint32_t points,
+                                  service::SessionVision& session) {
+  service::FrameInput in;
+  in.sequence = 1;
+  in.codec = Codec::kVoxel;
+  in.payload = std::string_view(reinterpret_cast<const char*>(payload.data()), payload.size());
+  in.declared_points = points;
+  return processor.Process(in, &session);
+}
+
+void SpeedTable(const Args& a, const service::SvmClassifier& model) {
+  std::printf("\n== Server pipeline, payload -> result, one core, real VGA frames after SDK filtering ==\n");
+  std::printf("%-38s %6s %8s %8s %8s | %8s %8s %8s %8s %8s %8s | %9s %7s\n", "frame", "points",
+              "med_ms", "p99_ms", "max_ms", "decode", "segment", "normals", "describe", "classify",
+              "track", "stock_ms", "speedup");
+  const FramePipeline pipeline(service::PipelineOptions{}, &model);
+  service::FrameProcessorOptions po;
+  const service::FrameProcessor processor(po, &pipeline);
+  const bool only_throughput = a.only == "throughput";
+  const std::vector<std::string> frames = {"milk_cartoon_all_small_clorox.pcd",
+                                           "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
+  std::vector<std::pair<std::vector<std::uint8_t>, std::uint32_t>> payloads;
+  for (const std::string& name : frames) {
+    auto raw = LoadPcd(a.data + "/real/" + name);
+    if (!raw.ok()) {
+      ok_speed = false;
+      continue;
+    }
+    FrameFilter filter;
+    FilteredFrame f;
+    filter.Apply(*raw, f);
+    auto payload = EncodePayload(f.cloud, EncodeOptions{});
+    if (!payload.ok()) continue;
+    const auto points = static_cast<std::uint32_t>(f.cloud.size());
+    payloads.emplace_back(*payload, points);
+    if (only_throughput) continue;
+    service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
+    std::vector<double> times;
+    StageTimes st{};
+    std::vector<double> stage_sum(6, 0);
+    for (int r = 0; r < a.reps + 2; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto out = ProcessOnce(processor, *payload, points, session);
+      const double ms = bench::MsSince(t0);
+      if (r < 2) continue;
+      times.push_back(ms);
+      st = out.times;
+      const std::uint32_t s[6] = {st.decode_us, st.segment_us, st.normals_us, st.describe_us,
+                                  st.classify_us, st.track_us};
+      for (int k = 0; k < 6; ++k) stage_sum[static_cast<std::size_t>(k)] += s[k] / 1000.0;
+    }
+    std::vector<double> stock;
+    for (int r = 0; r < 5; ++r) {
+      stock.push_back(reference::RunStockSegmentationAndNormals(f.cloud, 0.02F, 0.02F, 40, 40000).total_ms);
+    }
+    const double med = bench::Percentile(times, 0.5), stock_med = bench::Percentile(stock, 0.5);
+    const double n = static_cast<double>(times.size());
+    std::printf("%-38s %6u %8.2f %8.2f %8.2f | %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f | %9.2f %6.1fx\n",
+                name.c_str(), points, med, bench::Percentile(times, 0.99),
+                bench::Percentile(times, 1.0), stage_sum[0] / n, stage_sum[1] / n, stage_sum[2] / n,
+                stage_sum[3] / n, stage_sum[4] / n, stage_sum[5] / n, stock_med, stock_med / med);
+    const bool typical = name != "office1.pcd";
+    if ((typical && med > 6.0) || stock_med / med < 2.0) ok_speed = false;
+  }
+  // Two sessions on two threads against one on one thread: frames per second.
+  if (payloads.size() >= 2) {
+    auto run = [&](int sessions) {
+      const int per_session = a.reps * 4;
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<std::thread> threads;
+      for (int s = 0; s < sessions; ++s) {
+        threads.emplace_back([&, s] {
+          service::SvmClassifier::SingleThreadedKernels();
+          service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
+          // Every session streams the same mix (milk and mug frames alternating).
+          for (int k = 0; k < per_session; ++k) {
+            const auto& [payload, points] = payloads[static_cast<std::size_t>(k + s) % 2];
+            ProcessOnce(processor, payload, points, session);
+          }
+        });
+      }
+      for (auto& t : threads) t.join();
+      return sessions * per_session / (bench::MsSince(t0) / 1000.0);
+    };
+    const double one = run(1), two = run(2);
+    std::printf("throughput (milk + mug frames): 1 session on 1 thread %.0f frames/s, 2 sessions on "
+                "2 threads %.0f frames/s (%.2fx)\n", one, two, two / one);
+  }
+}
+
+// ---- mOSD ---------------------------------------------------------------------------------
+
+struct Scene {
+  int index;
+  std::string group;
+};
+
+std::vector<Scene> MosdScenes(const std::string& data) {
+  std::vector<Scene> out;
+  std::ifstream in(data + "/real/mosd/learn_index.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string split, index, group;
+    std::getline(s, split, ',');
+    std::getline(s, index, ',');
+    std::getline(s, group, ',');
+    out.push_back(Scene{std::atoi(index.c_str()), group});
+  }
+  return out;
+}
+
+struct MosdFrame {
+  PointCloud raw;
+  std::vector<std::uint32_t> labels;
+  FilteredFrame filtered;
+  std::vector<std::uint32_t> to_voxel;
+};
+
+bool LoadMosd(const std::string& data, int index, FrameFilter& filter, MosdFrame& f) {
+  auto raw = LoadPcd(data + "/real/mosd/learn/learn" + std::to_string(index) + ".pcd", &f.labels);
+  if (!raw.ok() || f.labels.size() != raw->size()) return false;
+  f.raw = std::move(raw).value();
+  filter.Apply(f.raw, f.filtered, nullptr, &f.to_voxel);
+  return true;
+}
+
+FilterOptions MosdFilter() {
+  FilterOptions o;
+  o.min_range_m = 0.4F;  // mOSD depths start at 0.46 m
+  return o;
+}
+
+service::PipelineOptions MosdPipeline() {
+  service::PipelineOptions o;
+  o.remove_leftover_plane = false;  // the client removed the table; keep voxel indices stable
+  return o;
+}
+
+// Ground-truth objects (label / 10 >= 2) as sets of original point indices.
+std::map<std::uint32_t, std::vector<std::uint32_t>> GroundTruthObjects(const MosdFrame& f) {
+  std::map<std::uint32_t, std::vector<std::uint32_t>> objects;
+  for (std::size_t i = 0; i < f.labels.size(); ++i) {
+    if (f.labels[i] >= 20 && f.raw.points[i].IsFinite()) objects[f.labels[i] / 10].push_back(static_cast<std::uint32_t>(i));
+  }
+  return objects;
+}
+
+void SegmentationTable(const Args& a) {
+  std::printf("\n== Segmentation on mOSD: ground-truth objects recovered as one cluster (IoU >= 0.8) ==\n");
+  FrameFilter filter(MosdFilter());
+  const FramePipeline pipeline(MosdPipeline(), nullptr);
+  struct Counts {
+    int recovered = 0, recovered_full = 0, total = 0;
+  };
+  std::map<std::string, Counts> per_group;
+  for (const Scene& scene : MosdScenes(a.data)) {
+    MosdFrame f;
+    if (!LoadMosd(a.data, scene.index, filter, f)) {
+      ok_segmentation = false;
+      continue;
+    }
+    const auto described = pipeline.Describe(f.filtered.cloud);
+    std::vector<int> cluster_of_voxel(f.filtered.cloud.size(), -1);
+    for (std::size_t c = 0; c < described.clusters.size(); ++c) {
+      for (std::uint32_t v : described.clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
+    }
+    std::vector<std::size_t> cluster_points(described.clusters.size(), 0);
+    for (std::size_t i = 0; i < f.raw.size(); ++i) {
+      const std::uint32_t v = f.to_voxel[i];
+      if (v != FrameFilter::kDropped && cluster_of_voxel[v] >= 0) ++cluster_points[static_cast<std::size_t>(cluster_of_voxel[v])];
+    }
+    for (const auto& [id, points] : GroundTruthObjects(f)) {
+      // IoU over the points the server receives (those the client filter kept), and over all of
+      // the object's points (which also charges the filter for the bottoms it cuts).
+      std::map<int, std::size_t> overlap;
+      std::size_t kept = 0;
+      for (std::uint32_t i : points) {
+        const std::uint32_t v = f.to_voxel[i];
+        if (v == FrameFilter::kDropped) continue;
+        ++kept;
+        if (cluster_of_voxel[v] >= 0) ++overlap[cluster_of_voxel[v]];
+      }
+      double best = 0, best_full = 0;
+      for (const auto& [c, inter] : overlap) {
+        const double cp = static_cast<double>(cluster_points[static_cast<std::size_t>(c)]);
+        best = std::max(best, static_cast<double>(inter) / (static_cast<double>(kept) + cp - inter));
+        best_full = std::max(best_full, static_cast<double>(inter) / (static_cast<double>(points.size()) + cp - inter));
+      }
+      auto& g = per_group[scene.group];
+      ++g.total;
+      g.recovered += best >= 0.8 ? 1 : 0;
+      g.recovered_full += best_full >= 0.8 ? 1 : 0;
+      if (a.verbose && best < 0.8) {
+        std::printf("  learn%-3d object %u: %zu points, %zu kept, best IoU %.2f (%zu clusters)\n",
+                    scene.index, id, points.size(), kept, best, described.clusters.size());
+      }
+    }
+  }
+  std::printf("%-14s %9s %26s %32s\n", "group", "objects", "IoU>=0.8 on server's input",
+              "IoU>=0.8 on all object points");
+  for (const auto& [group, c] : per_group) {
+    const double share = c.total ? 100.0 * c.recovered / c.total : 0;
+    const double full = c.total ? 100.0 * c.recovered_full / c.total : 0;
+    std::printf("%-14s %9d %19d %5.1f%% %25d %5.1f%%\n", group.c_str(), c.total, c.recovered, share,
+                c.recovered_full, full);
+    if ((group == "boxes" || group == "cylindric") && share < 85.0) ok_segmentation = false;
+  }
+}
+
+void RealModelTable(const Args& a) {
+  std::printf("\n== Real two-class model on mOSD (box: boxes + stacked_boxes; cylinder: cylindric),"
+              " leave-one-scene-out ==\n");
+  FrameFilter filter(MosdFilter());
+  const FramePipeline pipeline(MosdPipeline(), nullptr);
+  std::vector<service::TrainingSample> samples;
+  for (const Scene& scene : MosdScenes(a.data)) {
+    int label = -1;
+    if (scene.group == "boxes" || scene.group == "stacked_boxes") label = 0;
+    if (scene.group == "cylindric") label = 1;
+    if (label < 0) continue;
+    MosdFrame f;
+    if (!LoadMosd(a.data, scene.index, filter, f)) continue;
+    // Each object's voxels: those holding most of its points; normals over the whole frame.
+    const service::Neighbourhood nb = service::FindNeighbours(f.filtered.cloud.points, 0.01F, 0.02F);
+    const auto normals = service::EstimateNormals(f.filtered.cloud.points, nb);
+    for (const auto& [id, points] : GroundTruthObjects(f)) {
+      std::map<std::uint32_t, int> votes;
+      for (std::uint32_t i : points) {
+        if (f.to_voxel[i] != FrameFilter::kDropped) ++votes[f.to_voxel[i]];
+      }
+      std::vector<std::uint32_t> voxels;
+      for (const auto& [v, count] : votes) {
+        if (count * 2 >= static_cast<int>(f.filtered.voxel_counts[v])) voxels.push_back(v);
+      }
+      if (voxels.size() < 20) continue;
+      service::TrainingSample s;
+      s.x = service::DescribeCluster(f.filtered.cloud.points, normals, voxels, service::DescriptorSettings{});
+      s.label = label;
+      s.group = "learn" + std::to_string(scene.index);
+      samples.push_back(s);
+    }
+  }
+  std::set<std::string> groups;
+  for (const auto& s : samples) groups.insert(s.group);
+  std::vector<int> truth, predicted;
+  for (const std::string& held : groups) {
+    std::vector<service::TrainingSample> train, test;
+    for (const auto& s : samples) (s.group == held ? test : train).push_back(s);
+    service::GridSearchOptions grid;
+    grid.folds = 3;
+    const auto best = service::GridSearch(train, grid);
+    auto model = service::TrainClassifier(train, best.c, best.gamma, {"mosd", "1", {"box", "cylinder"}},
+                                          service::DescriptorSettings{}, 1);
+    if (!model.ok()) continue;
+    for (const auto& s : test) {
+      truth.push_back(s.label);
+      predicted.push_back((*model)->Predict(s.x).label_id);
+    }
+  }
+  const auto e = service::Evaluate(truth, predicted, 2);
+  std::printf("%zu objects from %zu scenes\n%s", samples.size(), groups.size(),
+              service::FormatEvaluation(e, {"box", "cylinder"}).c_str());
+  if (e.accuracy < 0.9) ok_model = false;
+}
+
+}  // namespace
+}  // namespace pointcull
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);  // as pointcull-server does
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  pointcull::Args a;
+  std::string data;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    if (f == "--data" && i + 1 < argc) {
+      data = argv[++i];
+    } else if (f == "--reps" && i + 1 < argc) {
+      a.reps = std::max(1, std::atoi(argv[++i]));
+    } else if (f == "--verbose") {
+      a.verbose = true;
+    } else if (f == "--only" && i + 1 < argc) {
+      a.only = argv[++i];
+    } else {
+      std::printf("usage: pointcull-vision-bench [--data DIR] [--reps N] [--only speed|segmentation|real-model]\n");
+      return f == "--help" ? 0 : 2;
+    }
+  }
+  a.data = pointcull::bench::DataDir(data);
+  if (!std::filesystem::exists(a.data + "/real")) {
+    std::fprintf(stderr, "pointcull-vision-bench: no real data at %s (use --data)\n", a.data.c_str());
+    return 2;
+  }
+  auto model = pointcull::service::SvmClassifier::Parse(pointcull::service::DefaultModelText());
+  if (!model.ok()) return 1;
+  pointcull::service::SvmClassifier::SingleThreadedKernels();  // one core per frame, as the server
+  if (a.only.empty() || a.only == "speed" || a.only == "throughput") pointcull::SpeedTable(a, **model);
+  if (a.only.empty() || a.only == "segmentation") pointcull::SegmentationTable(a);
+  if (a.only.empty() || a.only == "real-model") pointcull::RealModelTable(a);
+  std::printf("\ntargets: speed %s, segmentation %s, real model %s\n", pointcull::ok_speed ? "met" : "MISSED",
+              pointcull::ok_segmentation ? "met" : "MISSED", pointcull::ok_model ? "met" : "MISSED");
+  return pointcull::ok_speed && pointcull::ok_segmentation && pointcull::ok_model ? 0 : 1;
+}
