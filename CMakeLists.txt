@@ -22,6 +22,8 @@ set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
 include(PointCullCompilerSettings)
 include(PointCullDependencies)
 include(GNUInstallDirs)
+# Installed programs find the project's shared libraries relative to themselves.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_subdirectory(protos)
 add_subdirectory(client_sdk)

@@ -17,20 +17,23 @@ add_library(pointcull_client_sdk SHARED
   src/frame_filter.cc
   src/cull_policy.cc
   src/culler.cc
+  src/session.cc
 )
 add_library(pointcull::client_sdk ALIAS pointcull_client_sdk)
 set_target_properties(pointcull_client_sdk PROPERTIES
   OUTPUT_NAME pointcull_client_sdk
   EXPORT_NAME client_sdk
   VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR})
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  INSTALL_RPATH "$ORIGIN")  # finds libpointcull_proto beside it wherever the SDK is installed
 target_include_directories(pointcull_client_sdk PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 target_compile_features(pointcull_client_sdk PUBLIC cxx_std_20)
 target_link_libraries(pointcull_client_sdk
-  PRIVATE pointcull_warnings draco::draco ${PCL_LIBRARIES} Eigen3::Eigen OpenMP::OpenMP_CXX)
+  PRIVATE pointcull_warnings pointcull::proto gRPC::grpc++ draco::draco ${PCL_LIBRARIES} Eigen3::Eigen
+          OpenMP::OpenMP_CXX)
 target_include_directories(pointcull_client_sdk SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pointcull_client_sdk PRIVATE ${PCL_DEFINITIONS})
 

@@ -31,6 +31,8 @@ struct ServerConfig {
   /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.
   std::vector<Codec> codecs = {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree};
   double shutdown_grace_seconds = 10.0;
+  /// Testing aid: every frame waits this long before processing (emulates a slow link or server).
+  std::uint32_t debug_frame_delay_ms = 0;
   /// Algorithm 2: start value for new sessions, step per cluster, ceiling.
   double threshold_initial = 0.02;
   double threshold_delta = 0.002;

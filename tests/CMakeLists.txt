@@ -36,6 +36,7 @@ add_executable(pointcull_integration_tests
   integration/server_process_test.cc
   integration/filter_quality_test.cc
   integration/vision_stream_test.cc
+  integration/session_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_health_check pointcull_default_model
@@ -55,4 +56,5 @@ target_link_libraries(pointcull_write_test_frame PRIVATE pointcull::sim pointcul
 add_test(NAME SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk
   COMMAND bash -c "$<TARGET_FILE:pointcull_write_test_frame> $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd && ${CMAKE_CURRENT_SOURCE_DIR}/integration/sdk_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd")
 set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTIES
-  LABELS integration TIMEOUT 300 PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1")
+  LABELS integration TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1.*captured 3, acknowledged 3, lost 0")

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 #include <string>
+#include <thread>
 
 #include "pointcull/detail/micros.h"
 #include "service/grpc/protocol_rules.h"
@@ -119,8 +120,10 @@ void StreamReactor::SubmitNextLocked() {
   pending_.pop_front();
   const FrameProcessor* processor = context_.processor;
   SessionVision* vision = vision_.get();
+  const std::uint32_t delay_ms = context_.config.debug_frame_delay_ms;
   // The pool task owns the request; `this` stays alive until OnProcessed clears processing_.
-  context_.pool->Submit([this, processor, vision, frame] {
+  context_.pool->Submit([this, processor, vision, frame, delay_ms] {
+    if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     const auto started = std::chrono::steady_clock::now();
     const v1::Frame& f = frame->request->frame();
     FrameInput input;

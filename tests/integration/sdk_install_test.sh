@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the SDK from the build tree into a scratch prefix, builds client_sdk/examples against
-# the installed package (find_package(PointCull)), and runs the example on a frame.
+# the installed package (find_package(PointCull)), runs the example on a frame offline, then
+# streams the frame through the SDK session to an installed pointcull-server.
 #   sdk_install_test.sh BUILD_DIR SOURCE_DIR FRAME.pcd
 set -euo pipefail
 build_dir=$1 source_dir=$2 frame=$3
@@ -16,3 +17,10 @@ if [[ "$libs" != *"$scratch/prefix/lib/libpointcull_client_sdk"* ]]; then
   echo "robot_cull is not linked against the installed SDK:"; echo "$libs"; exit 1
 fi
 "$scratch/build/robot_cull" "$frame" "$frame"
+
+"$scratch/prefix/bin/pointcull-server" --listen=127.0.0.1:0 --metrics-listen= \
+  --port-file="$scratch/port" >"$scratch/server.log" 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null; wait $server 2>/dev/null; rm -rf "$scratch"' EXIT
+for _ in $(seq 1 200); do [[ -s "$scratch/port" ]] && break; sleep 0.05; done
+"$scratch/build/robot_cull" --target "127.0.0.1:$(cat "$scratch/port")" "$frame" "$frame" "$frame"

@@ -1,0 +1,155 @@
+#ifndef POINTCULL_SESSION_H_
+#define POINTCULL_SESSION_H_
+
+/// \file
+/// What a robot program holds: the culler, the encoder and one bidirectional stream to the
+/// service, behind a few calls. Submit() never waits for the network; results and threshold updates
+/// arrive on callbacks (or by polling); a broken stream is reconnected with backoff and the session
+/// resumed with its id and current threshold, on the same replica or another.
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pointcull/culler.h"
+#include "pointcull/point_cloud.h"
+#include "pointcull/status.h"
+
+namespace pointcull {
+
+struct SessionOptions {
+  /// The service, host:port (a replica or the load balancer in front of them).
+  std::string target;
+  std::string robot_id;
+  CullerOptions culler;
+  /// Encoded frames waiting for the network. When full, the oldest is dropped (fresh data beats
+  /// old data) and counted as a congestion drop.
+  std::size_t max_queued_frames = 8;
+  /// Frames sent and not yet answered; beyond it frames wait in the queue.
+  std::size_t max_in_flight_frames = 8;
+  /// Reconnection: exponential backoff from initial to max, each wait randomised by +-jitter.
+  std::chrono::milliseconds reconnect_initial_backoff{100};
+  std::chrono::milliseconds reconnect_max_backoff{5000};
+  double reconnect_jitter = 0.2;
+  /// HTTP/2 keepalive pings: a dead link is noticed within about time + timeout.
+  std::chrono::milliseconds keepalive_time{2000};
+  std::chrono::milliseconds keepalive_timeout{2000};
+  /// How long a (re)connection may take before it counts as failed.
+  std::chrono::milliseconds connect_timeout{5000};
+  /// Frames sent but unanswered when a stream breaks are sent again this many times, then reported
+  /// lost.
+  int max_resends = 1;
+  /// TLS: empty root_certs_pem means plaintext. A client certificate enables mutual TLS.
+  bool use_tls = false;
+  std::string root_certs_pem;
+  std::string client_cert_pem;
+  std::string client_key_pem;
+  /// Sent as "authorization: Bearer <token>" on every stream when not empty.
+  std::string bearer_token;
+};
+
+/// One recognised object, as the server reported it.
+struct ObjectLabel {
+  std::uint32_t track_id = 0;
+  std::string label;
+  float confidence = 0;
+  std::array<float, 3> centroid{};
+  std::array<float, 3> bbox_min{};
+  std::array<float, 3> bbox_max{};
+  std::uint32_t point_count = 0;
+};
+
+struct FrameResultInfo {
+  std::uint64_t sequence = 0;
+  std::vector<ObjectLabel> objects;
+  /// Non-empty when the server could not process the frame (code name and message).
+  std::string error;
+  double threshold = 0;  ///< the session's threshold after this frame
+  std::uint32_t server_us = 0;
+  std::uint32_t decoded_points = 0;  ///< points the server decoded
+};
+
+struct ThresholdChange {
+  double threshold = 0;
+  double previous = 0;
+  std::string reason;  ///< "label_mismatch", "label_match" or "session_start"
+  std::uint64_t caused_by_sequence = 0;
+};
+
+struct SessionCounters {
+  std::uint64_t captured = 0;
+  std::uint64_t culled = 0;              ///< by the entropy test
+  std::uint64_t congestion_dropped = 0;  ///< encoded but dropped: the link was too slow
+  std::uint64_t sent = 0;                ///< frames written to a stream (resends included)
+  std::uint64_t resent = 0;
+  std::uint64_t acknowledged = 0;  ///< results received
+  std::uint64_t lost = 0;          ///< sent, unanswered and not resent again
+  std::uint64_t raw_bytes = 0;     ///< raw size of every captured frame
+  std::uint64_t wire_bytes = 0;    ///< payload bytes written (resends included)
+  std::uint64_t reconnects = 0;
+  double threshold = 0;
+  bool connected = false;
+};
+
+/// What Submit() did with a frame.
+enum class SubmitOutcome { kQueued, kCulled, kError };
+
+/// Thread-safety: Submit() from one thread at a time (the sensor thread). Everything else may be
+/// called from any thread. Callbacks run on the session's network thread: keep them short, and do
+/// not call Stop() or destroy the session from inside one.
+class Session {
+ public:
+  /// Validates the options and starts connecting in the background (Start does not wait for the
+  /// service to answer: frames queue until it does).
+  static Result<std::unique_ptr<Session>> Start(const SessionOptions& options);
+  /// Stops (see Stop()).
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// Culls and encodes `frame` and queues it for sending; never blocks on the network.
+  /// Thread-safety: one caller at a time.
+  SubmitOutcome Submit(const PointCloud& frame,
+                       std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now());
+
+  /// Callbacks; set them before the first Submit(). Thread-safety: any thread.
+  void OnResult(std::function<void(const FrameResultInfo&)> callback);
+  void OnThresholdUpdate(std::function<void(const ThresholdChange&)> callback);
+  /// A frame that was sent and will never be answered (after its resends).
+  void OnFrameLost(std::function<void(std::uint64_t sequence)> callback);
+
+  /// Results not yet polled, oldest first (bounded: the oldest are forgotten beyond 1024).
+  /// Thread-safety: any thread.
+  std::optional<FrameResultInfo> PollResult();
+  /// The objects of the latest result: the labels in effect, also while frames are culled.
+  /// Thread-safety: any thread.
+  std::vector<ObjectLabel> LabelsInEffect() const;
+  /// Thread-safety: any thread.
+  SessionCounters counters() const;
+  /// Empty until the service accepted the session. Thread-safety: any thread.
+  std::string session_id() const;
+  /// The sequence number Submit() gave the last frame (0 before the first).
+  std::uint64_t last_sequence() const;
+
+  /// Waits until every queued and sent frame is answered (its OnResult callback has returned) or
+  /// reported lost, or `timeout` passes. Returns true when nothing is outstanding.
+  /// Thread-safety: any thread.
+  bool Flush(std::chrono::milliseconds timeout);
+  /// Closes the stream and joins the network thread. Frames not yet answered are reported lost.
+  /// Idempotent. Thread-safety: any thread except a callback.
+  void Stop();
+
+ private:
+  struct Impl;
+  explicit Session(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pointcull
+
+#endif  // POINTCULL_SESSION_H_

@@ -1,0 +1,407 @@
+#include "pointcull/session.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "pointcull/v1/classifier.grpc.pb.h"
+#include "pointcull/version.h"
+
+namespace pointcull {
+namespace {
+
+constexpr std::size_t kMaxPolledResults = 1024;
+
+struct PendingFrame {
+  std::uint64_t sequence = 0;
+  std::shared_ptr<v1::StreamRequest> request;
+  int resends = 0;
+};
+
+const char* ReasonName(v1::ThresholdChangeReason r) {
+  switch (r) {
+    case v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH: return "label_mismatch";
+    case v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH: return "label_match";
+    case v1::THRESHOLD_CHANGE_REASON_SESSION_START: return "session_start";
+    default: return "unspecified";
+  }
+}
+
+v1::CullMode ToWire(CullMode m) {
+  switch (m) {
+    case CullMode::kDelta: return v1::CULL_MODE_DELTA;
+    case CullMode::kDeltaPrevious: return v1::CULL_MODE_DELTA_PREVIOUS;
+    case CullMode::kAbsolute: return v1::CULL_MODE_ABSOLUTE;
+    case CullMode::kSendAll: return v1::CULL_MODE_SEND_ALL;
+  }
+  return v1::CULL_MODE_UNSPECIFIED;
+}
+
+FrameResultInfo FromWire(const v1::FrameResult& r) {
+  FrameResultInfo info;
+  info.sequence = r.sequence();
+  info.threshold = r.entropy_threshold();
+  info.server_us = r.timings().total_us();
+  info.decoded_points = r.decoded_point_count();
+  if (r.has_error()) info.error = v1::FrameErrorCode_Name(r.error().code()) + ": " + r.error().message();
+  for (const auto& o : r.objects()) {
+    ObjectLabel l;
+    l.track_id = o.track_id();
+    l.label = o.label();
+    l.confidence = o.confidence();
+    l.centroid = {o.centroid().x(), o.centroid().y(), o.centroid().z()};
+    l.bbox_min = {o.bounding_box().min().x(), o.bounding_box().min().y(), o.bounding_box().min().z()};
+    l.bbox_max = {o.bounding_box().max().x(), o.bounding_box().max().y(), o.bounding_box().max().z()};
+    l.point_count = o.point_count();
+    info.objects.push_back(std::move(l));
+  }
+  return info;
+}
+
+}  // namespace
+
+struct Session::Impl {
+  SessionOptions options;
+  std::unique_ptr<Culler> culler;
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<v1::ClassifierService::Stub> stub;
+
+  mutable std::mutex mu;
+  std::condition_variable cv;
+  std::deque<PendingFrame> queue;      // encoded, not yet written
+  std::deque<PendingFrame> in_flight;  // written on the current stream, unanswered, in order
+  bool stopping = false;
+  bool stream_broken = false;
+  grpc::ClientContext* current = nullptr;
+  std::string session_id;
+  std::vector<ObjectLabel> labels;
+  std::deque<FrameResultInfo> polled;
+  std::function<void(const FrameResultInfo&)> on_result;
+  std::function<void(const ThresholdChange&)> on_threshold;
+  std::function<void(std::uint64_t)> on_lost;
+  SessionCounters counters;
+  std::uint64_t next_sequence = 0;
+  std::uint64_t last_acknowledged = 0;
+  std::thread network;
+  std::mt19937_64 rng{std::random_device{}()};
+
+  void NetworkLoop();
+  bool RunStream();
+  void ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>* stream);
+  void Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock);
+};
+
+Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
+  if (options.target.empty()) return Status(ErrorCode::kInvalidArgument, "SessionOptions.target is empty");
+  if (options.robot_id.empty()) return Status(ErrorCode::kInvalidArgument, "SessionOptions.robot_id is empty");
+  if (options.max_queued_frames == 0 || options.max_in_flight_frames == 0) {
+    return Status(ErrorCode::kInvalidArgument, "queue and in-flight limits must be at least 1");
+  }
+  auto culler = Culler::Create(options.culler);
+  if (!culler.ok()) return culler.status();
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->culler = std::move(culler).value();
+  impl->counters.threshold = impl->culler->threshold();
+
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, static_cast<int>(options.keepalive_time.count()));
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, static_cast<int>(options.keepalive_timeout.count()));
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, static_cast<int>(options.reconnect_initial_backoff.count()));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, static_cast<int>(options.reconnect_max_backoff.count()));
+  args.SetMaxSendMessageSize(64 << 20);
+  // Each session its own connection: a balancer then spreads sessions, and one session's link
+  // trouble is not another's.
+  args.SetInt("pointcull.session", static_cast<int>(reinterpret_cast<std::uintptr_t>(impl.get()) & 0x7fffffff));
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (options.use_tls) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = options.root_certs_pem;
+    ssl.pem_private_key = options.client_key_pem;
+    ssl.pem_cert_chain = options.client_cert_pem;
+    credentials = grpc::SslCredentials(ssl);
+  } else {
+    credentials = grpc::InsecureChannelCredentials();
+  }
+  impl->channel = grpc::CreateCustomChannel(options.target, credentials, args);
+  impl->stub = v1::ClassifierService::NewStub(impl->channel);
+  Impl* raw = impl.get();
+  impl->network = std::thread([raw] { raw->NetworkLoop(); });
+  return std::unique_ptr<Session>(new Session(std::move(impl)));
+}
+
+Session::Session(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Session::~Session() { Stop(); }
+
+SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture) {
+  Impl& s = *impl_;
+  CullResult r = s.culler->Process(frame, capture);
+  std::unique_lock<std::mutex> lock(s.mu);
+  const std::uint64_t sequence = ++s.next_sequence;
+  ++s.counters.captured;
+  s.counters.raw_bytes += r.raw_bytes;
+  if (r.outcome == CullOutcome::kError) return SubmitOutcome::kError;
+  if (r.outcome == CullOutcome::kCulled) {
+    ++s.counters.culled;
+    return SubmitOutcome::kCulled;
+  }
+  auto request = std::make_shared<v1::StreamRequest>();
+  v1::Frame* f = request->mutable_frame();
+  f->set_sequence(sequence);
+  const auto since_epoch = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::system_clock::now().time_since_epoch());
+  f->mutable_capture_time()->set_seconds(since_epoch.count() / 1000000000);
+  f->mutable_capture_time()->set_nanos(static_cast<int>(since_epoch.count() % 1000000000));
+  f->set_codec(static_cast<v1::Codec>(s.options.culler.encode.codec));
+  f->set_payload(r.payload.data(), r.payload.size());
+  f->set_point_count(r.point_count);
+  f->set_scene_entropy(r.entropy);
+  f->set_culled_frames_since_last(r.culled_frames_since_last);
+  f->set_culled_raw_bytes_since_last(r.culled_raw_bytes_since_last);
+  f->set_raw_bytes(r.raw_bytes);
+  f->set_forced(r.forced);
+  s.queue.push_back(PendingFrame{sequence, std::move(request), 0});
+  while (s.queue.size() > s.options.max_queued_frames) {
+    s.queue.pop_front();  // fresh data beats old data
+    ++s.counters.congestion_dropped;
+  }
+  lock.unlock();
+  s.cv.notify_all();
+  return SubmitOutcome::kQueued;
+}
+
+void Session::Impl::NetworkLoop() {
+  std::chrono::milliseconds backoff = options.reconnect_initial_backoff;
+  bool first = true;
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (stopping) return;
+      if (!first) ++counters.reconnects;
+    }
+    first = false;
+    const bool accepted = RunStream();
+    std::unique_lock<std::mutex> lock(mu);
+    counters.connected = false;
+    // Frames the broken stream did not answer: resend (ahead of newer frames, in order) or lose.
+    std::deque<PendingFrame> lost;
+    while (!in_flight.empty()) {
+      PendingFrame f = std::move(in_flight.back());
+      in_flight.pop_back();
+      if (!stopping && f.resends < options.max_resends) {
+        ++f.resends;
+        queue.push_front(std::move(f));
+      } else {
+        lost.push_front(std::move(f));
+      }
+    }
+    Lose(lost, lock);
+    if (stopping) return;
+    if (accepted) backoff = options.reconnect_initial_backoff;
+    std::uniform_real_distribution<double> jitter(1.0 - options.reconnect_jitter, 1.0 + options.reconnect_jitter);
+    const auto wait = std::chrono::milliseconds(static_cast<long long>(backoff.count() * jitter(rng)));
+    cv.wait_for(lock, wait, [this] { return stopping; });
+    backoff = std::min(options.reconnect_max_backoff, backoff * 2);
+  }
+}
+
+void Session::Impl::Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock) {
+  if (frames.empty()) return;
+  counters.lost += frames.size();
+  auto callback = on_lost;
+  lock.unlock();
+  if (callback) {
+    for (const PendingFrame& f : frames) callback(f.sequence);
+  }
+  lock.lock();
+  cv.notify_all();
+}
+
+bool Session::Impl::RunStream() {
+  if (!channel->WaitForConnected(std::chrono::system_clock::now() + options.connect_timeout)) return false;
+  grpc::ClientContext context;
+  if (!options.bearer_token.empty()) context.AddMetadata("authorization", "Bearer " + options.bearer_token);
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping) return false;
+    current = &context;
+    stream_broken = false;
+  }
+  auto stream = stub->Stream(&context);
+  v1::StreamRequest start;
+  v1::SessionStart* st = start.mutable_start();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    st->set_robot_id(options.robot_id);
+    st->set_session_id(session_id);
+    st->set_last_acknowledged_sequence(last_acknowledged);
+  }
+  st->set_entropy_threshold(culler->threshold());
+  st->mutable_culling()->set_mode(ToWire(options.culler.policy.mode));
+  st->mutable_culling()->set_voxel_size_m(options.culler.filter.voxel_size_m);
+  st->mutable_culling()->set_min_range_m(options.culler.filter.min_range_m);
+  st->mutable_culling()->set_max_range_m(options.culler.filter.max_range_m);
+  st->mutable_culling()->set_force_after_frames(options.culler.policy.force_after_frames);
+  st->mutable_culling()->set_force_after_seconds(options.culler.policy.force_after.count() / 1000.0);
+  st->add_supported_codecs(static_cast<v1::Codec>(options.culler.encode.codec));
+  st->set_sdk_version(POINTCULL_VERSION_STRING);
+  v1::StreamResponse response;
+  bool accepted = stream->Write(start) && stream->Read(&response) && response.has_accepted();
+  if (accepted) {
+    std::lock_guard<std::mutex> lock(mu);
+    session_id = response.accepted().session_id();
+    counters.connected = true;
+  }
+  std::thread reader;
+  if (accepted) reader = std::thread([this, s = stream.get()] { ReadLoop(s); });
+  // Writer: one frame at a time from the queue, up to the in-flight limit.
+  while (accepted) {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [this] {
+      return stopping || stream_broken ||
+             (!queue.empty() && in_flight.size() < options.max_in_flight_frames);
+    });
+    if (stopping || stream_broken) break;
+    PendingFrame f = std::move(queue.front());
+    queue.pop_front();
+    auto request = f.request;
+    const std::size_t bytes = request->frame().payload().size();
+    if (f.resends > 0) ++counters.resent;
+    in_flight.push_back(std::move(f));
+    lock.unlock();
+    if (!stream->Write(*request)) break;
+    lock.lock();
+    ++counters.sent;
+    counters.wire_bytes += bytes;
+  }
+  context.TryCancel();
+  if (reader.joinable()) reader.join();
+  stream->Finish();
+  std::lock_guard<std::mutex> lock(mu);
+  current = nullptr;
+  return accepted;
+}
+
+void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>* stream) {
+  v1::StreamResponse response;
+  while (stream->Read(&response)) {
+    if (response.has_threshold_update()) {
+      const auto& u = response.threshold_update();
+      culler->SetThreshold(u.threshold());
+      ThresholdChange change{u.threshold(), u.previous_threshold(), ReasonName(u.reason()),
+                             u.caused_by_sequence()};
+      std::function<void(const ThresholdChange&)> callback;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        counters.threshold = u.threshold();
+        callback = on_threshold;
+      }
+      if (callback) callback(change);
+    } else if (response.has_result()) {
+      FrameResultInfo info = FromWire(response.result());
+      std::function<void(const FrameResultInfo&)> callback;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        ++counters.acknowledged;
+        last_acknowledged = std::max(last_acknowledged, info.sequence);
+        if (info.error.empty()) labels = info.objects;
+        polled.push_back(info);
+        if (polled.size() > kMaxPolledResults) polled.pop_front();
+        callback = on_result;
+      }
+      if (callback) callback(info);
+      // Only now is the frame done: Flush() returning means its callback has run.
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        for (auto it = in_flight.begin(); it != in_flight.end(); ++it) {
+          if (it->sequence == info.sequence) {
+            in_flight.erase(it);
+            break;
+          }
+        }
+      }
+      cv.notify_all();
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    stream_broken = true;
+  }
+  cv.notify_all();
+}
+
+void Session::OnResult(std::function<void(const FrameResultInfo&)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_result = std::move(callback);
+}
+void Session::OnThresholdUpdate(std::function<void(const ThresholdChange&)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_threshold = std::move(callback);
+}
+void Session::OnFrameLost(std::function<void(std::uint64_t)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_lost = std::move(callback);
+}
+
+std::optional<FrameResultInfo> Session::PollResult() {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  if (impl_->polled.empty()) return std::nullopt;
+  FrameResultInfo r = std::move(impl_->polled.front());
+  impl_->polled.pop_front();
+  return r;
+}
+
+std::vector<ObjectLabel> Session::LabelsInEffect() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->labels;
+}
+
+SessionCounters Session::counters() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  SessionCounters c = impl_->counters;
+  c.threshold = impl_->culler->threshold();
+  return c;
+}
+
+std::string Session::session_id() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->session_id;
+}
+
+std::uint64_t Session::last_sequence() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->next_sequence;
+}
+
+bool Session::Flush(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(impl_->mu);
+  return impl_->cv.wait_for(lock, timeout, [this] {
+    return impl_->queue.empty() && impl_->in_flight.empty();
+  });
+}
+
+void Session::Stop() {
+  Impl& s = *impl_;
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    if (s.stopping && !s.network.joinable()) return;
+    s.stopping = true;
+    if (s.current != nullptr) s.current->TryCancel();
+  }
+  s.cv.notify_all();
+  if (s.network.joinable()) s.network.join();
+  std::unique_lock<std::mutex> lock(s.mu);
+  std::deque<PendingFrame> unanswered = std::move(s.queue);
+  s.queue.clear();
+  for (PendingFrame& f : s.in_flight) unanswered.push_back(std::move(f));
+  s.in_flight.clear();
+  s.Lose(unanswered, lock);
+}
+
+}  // namespace pointcull
