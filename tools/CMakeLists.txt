@@ -43,3 +43,6 @@ target_link_libraries(pointcull-sim-bench PRIVATE pointcull::sim pointcull_warni
 add_executable(pointcull-vision-bench bench/vision_bench_main.cc)
 target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core pointcull_default_model
   pointcull_pcl_reference pointcull_warnings)
+
+add_executable(pointcull-session-bench bench/session_bench_main.cc)
+target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
