@@ -105,9 +105,9 @@ enum class SubmitOutcome { kQueued, kCulled, kError };
 class Session {
  public:
   /// Validates the options and starts connecting in the background (Start does not wait for the
-  /// service to answer: frames queue until it does).
+  /// service to answer: frames queue until it does). Thread-safety: any thread.
   static Result<std::unique_ptr<Session>> Start(const SessionOptions& options);
-  /// Stops (see Stop()).
+  /// Stops (see Stop()). Thread-safety: not from a callback.
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
