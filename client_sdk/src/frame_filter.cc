@@ -15,6 +15,17 @@ struct VoxelAccumulator {
   std::uint32_t count;
   float sx, sy, sz;
   std::uint32_t sr, sg, sb;
+
+  void Add(const PointXYZRGB& p) {
+    ++count;
+    sx += p.x, sy += p.y, sz += p.z;
+    sr += p.r, sg += p.g, sb += p.b;
+  }
+  void Add(const VoxelAccumulator& o) {
+    count += o.count;
+    sx += o.sx, sy += o.sy, sz += o.sz;
+    sr += o.sr, sg += o.sg, sb += o.sb;
+  }
 };
 
 enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
@@ -74,15 +85,8 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   VoxelAccumulator run{};
   auto flush = [&] {
     if (run.count == 0) return;
-    VoxelAccumulator& a = acc[last_index];
     block_counts[block_of_voxel[last_index]] += run.count;
-    a.count += run.count;
-    a.sx += run.sx;
-    a.sy += run.sy;
-    a.sz += run.sz;
-    a.sr += run.sr;
-    a.sg += run.sg;
-    a.sb += run.sb;
+    acc[last_index].Add(run);
     run = VoxelAccumulator{};
   };
   std::uint32_t finite = 0, in_range = 0;
@@ -128,13 +132,7 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
       last_key = key;
     }
     if (width != 0) above[column] = RowEntry{key, last_index};
-    ++run.count;
-    run.sx += p.x;
-    run.sy += p.y;
-    run.sz += p.z;
-    run.sr += p.r;
-    run.sg += p.g;
-    run.sb += p.b;
+    run.Add(p);
     if (record_points) voxel_of_point[i] = last_index;
   }
   flush();

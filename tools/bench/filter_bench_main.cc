@@ -2,6 +2,7 @@
 // real VGA frames, beside the same work done with stock PCL; and filter quality on the 45 labelled
 // mOSD scenes. Prints tables; exits non-zero when a target of the SDK is missed.
 //   pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference] [--only speed|codec|quality]
+#include <malloc.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
@@ -217,6 +218,9 @@ void QualityTable(const Args& a) {
 }  // namespace pointcull
 
 int main(int argc, char** argv) {
+  // As pointcull-server does: megabyte buffers stay on the heap instead of being mapped per frame.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   pointcull::Args a;
   std::string data_flag;
   for (int i = 1; i < argc; ++i) {
