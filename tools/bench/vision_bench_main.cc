@@ -242,8 +242,12 @@ void SegmentationTable(const Args& a) {
       g.recovered += best >= 0.8 ? 1 : 0;
       g.recovered_full += best_full >= 0.8 ? 1 : 0;
       if (a.verbose && best < 0.8) {
-        std::printf("  learn%-3d object %u: %zu points, %zu kept, best IoU %.2f (%zu clusters)\n",
+        std::printf("  learn%-3d object %u: %zu points, %zu kept, best IoU %.2f (%zu clusters):",
                     scene.index, id, points.size(), kept, best, described.clusters.size());
+        for (const auto& [c, inter] : overlap) {
+          std::printf(" c%d %zu/%zu", c, inter, cluster_points[static_cast<std::size_t>(c)]);
+        }
+        std::printf("\n");
       }
     }
   }
