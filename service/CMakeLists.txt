@@ -37,14 +37,15 @@ add_library(pointcull_service_grpc STATIC
 )
 add_library(pointcull::service_grpc ALIAS pointcull_service_grpc)
 target_link_libraries(pointcull_service_grpc
-  PUBLIC pointcull::service_core pointcull::proto gRPC::grpc++ absl::status absl::statusor
+  PUBLIC pointcull::service_core pointcull::service_metrics pointcull::proto gRPC::grpc++ absl::status
+    absl::statusor
   PRIVATE pointcull_warnings gRPC::grpc++_reflection pointcull_default_model)
 
-add_library(pointcull_service_metrics STATIC metrics/metrics_endpoint.cc)
+add_library(pointcull_service_metrics STATIC metrics/metrics_endpoint.cc metrics/server_metrics.cc)
 add_library(pointcull::service_metrics ALIAS pointcull_service_metrics)
 target_link_libraries(pointcull_service_metrics
-  PUBLIC pointcull::service_core
-  PRIVATE pointcull_warnings prometheus-cpp::core prometheus-cpp::pull)
+  PUBLIC pointcull::service_core prometheus-cpp::core
+  PRIVATE pointcull_warnings prometheus-cpp::pull)
 
 add_executable(pointcull-server main.cc)
 target_link_libraries(pointcull-server PRIVATE pointcull::service_grpc pointcull::service_metrics

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <prometheus/registry.h>
+
 #include "service/grpc/grpc_server.h"
 #include "service/metrics/metrics_endpoint.h"
 #include "service/server_config.h"
@@ -40,17 +42,19 @@ int Run(int argc, char** argv) {
     return 0;
   }
 
-  std::unique_ptr<pointcull::service::MetricsEndpoint> metrics;
+  auto registry = std::make_shared<prometheus::Registry>();
+  pointcull::service::ServerMetrics metrics(registry);
+  std::unique_ptr<pointcull::service::MetricsEndpoint> endpoint;
   if (!config->metrics_listen.empty()) {
-    auto started = pointcull::service::MetricsEndpoint::Start(config->metrics_listen);
+    auto started = pointcull::service::MetricsEndpoint::Start(config->metrics_listen, registry);
     if (!started.ok()) {
       std::cerr << "pointcull-server: " << started.status().message() << "\n";
       return 1;
     }
-    metrics = std::move(started).value();
+    endpoint = std::move(started).value();
   }
 
-  auto server = pointcull::service::GrpcServer::Start(*config);
+  auto server = pointcull::service::GrpcServer::Start(*config, &metrics);
   if (!server.ok()) {
     std::cerr << "pointcull-server: " << server.status().message() << "\n";
     return 1;

@@ -91,7 +91,8 @@ GrpcServer::~GrpcServer() {
   impl_->server->Wait();
 }
 
-absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig& config) {
+absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig& config,
+                                                            ServerMetrics* metrics) {
   auto model = config.model_path.empty() ? SvmClassifier::Parse(DefaultModelText())
                                           : SvmClassifier::Load(config.model_path);
   if (!model.ok()) {
@@ -101,6 +102,9 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
                                          ": " + model.status().message());
   }
   auto impl = std::make_unique<Impl>(config, std::move(model).value());
+  impl->context.metrics = metrics;
+  impl->context.labels = impl->classifier->labels();
+  if (metrics != nullptr) metrics->SetModel(impl->classifier->model_id(), impl->classifier->version());
   impl->service = std::make_unique<ClassifierService>(impl->context);
 
   grpc::EnableDefaultHealthCheckService(true);

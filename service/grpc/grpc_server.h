@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 
+#include "service/metrics/server_metrics.h"
 #include "service/server_config.h"
 
 namespace pointcull::service {
@@ -16,7 +17,9 @@ namespace pointcull::service {
 class GrpcServer {
  public:
   /// Binds config.listen_address and starts serving. UNAVAILABLE if the address cannot be bound.
-  static absl::StatusOr<std::unique_ptr<GrpcServer>> Start(const ServerConfig& config);
+  /// `metrics` may be null; it must outlive the server.
+  static absl::StatusOr<std::unique_ptr<GrpcServer>> Start(const ServerConfig& config,
+                                                           ServerMetrics* metrics = nullptr);
   ~GrpcServer();
 
   /// The bound port (the chosen one when the address asked for port 0).

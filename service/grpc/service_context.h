@@ -8,6 +8,7 @@
 #include "service/core/frame_pipeline.h"
 #include "service/core/frame_processor.h"
 #include "service/core/worker_pool.h"
+#include "service/metrics/server_metrics.h"
 #include "service/server_config.h"
 
 namespace pointcull::service {
@@ -21,6 +22,9 @@ struct ServiceContext {
   ThresholdPolicyConfig policy;
   TrackerOptions tracker;
   const FrameProcessor* processor = nullptr;
+  /// May be null (no metrics).
+  ServerMetrics* metrics = nullptr;
+  std::vector<std::string> labels;
   WorkerPool* pool = nullptr;
 };
 

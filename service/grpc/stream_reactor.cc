@@ -68,6 +68,10 @@ void StreamReactor::HandleRequestLocked() {
       started_ = true;
       threshold_ = session->accepted.entropy_threshold();
       vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
+      if (context_.metrics != nullptr) {
+        context_.metrics->SessionStarted(session->accepted.resumed());
+        session_counted_ = true;
+      }
       v1::StreamResponse accepted;
       *accepted.mutable_accepted() = session->accepted;
       EnqueueLocked(std::move(accepted));
@@ -92,6 +96,13 @@ void StreamReactor::HandleRequestLocked() {
         return;
       }
       last_sequence_ = request->frame().sequence();
+      if (context_.metrics != nullptr) {
+        const v1::Frame& f = request->frame();
+        context_.metrics->FrameReceived(static_cast<Codec>(f.codec()), f.payload().size(),
+                                        f.culled_frames_since_last(), f.culled_raw_bytes_since_last(),
+                                        f.raw_bytes());
+        context_.metrics->InFlight(1);
+      }
       pending_.push_back(PendingFrame{std::move(request), std::chrono::steady_clock::now()});
       SubmitNextLocked();
       return;
@@ -105,7 +116,14 @@ void StreamReactor::HandleRequestLocked() {
 void StreamReactor::FailLocked(const absl::Status& status) {
   if (finish_status_) return;
   finish_status_ = ToGrpcStatus(status);
-  pending_.clear();  // frames not yet started are abandoned with the stream
+  ClearPendingLocked();  // frames not yet started are abandoned with the stream
+}
+
+void StreamReactor::ClearPendingLocked() {
+  if (context_.metrics != nullptr && !pending_.empty()) {
+    context_.metrics->InFlight(-static_cast<int>(pending_.size()));
+  }
+  pending_.clear();
 }
 
 bool StreamReactor::HeldFramesBelowLimitLocked() const {
@@ -150,6 +168,12 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
   {
     std::lock_guard<std::mutex> lock(mu_);
     processing_ = false;
+    if (context_.metrics != nullptr) {
+      context_.metrics->InFlight(-1);
+      context_.metrics->FrameProcessed(outcome, MicrosBetween(arrived, started),
+                                       outcome.error.ok() ? outcome.step.after : threshold_,
+                                       context_.labels);
+    }
     if (done_) {
       delete_now = true;
     } else {
@@ -283,7 +307,7 @@ void StreamReactor::OnWriteDone(bool ok) {
       // The stream is broken: nothing more can be delivered.
       writes_.clear();
       if (!finish_status_) finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "write failed");
-      pending_.clear();
+      ClearPendingLocked();
     }
     AdvanceLocked(actions);
     run = ClaimOpsLocked(actions);
@@ -297,7 +321,7 @@ void StreamReactor::OnCancel() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (!finish_status_) finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-    pending_.clear();
+    ClearPendingLocked();
     // Only the write in flight (if any) stays; it completes with ok=false.
     while (writes_.size() > (write_in_flight_ ? 1U : 0U)) writes_.pop_back();
     AdvanceLocked(actions);
@@ -311,6 +335,12 @@ void StreamReactor::OnDone() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     done_ = true;
+    if (session_counted_ && context_.metrics != nullptr) {
+      const grpc::StatusCode code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
+      context_.metrics->SessionEnded(code == grpc::StatusCode::OK          ? "completed"
+                                     : code == grpc::StatusCode::CANCELLED ? "cancelled"
+                                                                           : "error");
+    }
     delete_now = !processing_;
   }
   if (delete_now) delete this;

@@ -62,6 +62,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool ClaimOpsLocked(Actions& actions);
   void RunOps();
   bool HeldFramesBelowLimitLocked() const;
+  // Abandons frames not yet processed (the stream is ending), keeping the in-flight gauge right.
+  void ClearPendingLocked();
 
   const ServiceContext& context_;
   std::mutex mu_;
@@ -83,6 +85,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   std::deque<Op> ops_;
   bool running_ops_ = false;
   bool done_ = false;
+  bool session_counted_ = false;
 };
 
 }  // namespace pointcull::service

@@ -11,15 +11,17 @@
 namespace pointcull::service {
 
 struct MetricsEndpoint::Impl {
-  std::shared_ptr<prometheus::Registry> registry = std::make_shared<prometheus::Registry>();
+  std::shared_ptr<prometheus::Registry> registry;
   std::unique_ptr<prometheus::Exposer> exposer;
 };
 
 MetricsEndpoint::MetricsEndpoint(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 MetricsEndpoint::~MetricsEndpoint() = default;
 
-Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::Start(const std::string& address) {
+Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::Start(
+    const std::string& address, std::shared_ptr<prometheus::Registry> registry) {
   auto impl = std::make_unique<Impl>();
+  impl->registry = std::move(registry);
   try {
     impl->exposer = std::make_unique<prometheus::Exposer>(address);
   } catch (const std::exception& e) {

@@ -4,6 +4,10 @@
 #include <memory>
 #include <string>
 
+namespace prometheus {
+class Registry;
+}
+
 #include "pointcull/status.h"
 
 namespace pointcull::service {
@@ -12,8 +16,9 @@ namespace pointcull::service {
 /// Thread-safety: construct and destroy on one thread; serving happens on its own threads.
 class MetricsEndpoint {
  public:
-  /// Binds `address` (host:port) and publishes pointcull_build_info.
-  static Result<std::unique_ptr<MetricsEndpoint>> Start(const std::string& address);
+  /// Binds `address` (host:port), serves `registry` and adds pointcull_build_info to it.
+  static Result<std::unique_ptr<MetricsEndpoint>> Start(const std::string& address,
+                                                        std::shared_ptr<prometheus::Registry> registry);
   ~MetricsEndpoint();
 
  private:

@@ -16,8 +16,8 @@ service::ServerConfig TestServer::DefaultConfig() {
   return c;
 }
 
-TestServer::TestServer(service::ServerConfig config) {
-  auto started = service::GrpcServer::Start(config);
+TestServer::TestServer(service::ServerConfig config, service::ServerMetrics* metrics) {
+  auto started = service::GrpcServer::Start(config, metrics);
   if (!started.ok()) throw std::runtime_error(std::string(started.status().message()));
   server_ = std::move(started).value();
 }

@@ -18,7 +18,8 @@ namespace pointcull::testing {
 
 class TestServer {
  public:
-  explicit TestServer(service::ServerConfig config = DefaultConfig());
+  explicit TestServer(service::ServerConfig config = DefaultConfig(),
+                      service::ServerMetrics* metrics = nullptr);
   ~TestServer();
 
   static service::ServerConfig DefaultConfig();

@@ -1,0 +1,143 @@
+#include "service/metrics/server_metrics.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+namespace pointcull::service {
+namespace {
+
+// 0.1 ms .. 200 ms, roughly doubling: the span of one frame's stages.
+prometheus::Histogram::BucketBoundaries StageBuckets() {
+  return {0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2};
+}
+
+}  // namespace
+
+struct ServerMetrics::Impl {
+  explicit Impl(std::shared_ptr<prometheus::Registry> r)
+      : registry(std::move(r)),
+        sessions_active(prometheus::BuildGauge().Name("pointcull_sessions_active")
+                            .Help("Streams with an accepted session on this replica").Register(*registry).Add({})),
+        sessions_started(prometheus::BuildCounter().Name("pointcull_sessions_started_total")
+                             .Help("Sessions accepted, by whether they resumed an earlier one").Register(*registry)),
+        sessions_ended(prometheus::BuildCounter().Name("pointcull_sessions_ended_total")
+                           .Help("Session streams ended, by reason").Register(*registry)),
+        frames_received(prometheus::BuildCounter().Name("pointcull_frames_received_total")
+                            .Help("Frame messages received, by codec").Register(*registry)),
+        frames_decoded(prometheus::BuildCounter().Name("pointcull_frames_decoded_total")
+                           .Help("Frames decoded and analysed").Register(*registry).Add({})),
+        frames_rejected(prometheus::BuildCounter().Name("pointcull_frames_rejected_total")
+                            .Help("Frames answered with a FrameError, by error code").Register(*registry)),
+        payload_bytes(prometheus::BuildCounter().Name("pointcull_payload_bytes_total")
+                          .Help("Frame payload bytes received (the wire cost)").Register(*registry).Add({})),
+        culled_frames(prometheus::BuildCounter().Name("pointcull_client_culled_frames_total")
+                          .Help("Frames robots culled, as they report it").Register(*registry).Add({})),
+        culled_raw_bytes(prometheus::BuildCounter().Name("pointcull_client_culled_raw_bytes_total")
+                             .Help("Raw sensor bytes robots did not send (culled frames)").Register(*registry).Add({})),
+        sent_raw_bytes(prometheus::BuildCounter().Name("pointcull_client_sent_raw_bytes_total")
+                           .Help("Raw sensor bytes of the frames robots sent, before filtering").Register(*registry).Add({})),
+        stage_seconds(prometheus::BuildHistogram().Name("pointcull_stage_seconds")
+                          .Help("Server time per frame and stage").Register(*registry)),
+        queue_wait(prometheus::BuildHistogram().Name("pointcull_queue_wait_seconds")
+                       .Help("Time a frame waited in its session's queue").Register(*registry)
+                       .Add({}, StageBuckets())),
+        in_flight(prometheus::BuildGauge().Name("pointcull_frames_in_flight")
+                      .Help("Frames received and not yet answered").Register(*registry).Add({})),
+        objects(prometheus::BuildCounter().Name("pointcull_objects_classified_total")
+                    .Help("Clusters classified, by label").Register(*registry)),
+        votes(prometheus::BuildCounter().Name("pointcull_label_votes_total")
+                  .Help("Algorithm 2 votes: clusters whose label matched or mismatched their match")
+                  .Register(*registry)),
+        threshold_changes(prometheus::BuildCounter().Name("pointcull_threshold_changes_total")
+                              .Help("Frames that moved a session's threshold, by direction").Register(*registry)),
+        thresholds(prometheus::BuildHistogram().Name("pointcull_session_threshold")
+                       .Help("Session entropy threshold after each frame, nats").Register(*registry)
+                       .Add({}, prometheus::Histogram::BucketBoundaries{0, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.1, 0.2, 0.5})),
+        model_info(prometheus::BuildGauge().Name("pointcull_model_info")
+                       .Help("The loaded model; the value is always 1").Register(*registry)) {
+    for (const char* stage : {"decode", "segment", "normals", "describe", "classify", "track"}) {
+      stages.push_back(&stage_seconds.Add({{"stage", stage}}, StageBuckets()));
+    }
+  }
+
+  std::shared_ptr<prometheus::Registry> registry;
+  prometheus::Gauge& sessions_active;
+  prometheus::Family<prometheus::Counter>& sessions_started;
+  prometheus::Family<prometheus::Counter>& sessions_ended;
+  prometheus::Family<prometheus::Counter>& frames_received;
+  prometheus::Counter& frames_decoded;
+  prometheus::Family<prometheus::Counter>& frames_rejected;
+  prometheus::Counter& payload_bytes;
+  prometheus::Counter& culled_frames;
+  prometheus::Counter& culled_raw_bytes;
+  prometheus::Counter& sent_raw_bytes;
+  prometheus::Family<prometheus::Histogram>& stage_seconds;
+  std::vector<prometheus::Histogram*> stages;
+  prometheus::Histogram& queue_wait;
+  prometheus::Gauge& in_flight;
+  prometheus::Family<prometheus::Counter>& objects;
+  prometheus::Family<prometheus::Counter>& votes;
+  prometheus::Family<prometheus::Counter>& threshold_changes;
+  prometheus::Histogram& thresholds;
+  prometheus::Family<prometheus::Gauge>& model_info;
+};
+
+ServerMetrics::ServerMetrics(std::shared_ptr<prometheus::Registry> registry)
+    : impl_(std::make_unique<Impl>(std::move(registry))) {}
+ServerMetrics::~ServerMetrics() = default;
+
+std::shared_ptr<prometheus::Registry> ServerMetrics::registry() const { return impl_->registry; }
+
+void ServerMetrics::SessionStarted(bool resumed) {
+  impl_->sessions_active.Increment();
+  impl_->sessions_started.Add({{"resumed", resumed ? "true" : "false"}}).Increment();
+}
+
+void ServerMetrics::SessionEnded(const std::string& reason) {
+  impl_->sessions_active.Decrement();
+  impl_->sessions_ended.Add({{"reason", reason}}).Increment();
+}
+
+void ServerMetrics::FrameReceived(Codec codec, std::size_t payload_bytes, std::uint32_t culled_frames,
+                                  std::uint64_t culled_raw_bytes, std::uint64_t raw_bytes) {
+  impl_->frames_received.Add({{"codec", CodecName(codec)}}).Increment();
+  impl_->payload_bytes.Increment(static_cast<double>(payload_bytes));
+  impl_->culled_frames.Increment(culled_frames);
+  impl_->culled_raw_bytes.Increment(static_cast<double>(culled_raw_bytes));
+  impl_->sent_raw_bytes.Increment(static_cast<double>(raw_bytes));
+}
+
+void ServerMetrics::FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us,
+                                   double threshold, const std::vector<std::string>& labels) {
+  impl_->queue_wait.Observe(queue_wait_us * 1e-6);
+  if (!outcome.error.ok()) {
+    impl_->frames_rejected.Add({{"code", ErrorCodeName(outcome.error.code())}}).Increment();
+    return;
+  }
+  impl_->frames_decoded.Increment();
+  const std::uint32_t us[6] = {outcome.times.decode_us,   outcome.times.segment_us,
+                               outcome.times.normals_us,  outcome.times.describe_us,
+                               outcome.times.classify_us, outcome.times.track_us};
+  for (std::size_t k = 0; k < 6; ++k) impl_->stages[k]->Observe(us[k] * 1e-6);
+  for (const auto& o : outcome.objects) {
+    const bool known = o.label_id >= 0 && static_cast<std::size_t>(o.label_id) < labels.size();
+    impl_->objects.Add({{"label", known ? labels[static_cast<std::size_t>(o.label_id)] : "none"}}).Increment();
+  }
+  if (outcome.step.mismatches > 0) impl_->votes.Add({{"vote", "mismatch"}}).Increment(outcome.step.mismatches);
+  if (outcome.step.matches > 0) impl_->votes.Add({{"vote", "match"}}).Increment(outcome.step.matches);
+  if (outcome.step.changed()) {
+    impl_->threshold_changes.Add({{"direction", outcome.step.after > outcome.step.before ? "up" : "down"}})
+        .Increment();
+  }
+  impl_->thresholds.Observe(threshold);
+}
+
+void ServerMetrics::InFlight(int delta) { impl_->in_flight.Increment(delta); }
+
+void ServerMetrics::SetModel(const std::string& model_id, const std::string& version) {
+  impl_->model_info.Add({{"model_id", model_id}, {"version", version}}).Set(1);
+}
+
+}  // namespace pointcull::service

@@ -1,0 +1,141 @@
+// The server's Prometheus metrics count what a session really did, and /metrics serves them.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <prometheus/registry.h>
+#include <prometheus/text_serializer.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <sstream>
+#include <thread>
+
+#include "service/metrics/metrics_endpoint.h"
+#include "service/metrics/server_metrics.h"
+#include "tests/support/test_server.h"
+#include "tools/sim/synthetic_scene.h"
+
+namespace pointcull::testing {
+namespace {
+
+std::string Scrape(prometheus::Registry& registry) {
+  std::ostringstream out;
+  prometheus::TextSerializer().Serialize(out, registry.Collect());
+  return out.str();
+}
+
+// The value of the sample whose line starts with `series` (name plus labels), or -1.
+double Sample(const std::string& text, const std::string& series) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
+  }
+  return -1;
+}
+
+TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  TestServer server(TestServer::DefaultConfig(), &metrics);
+  auto stub = server.NewStub();
+  double payload_bytes = 0;
+  {
+    TestStream stream(*stub);
+    ASSERT_TRUE(stream.Start("robot-metrics"));
+    sim::SyntheticSceneOptions scene;
+    scene.points_per_m2 = 4000;
+    for (std::uint64_t k = 1; k <= 4; ++k) {
+      const PointCloud cloud = sim::MakeSyntheticTabletop(static_cast<int>(k), scene);
+      auto payload = *EncodePayload(cloud, EncodeOptions{});
+      if (k == 4) payload[payload.size() / 2] ^= 0x10;  // one corrupt frame
+      payload_bytes += static_cast<double>(payload.size());
+      v1::StreamRequest request;
+      v1::Frame* f = request.mutable_frame();
+      f->set_sequence(k);
+      f->set_codec(v1::CODEC_VOXEL);
+      f->set_payload(payload.data(), payload.size());
+      f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
+      f->set_culled_frames_since_last(2);
+      f->set_culled_raw_bytes_since_last(1000);
+      f->set_raw_bytes(500);
+      ASSERT_TRUE(stream.Write(request));
+      v1::FrameResult result;
+      ASSERT_TRUE(stream.ReadResult(&result));
+    }
+    EXPECT_TRUE(stream.Finish().ok());
+  }
+  // OnDone runs just after the client sees the end of the stream.
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    text = Scrape(*registry);
+    if (Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}") == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Sample(text, "pointcull_sessions_started_total{resumed=\"false\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_active"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_frames_received_total{codec=\"voxel\"}"), 4);
+  EXPECT_EQ(Sample(text, "pointcull_frames_decoded_total"), 3);
+  EXPECT_EQ(Sample(text, "pointcull_frames_rejected_total{code=\"corrupt\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_frames_in_flight"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_payload_bytes_total"), payload_bytes);
+  EXPECT_EQ(Sample(text, "pointcull_client_culled_frames_total"), 8);
+  EXPECT_EQ(Sample(text, "pointcull_client_culled_raw_bytes_total"), 4000);
+  EXPECT_EQ(Sample(text, "pointcull_client_sent_raw_bytes_total"), 2000);
+  for (const char* stage : {"decode", "segment", "normals", "describe", "classify", "track"}) {
+    EXPECT_EQ(Sample(text, std::string("pointcull_stage_seconds_count{stage=\"") + stage + "\"}"), 3) << stage;
+  }
+  EXPECT_EQ(Sample(text, "pointcull_queue_wait_seconds_count"), 4);
+  EXPECT_EQ(Sample(text, "pointcull_session_threshold_count"), 3);
+  EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"1 (pointcull-train --sim 36 --seed 1)\"}"), 1);
+}
+
+// A real HTTP GET against the endpoint pointcull-server serves.
+std::string HttpGet(int port, const std::string& path) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string response;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
+    const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (write(fd, request.data(), request.size()) == static_cast<ssize_t>(request.size())) {
+      char buffer[4096];
+      ssize_t n;
+      while ((n = read(fd, buffer, sizeof(buffer))) > 0) response.append(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  close(fd);
+  return response;
+}
+
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  socklen_t len = sizeof(addr);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  metrics.SetModel("m", "v");
+  const int port = FreePort();
+  auto endpoint = service::MetricsEndpoint::Start("127.0.0.1:" + std::to_string(port), registry);
+  ASSERT_TRUE(endpoint.ok()) << endpoint.status().ToString();
+  const std::string body = HttpGet(port, "/metrics");
+  EXPECT_NE(body.find("200 OK"), std::string::npos) << body.substr(0, 200);
+  EXPECT_NE(body.find("pointcull_build_info{version=\"0.1.0\"} 1"), std::string::npos);
+  EXPECT_NE(body.find("pointcull_model_info{model_id=\"m\",version=\"v\"} 1"), std::string::npos);
+  EXPECT_NE(body.find("# TYPE pointcull_stage_seconds histogram"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pointcull::testing
