@@ -113,6 +113,12 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
   builder.AddListeningPort(config.listen_address, grpc::InsecureServerCredentials(), &impl->port);
   builder.RegisterService(impl->service.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
+  // Robots ping every few seconds to notice dead links, also while they cull every frame and send
+  // no data. gRPC's default (one ping per 5 minutes without data, two strikes) would answer them
+  // with GOAWAY and break every idle session; accept pings down to once a second.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 1000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
   builder.SetMaxSendMessageSize(16 << 20);
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {

@@ -111,23 +111,11 @@ std::string HttpGet(int port, const std::string& path) {
   return response;
 }
 
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
-
 TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
   auto registry = std::make_shared<prometheus::Registry>();
   service::ServerMetrics metrics(registry);
   metrics.SetModel("m", "v");
-  const int port = FreePort();
+  const int port = FreeLoopbackPort();
   auto endpoint = service::MetricsEndpoint::Start("127.0.0.1:" + std::to_string(port), registry);
   ASSERT_TRUE(endpoint.ok()) << endpoint.status().ToString();
   const std::string body = HttpGet(port, "/metrics");

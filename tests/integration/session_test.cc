@@ -35,12 +35,6 @@ void ExpectAccounted(const SessionCounters& c) {
       << " lost " << c.lost << " dropped " << c.congestion_dropped;
 }
 
-int FreePort() {
-  TestServer probe;
-  const std::string a = probe.address();
-  return std::stoi(a.substr(a.rfind(':') + 1));
-}
-
 TEST(SessionTest, AFullSessionAnswersEveryFrameAndEndsOnTheServersThreshold) {
   TestServer server;
   auto session = Session::Start(Options(server.address(), "robot-session"));
@@ -88,7 +82,7 @@ TEST(SessionTest, AFullSessionAnswersEveryFrameAndEndsOnTheServersThreshold) {
 }
 
 TEST(SessionTest, AServerRestartIsSurvivedWithTheSameSessionAndThreshold) {
-  const int port = FreePort();
+  const int port = FreeLoopbackPort();
   service::ServerConfig config = TestServer::DefaultConfig();
   config.listen_address = "127.0.0.1:" + std::to_string(port);
   auto server = std::make_unique<TestServer>(config);
@@ -193,6 +187,25 @@ TEST(SessionTest, FiftyConcurrentSessionsGetOnlyTheirOwnResults) {
     EXPECT_EQ(got[static_cast<std::size_t>(s)], sent[static_cast<std::size_t>(s)]) << "session " << s;
     ExpectAccounted(sessions[static_cast<std::size_t>(s)]->counters());
   }
+}
+
+TEST(SessionTest, AnIdleSessionKeepsItsStreamWhileKeepalivePingsFlow) {
+  TestServer server;
+  SessionOptions options = Options(server.address(), "robot-idle");
+  options.keepalive_time = std::chrono::milliseconds(1000);  // the fastest the server accepts
+  options.keepalive_timeout = std::chrono::milliseconds(1000);
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  sim::SyntheticSceneOptions scene;
+  scene.points_per_m2 = 5000;
+  (*session)->Submit(sim::MakeSyntheticTabletop(0, scene));
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  // A robot culling everything sends no data for a while: only pings cross the link.
+  std::this_thread::sleep_for(std::chrono::milliseconds(4500));
+  const SessionCounters c = (*session)->counters();
+  EXPECT_EQ(c.reconnects, 0U) << "the server must not answer keepalive pings with GOAWAY";
+  EXPECT_TRUE(c.connected);
+  (*session)->Stop();
 }
 
 TEST(SessionTest, StartValidatesItsOptions) {

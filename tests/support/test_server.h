@@ -16,6 +16,10 @@
 
 namespace pointcull::testing {
 
+/// A TCP port on 127.0.0.1 that was free a moment ago (for servers that must be restarted on the
+/// same port, and for endpoints that cannot report the port they bound).
+int FreeLoopbackPort();
+
 class TestServer {
  public:
   explicit TestServer(service::ServerConfig config = DefaultConfig(),
