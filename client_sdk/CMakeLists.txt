@@ -9,6 +9,7 @@ add_library(pointcull_client_sdk SHARED
   src/codec.cc
   src/raw_codec.cc
   src/draco_codec.cc
+  src/rans_coder.cc
   src/voxel_codec.cc
   src/pcl_octree_codec.cc
   src/pcd_io.cc

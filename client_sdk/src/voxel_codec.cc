@@ -1,74 +1,86 @@
 // Voxel codec: PointCull's own coder for filtered frames, whose points are (mostly) one centroid per
 // occupied world-aligned voxel. Draco's kd-tree coder spends 16-20 bits a point on such frames and
 // PCL's octree coder ~29; this one codes
-//   geometry   the occupied voxels as a depth-first octree of child masks (bit-tree contexts per
-//              level), plus a flag per voxel for extra points in it,
-//   offsets    each point's position inside its voxel, `offset_bits` per axis,
+//   geometry   the occupied voxels as an octree of child masks, breadth first (one model for the
+//              leaves' parents, one for their parents, one for the few nodes above), plus a list
+//              of the voxels holding more than one point (the filter's frames have a handful),
 //   colour     each channel quantized to `color_bits`, as the residual from the previous point in
-//              octree order (neighbours in that order are neighbours in space),
-// all with one adaptive binary range coder.
+//              Morton order (neighbours in that order are neighbours in space): green's residual,
+//              then red's and blue's difference from it, modelled by whether green's was zero,
+//   offsets    each point's position inside its voxel, `offset_bits` per axis, stored as plain
+//              bits: at 1 bit per axis they are uniform and an entropy coder gains nothing on them.
+// Masks and colours go through one static-model rANS stream (rans_coder.h).
 //
 // Body layout: f32 voxel edge, i32 origin x y z (voxel units), u8 depth, u8 offset bits,
-// u8 colour bits, u8 reserved (0), then the range-coded stream.
+// u8 colour bits, u8 flags (bit 0: one point per voxel), the models' frequency tables, unless
+// bit 0 is set the extra-point list, u32 length of the rANS stream, the stream, then the packed
+// offset bits (exactly what the point count needs).
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
-#include <memory>
 #include <string>
 
 #include "codec_bodies.h"
-#include "range_coder.h"
+#include "morton.h"
+#include "rans_coder.h"
 
 namespace pointcull::detail {
 namespace {
 
 constexpr std::size_t kBodyHeaderBytes = 20;
-constexpr int kMaxDepth = 21;  // 63-bit Morton codes
 constexpr int kMaxOffsetBits = 4;
 constexpr std::int64_t kMaxVoxelCoordinate = std::int64_t{1} << 30;
+constexpr std::uint8_t kOnePointPerVoxel = 1;
 
-std::uint64_t Spread(std::uint64_t v) {
-  // Inserts two zero bits between each of the low 21 bits.
-  v &= 0x1FFFFF;
-  v = (v | (v << 32)) & 0x1F00000000FFFFULL;
-  v = (v | (v << 16)) & 0x1F0000FF0000FFULL;
-  v = (v | (v << 8)) & 0x100F00F00F00F00FULL;
-  v = (v | (v << 4)) & 0x10C30C30C30C30C3ULL;
-  v = (v | (v << 2)) & 0x1249249249249249ULL;
-  return v;
-}
+// The models shared by encoder and decoder, in the order their tables travel.
+// Masks: one model for the leaves' parents, one for every level above (few nodes; a table each
+// would cost more than it saves). Colours, per point in Morton order: green's residual given the
+// previous point's green residual was zero or not (flat and textured stretches differ), then red's
+// and blue's residuals given this green residual was zero (k = 0) or not (k = 1) (a flat patch
+// stays flat in all three channels), as one joint symbol when they fit a byte (colour bits <= 4:
+// one rANS step fewer per point, and the pair's correlation is modelled), else red and blue apart.
+constexpr std::uint32_t kMaskModels = 0;
+constexpr std::uint32_t kGreenModels = 2;
+constexpr std::uint32_t kRedModels = 4;   // the joint red-blue symbol when colour bits <= 4
+constexpr std::uint32_t kBlueModels = 6;  // unused (empty) when joint
+constexpr std::size_t kModelCount = 8;
+constexpr int kMaxJointColourBits = 4;
 
-std::uint32_t Compact(std::uint64_t v) {
-  v &= 0x1249249249249249ULL;
-  v = (v ^ (v >> 2)) & 0x10C30C30C30C30C3ULL;
-  v = (v ^ (v >> 4)) & 0x100F00F00F00F00FULL;
-  v = (v ^ (v >> 8)) & 0x1F0000FF0000FFULL;
-  v = (v ^ (v >> 16)) & 0x1F00000000FFFFULL;
-  v = (v ^ (v >> 32)) & 0x1FFFFF;
-  return static_cast<std::uint32_t>(v);
-}
-
-std::uint64_t Morton(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-  return Spread(x) | (Spread(y) << 1) | (Spread(z) << 2);
-}
-
-// Adaptive contexts shared by encoder and decoder (they must evolve identically).
-struct Contexts {
-  std::array<std::array<Probability, 256>, kMaxDepth> masks;
-  Probability more_points;
-  std::array<std::array<Probability, 1 << kMaxOffsetBits>, 3> offsets;
-  // colours[0]: green residual; [1 + k], [3 + k]: red, blue given green's residual was zero (k = 0)
-  // or not (k = 1): a flat patch stays flat in all three channels.
-  std::array<std::array<Probability, 256>, 5> colours;
-
-  Contexts() {
-    for (auto& level : masks) level.fill(kProbabilityHalf);
-    more_points = kProbabilityHalf;
-    for (auto& axis : offsets) axis.fill(kProbabilityHalf);
-    for (auto& channel : colours) channel.fill(kProbabilityHalf);
+struct Models {
+  explicit Models(int color_bits) {
+    const bool joint = color_bits <= kMaxJointColourBits;
+    for (std::uint32_t k = 0; k < 2; ++k) {
+      all[kGreenModels + k] = RansModel(1 << color_bits);
+      all[kRedModels + k] = RansModel(1 << (joint ? 2 * color_bits : color_bits));
+      all[kBlueModels + k] = RansModel(joint ? 1 : 1 << color_bits);
+    }
   }
+  static std::uint32_t MaskModel(int level) { return kMaskModels + (level == 0 ? 0U : 1U); }
+  std::array<RansModel, kModelCount> all;
 };
+
+// Voxels holding more than one point are exceptions (the filter emits one centroid per voxel; a
+// few land in a neighbour by rounding): listed as (voxel index delta, extra points) varints
+// instead of a flag coded for every voxel.
+void PutVarint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<std::uint8_t>(v | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+bool GetVarint(std::span<const std::uint8_t> in, std::size_t& pos, std::uint64_t& v) {
+  v = 0;
+  for (int shift = 0; shift < 35; shift += 7) {
+    if (pos >= in.size()) return false;
+    const std::uint8_t b = in[pos++];
+    v |= std::uint64_t{b & 0x7FU} << shift;
+    if ((b & 0x80) == 0) return true;
+  }
+  return false;
+}
 
 void PutU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
@@ -78,71 +90,74 @@ std::uint32_t GetU32(const std::uint8_t* p) {
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
 }
 
-struct Coded {
-  std::uint64_t code;
-  std::uint32_t index;
-};
-
-// Depth-first: the child mask of the node covering codes[lo, hi) at `level`, then its children.
-void EncodeNode(RangeEncoder& enc, Contexts& ctx, const std::vector<Coded>& codes, std::size_t lo,
-                std::size_t hi, int level) {
-  const int shift = 3 * level;
-  std::uint32_t mask = 0;
-  for (std::size_t i = lo; i < hi; ++i) mask |= 1U << ((codes[i].code >> shift) & 7U);
-  enc.EncodeTree(ctx.masks[static_cast<std::size_t>(level)].data(), 8, mask);
-  std::size_t start = lo;
-  while (start < hi) {
-    const std::uint64_t child = (codes[start].code >> shift) & 7U;
-    std::size_t end = start + 1;
-    while (end < hi && ((codes[end].code >> shift) & 7U) == child) ++end;
-    if (level == 0) {
-      for (std::size_t extra = start + 1; extra < end; ++extra) enc.EncodeBit(ctx.more_points, 1);
-      enc.EncodeBit(ctx.more_points, 0);
-    } else {
-      EncodeNode(enc, ctx, codes, start, end, level - 1);
-    }
-    start = end;
-  }
-}
-
-class Decoder {
- public:
-  Decoder(RangeDecoder& dec, Contexts& ctx, std::uint32_t max_points)
-      : dec_(dec), ctx_(ctx), max_points_(max_points) {}
-
-  // Returns false as soon as the stream proves malformed: an empty mask (every internal node has a
-  // child), more points than declared, or reading far past the end of the input.
-  bool Node(std::uint64_t prefix, int level) {
-    const std::uint32_t mask = dec_.DecodeTree(ctx_.masks[static_cast<std::size_t>(level)].data(), 8);
-    if (mask == 0 || dec_.overrun() > 8) return false;
-    for (std::uint32_t child = 0; child < 8; ++child) {
-      if ((mask & (1U << child)) == 0) continue;
-      const std::uint64_t code = (prefix << 3) | child;
-      if (level == 0) {
-        do {
-          if (codes.size() >= max_points_) return false;
-          codes.push_back(code);
-        } while (dec_.DecodeBit(ctx_.more_points) == 1 && dec_.overrun() <= 8);
-        if (dec_.overrun() > 8) return false;
-      } else if (!Node(code, level - 1)) {
-        return false;
-      }
-    }
-    return true;
-  }
-
-  std::vector<std::uint64_t> codes;
-
- private:
-  RangeDecoder& dec_;
-  Contexts& ctx_;
-  std::uint32_t max_points_;
-};
-
 std::uint8_t ExpandColour(std::uint32_t q, int bits) {
   const int shift = 8 - bits;
   if (shift == 0) return static_cast<std::uint8_t>(q);
   return static_cast<std::uint8_t>((q << shift) | (1U << (shift - 1)));
+}
+
+std::size_t OffsetBytes(std::size_t points, int offset_bits) {
+  return (points * 3 * static_cast<std::size_t>(offset_bits) + 7) / 8;
+}
+
+class BitWriter {
+ public:
+  explicit BitWriter(std::vector<std::uint8_t>& out) : out_(out) {}
+  void Put(std::uint32_t value, int bits) {
+    acc_ |= std::uint64_t{value} << filled_;
+    filled_ += bits;
+    while (filled_ >= 8) {
+      out_.push_back(static_cast<std::uint8_t>(acc_));
+      acc_ >>= 8;
+      filled_ -= 8;
+    }
+  }
+  void Flush() {
+    if (filled_ > 0) out_.push_back(static_cast<std::uint8_t>(acc_));
+    acc_ = 0;
+    filled_ = 0;
+  }
+
+ private:
+  std::vector<std::uint8_t>& out_;
+  std::uint64_t acc_ = 0;
+  int filled_ = 0;
+};
+
+// Reads what BitWriter wrote; the caller has checked the span holds every bit it will ask for.
+class BitReader {
+ public:
+  explicit BitReader(const std::uint8_t* in) : in_(in) {}
+  std::uint32_t Get(int bits) {
+    while (filled_ < bits) {
+      acc_ |= std::uint64_t{*in_++} << filled_;
+      filled_ += 8;
+    }
+    const auto v = static_cast<std::uint32_t>(acc_ & ((std::uint64_t{1} << bits) - 1));
+    acc_ >>= bits;
+    filled_ -= bits;
+    return v;
+  }
+
+ private:
+  const std::uint8_t* in_;
+  std::uint64_t acc_ = 0;
+  int filled_ = 0;
+};
+
+// The colour residual model of one point, shared by both directions.
+struct ColourSymbols {
+  std::uint32_t green, red, blue;
+  std::size_t green_moved;  // 0 when green's residual is zero, else 1 (picks red's and blue's model)
+};
+
+ColourSymbols ColourResidual(const std::array<std::uint32_t, 3>& rgb,
+                             const std::array<std::uint32_t, 3>& previous, std::uint32_t mask) {
+  // Green's step from the previous point predicts red's and blue's (a change of light or surface
+  // moves all three): code green's residual, then the others' difference from it.
+  const std::uint32_t green = (rgb[1] - previous[1]) & mask;
+  return ColourSymbols{green, (rgb[0] - previous[0] - green) & mask,
+                       (rgb[2] - previous[2] - green) & mask, green == 0 ? 0U : 1U};
 }
 
 }  // namespace
@@ -159,84 +174,196 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
     return Status(ErrorCode::kInvalidArgument, "voxel_offset_bits 0..4, voxel_color_bits 1..8");
   }
   const std::size_t n = cloud.points.size();
-  std::vector<std::array<std::int64_t, 3>> cells(n);
-  std::array<std::int64_t, 3> lo{INT64_MAX, INT64_MAX, INT64_MAX};
-  std::array<std::int64_t, 3> hi{INT64_MIN, INT64_MIN, INT64_MIN};
-  for (std::size_t i = 0; i < n; ++i) {
-    const PointXYZRGB& p = cloud.points[i];
-    const double c[3] = {p.x / voxel, p.y / voxel, p.z / voxel};
-    for (int a = 0; a < 3; ++a) {
-      if (!(std::abs(c[a]) < static_cast<double>(kMaxVoxelCoordinate))) {
-        return Status(ErrorCode::kInvalidArgument, "point too far from the origin for the voxel codec");
-      }
-      cells[i][a] = static_cast<std::int64_t>(std::floor(c[a]));
-      lo[a] = std::min(lo[a], cells[i][a]);
-      hi[a] = std::max(hi[a], cells[i][a]);
+  // Extent first (a pass the compiler vectorises): the voxel grid's origin and the octree's depth.
+  std::array<float, 3> min_xyz{0, 0, 0}, max_xyz{0, 0, 0};
+  if (n > 0) {
+    const PointXYZRGB& first = cloud.points[0];
+    min_xyz = max_xyz = {first.x, first.y, first.z};
+    for (const PointXYZRGB& p : cloud.points) {
+      min_xyz = {std::min(min_xyz[0], p.x), std::min(min_xyz[1], p.y), std::min(min_xyz[2], p.z)};
+      max_xyz = {std::max(max_xyz[0], p.x), std::max(max_xyz[1], p.y), std::max(max_xyz[2], p.z)};
     }
+  }
+  const double inverse = 1.0 / voxel;
+  std::array<double, 3> lo{};
+  std::int64_t extent = 0;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const double low = std::floor(min_xyz[a] * inverse), high = std::floor(max_xyz[a] * inverse);
+    if (!(std::abs(low) < static_cast<double>(kMaxVoxelCoordinate) &&
+          std::abs(high) < static_cast<double>(kMaxVoxelCoordinate))) {
+      return Status(ErrorCode::kInvalidArgument, "point too far from the origin for the voxel codec");
+    }
+    lo[a] = low;
+    extent = std::max(extent, static_cast<std::int64_t>(high - low));
   }
   int depth = 1;
-  if (n > 0) {
-    const std::int64_t extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-    while (depth < kMaxDepth && (std::int64_t{1} << depth) <= extent) ++depth;
-    if ((std::int64_t{1} << depth) <= extent) {
-      return Status(ErrorCode::kInvalidArgument, "cloud spans more than 2^21 voxels");
-    }
-  } else {
-    lo = {0, 0, 0};
+  while (depth < kMortonMaxDepth && (std::int64_t{1} << depth) <= extent) ++depth;
+  if ((std::int64_t{1} << depth) <= extent) {
+    return Status(ErrorCode::kInvalidArgument, "cloud spans more than 2^21 voxels");
   }
-
+  // Each point's sort key is its voxel's Morton code above the point's payload (offset bits, then
+  // its quantized r g b): one 64-bit word to sort, and the colour pass reads the sorted words
+  // instead of gathering points in Morton order. When code and payload do not fit one word, the
+  // key holds the point's index and the payload is looked up.
+  const int colour_shift = 8 - color_bits;
+  const int payload_bits = 3 * offset_bits + 3 * color_bits;
+  const int index_bits = n > 1 ? static_cast<int>(std::bit_width(n - 1)) : 1;
+  const bool payload_in_key = 3 * depth + payload_bits <= 64;
+  const int low_bits = payload_in_key ? payload_bits : index_bits;
+  if (3 * depth + low_bits > 64) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "voxel codec: " + std::to_string(n) + " points over 2^" + std::to_string(depth) +
+                      " voxels exceed its 64-bit sort key; use a larger voxel_size_m or Draco");
+  }
   std::uint32_t voxel_bits;
   const float voxel_f = static_cast<float>(voxel);
   std::memcpy(&voxel_bits, &voxel_f, sizeof(voxel_bits));
   PutU32(out, voxel_bits);
-  for (int a = 0; a < 3; ++a) PutU32(out, static_cast<std::uint32_t>(static_cast<std::int32_t>(lo[a])));
+  for (std::size_t a = 0; a < 3; ++a) {
+    PutU32(out, static_cast<std::uint32_t>(static_cast<std::int32_t>(lo[a])));
+  }
   out.push_back(static_cast<std::uint8_t>(depth));
   out.push_back(static_cast<std::uint8_t>(offset_bits));
   out.push_back(static_cast<std::uint8_t>(color_bits));
-  out.push_back(0);
-  if (n == 0) return Status();
-
-  std::vector<Coded> codes(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    codes[i] = Coded{Morton(static_cast<std::uint64_t>(cells[i][0] - lo[0]),
-                            static_cast<std::uint64_t>(cells[i][1] - lo[1]),
-                            static_cast<std::uint64_t>(cells[i][2] - lo[2])),
-                     static_cast<std::uint32_t>(i)};
+  if (n == 0) {
+    out.push_back(kOnePointPerVoxel);
+    return Status();
   }
-  std::sort(codes.begin(), codes.end(),
-            [](const Coded& a, const Coded& b) { return a.code < b.code; });
 
-  auto ctx = std::make_unique<Contexts>();
-  RangeEncoder enc(out);
-  EncodeNode(enc, *ctx, codes, 0, n, depth - 1);
+  // One pass: voxel, payload, sort key.
   const int steps = 1 << offset_bits;
-  const int colour_shift = 8 - color_bits;
-  std::array<std::uint32_t, 3> previous{0, 0, 0};
-  for (const Coded& c : codes) {
-    const PointXYZRGB& p = cloud.points[c.index];
-    if (offset_bits > 0) {
-      const double pos[3] = {p.x / voxel, p.y / voxel, p.z / voxel};
-      for (int a = 0; a < 3; ++a) {
-        const double frac = pos[a] - static_cast<double>(cells[c.index][a]);
-        const int q = std::clamp(static_cast<int>(frac * steps), 0, steps - 1);
-        enc.EncodeTree(ctx->offsets[static_cast<std::size_t>(a)].data(), offset_bits,
-                       static_cast<std::uint32_t>(q));
-      }
+  std::vector<std::uint64_t> keys(n);
+  std::vector<std::uint64_t> payloads(payload_in_key ? 0 : n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const PointXYZRGB& p = cloud.points[i];
+    // Non-negative by construction (lo is the floor of the minimum), so truncation is floor.
+    const double c[3] = {p.x * inverse - lo[0], p.y * inverse - lo[1], p.z * inverse - lo[2]};
+    std::uint32_t cell[3];
+    std::uint64_t payload = 0;
+    for (std::size_t a = 0; a < 3; ++a) {
+      // In units of the offset step: the high bits are the voxel, the low bits the offset.
+      const auto fine = static_cast<std::uint64_t>(c[a] * steps);
+      cell[a] = static_cast<std::uint32_t>(fine >> offset_bits);
+      payload |= (fine & static_cast<std::uint64_t>(steps - 1)) << (a * static_cast<std::size_t>(offset_bits));
     }
-    const std::uint32_t rgb[3] = {static_cast<std::uint32_t>(p.r >> colour_shift),
-                                  static_cast<std::uint32_t>(p.g >> colour_shift),
-                                  static_cast<std::uint32_t>(p.b >> colour_shift)};
-    // Green's step from the previous point predicts red's and blue's (a change of light or
-    // surface moves all three): code green's residual, then the others' difference from it.
-    const std::uint32_t modulus_mask = (1U << color_bits) - 1U;
-    const std::uint32_t green = (rgb[1] - previous[1]) & modulus_mask;
-    const std::size_t k = green == 0 ? 0 : 1;
-    enc.EncodeTree(ctx->colours[0].data(), color_bits, green);
-    enc.EncodeTree(ctx->colours[1 + k].data(), color_bits, (rgb[0] - previous[0] - green) & modulus_mask);
-    enc.EncodeTree(ctx->colours[3 + k].data(), color_bits, (rgb[2] - previous[2] - green) & modulus_mask);
-    previous = {rgb[0], rgb[1], rgb[2]};
+    const int at = 3 * offset_bits;
+    payload |= (std::uint64_t{p.r} >> colour_shift) << at;
+    payload |= (std::uint64_t{p.g} >> colour_shift) << (at + color_bits);
+    payload |= (std::uint64_t{p.b} >> colour_shift) << (at + 2 * color_bits);
+    const std::uint64_t code = MortonCode(cell[0], cell[1], cell[2]) << low_bits;
+    if (payload_in_key) {
+      keys[i] = code | payload;
+    } else {
+      keys[i] = code | i;
+      payloads[i] = payload;
+    }
   }
-  enc.Finish();
+  SortBitRange(keys, low_bits, 3 * depth);
+  const std::uint64_t low_mask = (std::uint64_t{1} << low_bits) - 1;
+  std::vector<std::uint64_t> voxels;
+  std::vector<std::uint32_t> per_voxel;
+  voxels.reserve(n);
+  per_voxel.reserve(n);
+  for (const std::uint64_t k : keys) {
+    const std::uint64_t code = k >> low_bits;
+    if (!voxels.empty() && voxels.back() == code) {
+      ++per_voxel.back();
+    } else {
+      voxels.push_back(code);
+      per_voxel.push_back(1);
+    }
+  }
+  const bool one_per_voxel = voxels.size() == n;
+  out.push_back(one_per_voxel ? kOnePointPerVoxel : 0);
+
+  // Octree masks bottom-up; level l's masks are in the order the decoder meets its nodes. Branch
+  // free: whether a code starts a new parent is a coin toss the predictor would lose.
+  std::vector<std::vector<std::uint8_t>> masks(static_cast<std::size_t>(depth));
+  std::size_t node_count = 0;
+  {
+    std::vector<std::uint64_t> children = voxels, parents(voxels.size());
+    for (int level = 0; level < depth; ++level) {
+      auto& level_masks = masks[static_cast<std::size_t>(level)];
+      level_masks.assign(children.size(), 0);
+      std::size_t at = 0;
+      std::uint64_t current = children[0] >> 3;
+      for (const std::uint64_t c : children) {
+        const std::uint64_t parent = c >> 3;
+        at += parent != current ? 1 : 0;
+        current = parent;
+        parents[at] = parent;
+        level_masks[at] = static_cast<std::uint8_t>(level_masks[at] | (1U << (c & 7U)));
+      }
+      level_masks.resize(at + 1);
+      node_count += at + 1;
+      parents.resize(at + 1);
+      children.swap(parents);
+      parents.resize(children.size());
+    }
+  }
+
+  Models models(color_bits);
+  RansEncoder rans(node_count + 3 * n);
+  auto code = [&](std::uint32_t model, std::uint32_t symbol) {
+    models.all[model].Count(symbol);
+    rans.Add(model, symbol);
+  };
+  for (int level = depth - 1; level >= 0; --level) {
+    const std::uint32_t model = Models::MaskModel(level);
+    for (const std::uint8_t m : masks[static_cast<std::size_t>(level)]) code(model, m);
+  }
+  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
+  const bool joint_colour = color_bits <= kMaxJointColourBits;
+  std::array<std::uint32_t, 3> previous{0, 0, 0};
+  std::vector<std::uint8_t> offset_bytes;
+  offset_bytes.reserve(OffsetBytes(n, offset_bits));
+  BitWriter offset_writer(offset_bytes);
+  const std::uint64_t offset_mask = (std::uint64_t{1} << (3 * offset_bits)) - 1;
+  std::uint32_t green_was_moving = 0;
+  for (const std::uint64_t k : keys) {
+    const std::uint64_t payload = payload_in_key ? k & low_mask : payloads[k & low_mask];
+    const std::uint64_t colour_word = payload >> (3 * offset_bits);
+    const std::array<std::uint32_t, 3> rgb{
+        static_cast<std::uint32_t>(colour_word & colour_mask),
+        static_cast<std::uint32_t>((colour_word >> color_bits) & colour_mask),
+        static_cast<std::uint32_t>(colour_word >> (2 * color_bits))};
+    const ColourSymbols c = ColourResidual(rgb, previous, colour_mask);
+    code(kGreenModels + green_was_moving, c.green);
+    if (joint_colour) {
+      code(kRedModels + c.green_moved, (c.red << color_bits) | c.blue);
+    } else {
+      code(kRedModels + c.green_moved, c.red);
+      code(kBlueModels + c.green_moved, c.blue);
+    }
+    green_was_moving = static_cast<std::uint32_t>(c.green_moved);
+    previous = rgb;
+    if (offset_bits > 0) offset_writer.Put(static_cast<std::uint32_t>(payload & offset_mask), 3 * offset_bits);
+  }
+  offset_writer.Flush();
+
+  for (RansModel& m : models.all) {
+    m.Normalise();
+    m.AppendTable(out);
+  }
+  if (!one_per_voxel) {
+    std::vector<std::uint8_t> extras;
+    std::size_t count = 0, previous_voxel = 0;
+    for (std::size_t v = 0; v < per_voxel.size(); ++v) {
+      if (per_voxel[v] == 1) continue;
+      PutVarint(extras, v - previous_voxel);
+      PutVarint(extras, per_voxel[v] - 1);
+      previous_voxel = v;
+      ++count;
+    }
+    PutVarint(out, count);
+    out.insert(out.end(), extras.begin(), extras.end());
+  }
+  const std::size_t length_at = out.size();
+  PutU32(out, 0);
+  rans.Finish(models.all, out);
+  const auto stream_bytes = static_cast<std::uint32_t>(out.size() - length_at - 4);
+  for (std::size_t i = 0; i < 4; ++i) out[length_at + i] = static_cast<std::uint8_t>(stream_bytes >> (8 * i));
+  out.insert(out.end(), offset_bytes.begin(), offset_bytes.end());
   return Status();
 }
 
@@ -248,61 +375,182 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
   const std::uint32_t voxel_bits = GetU32(p);
   std::memcpy(&voxel_f, &voxel_bits, sizeof(voxel_f));
   const double voxel = voxel_f;
-  const std::int64_t origin[3] = {static_cast<std::int32_t>(GetU32(p + 4)),
-                                  static_cast<std::int32_t>(GetU32(p + 8)),
-                                  static_cast<std::int32_t>(GetU32(p + 12))};
+  const double origin[3] = {static_cast<double>(static_cast<std::int32_t>(GetU32(p + 4))),
+                            static_cast<double>(static_cast<std::int32_t>(GetU32(p + 8))),
+                            static_cast<double>(static_cast<std::int32_t>(GetU32(p + 12)))};
   const int depth = p[16], offset_bits = p[17], color_bits = p[18];
-  if (!(voxel >= 1e-4 && voxel <= 10.0) || depth < 1 || depth > kMaxDepth || offset_bits > kMaxOffsetBits ||
-      color_bits < 1 || color_bits > 8 || p[19] != 0) {
+  const std::uint8_t flags = p[19];
+  if (!(voxel >= 1e-4 && voxel <= 10.0) || depth < 1 || depth > kMortonMaxDepth ||
+      offset_bits > kMaxOffsetBits || color_bits < 1 || color_bits > 8 ||
+      (flags & ~kOnePointPerVoxel) != 0) {
     return Status(ErrorCode::kCorrupt, "voxel body parameters out of range");
   }
-  auto ctx = std::make_unique<Contexts>();
-  RangeDecoder dec(body.subspan(kBodyHeaderBytes));
-  Decoder tree(dec, *ctx, header.point_count);
-  tree.codes.reserve(header.point_count);
-  if (!tree.Node(0, depth - 1)) {
-    return Status(ErrorCode::kCorrupt, "voxel octree stream is malformed");
+  const std::size_t n = header.point_count;
+  if (n == 0) {
+    if (body.size() != kBodyHeaderBytes) return Status(ErrorCode::kCorrupt, "empty voxel frame with a body");
+    out.points.clear();
+    out.width = 0;
+    out.height = 1;
+    return Status();
   }
-  if (tree.codes.size() != header.point_count) {
-    return Status(ErrorCode::kPointCountMismatch,
-                  "voxel stream holds " + std::to_string(tree.codes.size()) +
-                      " points, header declares " + std::to_string(header.point_count));
+  Models models(color_bits);
+  std::size_t pos = kBodyHeaderBytes;
+  for (RansModel& m : models.all) {
+    if (!m.ParseTable(body, pos)) return Status(ErrorCode::kCorrupt, "voxel frequency tables are malformed");
   }
-  const int steps = 1 << offset_bits;
-  const std::uint32_t modulus_mask = (1U << color_bits) - 1U;
-  std::array<std::uint32_t, 3> previous{0, 0, 0};
-  out.points.resize(tree.codes.size());
-  for (std::size_t i = 0; i < tree.codes.size(); ++i) {
-    const std::uint64_t code = tree.codes[i];
-    const std::int64_t cell[3] = {origin[0] + Compact(code), origin[1] + Compact(code >> 1),
-                                  origin[2] + Compact(code >> 2)};
-    double frac[3] = {0.5, 0.5, 0.5};
-    if (offset_bits > 0) {
-      for (int a = 0; a < 3; ++a) {
-        const std::uint32_t q =
-            dec.DecodeTree(ctx->offsets[static_cast<std::size_t>(a)].data(), offset_bits);
-        frac[a] = (q + 0.5) / steps;
+  // Extra points: (voxel index, count) pairs, indices strictly increasing; checked against the
+  // octree once it is decoded.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> extras;
+  std::uint64_t extra_points = 0;
+  if ((flags & kOnePointPerVoxel) == 0) {
+    std::uint64_t count = 0;
+    if (!GetVarint(body, pos, count) || count == 0 || count > n) {
+      return Status(ErrorCode::kCorrupt, "voxel extra-point list is malformed");
+    }
+    extras.reserve(count);
+    std::uint64_t voxel_index = 0;
+    for (std::uint64_t e = 0; e < count; ++e) {
+      std::uint64_t delta = 0, extra = 0;
+      if (!GetVarint(body, pos, delta) || !GetVarint(body, pos, extra) || (e > 0 && delta == 0) ||
+          extra == 0 || extra > n || delta > n) {
+        return Status(ErrorCode::kCorrupt, "voxel extra-point list is malformed");
+      }
+      voxel_index += delta;
+      extra_points += extra;
+      if (extra_points >= n) return Status(ErrorCode::kCorrupt, "voxel extra points exceed the header's");
+      extras.emplace_back(voxel_index, extra);
+    }
+  }
+  if (body.size() - pos < 4) return Status(ErrorCode::kTruncated, "voxel body ends in its tables");
+  const std::uint32_t stream_bytes = GetU32(p + pos);
+  pos += 4;
+  const std::size_t offset_bytes = OffsetBytes(n, offset_bits);
+  if (body.size() - pos != std::size_t{stream_bytes} + offset_bytes) {
+    return Status(body.size() - pos < std::size_t{stream_bytes} + offset_bytes ? ErrorCode::kTruncated
+                                                                              : ErrorCode::kCorrupt,
+                  "voxel body holds " + std::to_string(body.size() - pos) + " bytes after its tables, " +
+                      std::to_string(std::size_t{stream_bytes} + offset_bytes) + " expected");
+  }
+  RansDecoder rans(body.subspan(pos, stream_bytes));
+  const std::uint8_t* offset_data = p + pos + stream_bytes;
+
+  // The octree, breadth first, each node held as its three coordinates packed 21 bits apart (a
+  // child doubles them and adds its octant's bits), so no Morton decoding is needed per voxel.
+  // Every node has a child and every voxel a point, so no level can hold more nodes than the
+  // declared points: that bounds the work a hostile stream causes.
+  constexpr int kField = 21;
+  constexpr std::uint64_t kFieldMask = (std::uint64_t{1} << kField) - 1;
+  static constexpr std::array<std::uint64_t, 8> kOctant = [] {
+    std::array<std::uint64_t, 8> t{};
+    for (std::uint64_t c = 0; c < 8; ++c) {
+      t[c] = (c & 1) | (((c >> 1) & 1) << kField) | (((c >> 2) & 1) << (2 * kField));
+    }
+    return t;
+  }();
+  // Per mask, its children's octant offsets: all eight are written and the cursor moves by the
+  // mask's population, so expanding a node has no data-dependent branch.
+  static constexpr auto kExpansion = [] {
+    std::array<std::array<std::uint64_t, 8>, 256> t{};
+    for (std::uint32_t mask = 0; mask < 256; ++mask) {
+      std::size_t k = 0;
+      for (std::uint32_t c = 0; c < 8; ++c) {
+        if ((mask >> c) & 1U) t[mask][k++] = kOctant[c];
       }
     }
-    PointXYZRGB& pt = out.points[i];
-    pt.x = static_cast<float>((static_cast<double>(cell[0]) + frac[0]) * voxel);
-    pt.y = static_cast<float>((static_cast<double>(cell[1]) + frac[1]) * voxel);
-    pt.z = static_cast<float>((static_cast<double>(cell[2]) + frac[2]) * voxel);
-    const std::uint32_t green = dec.DecodeTree(ctx->colours[0].data(), color_bits);
-    const std::size_t k = green == 0 ? 0 : 1;
-    const std::uint32_t red = dec.DecodeTree(ctx->colours[1 + k].data(), color_bits);
-    const std::uint32_t blue = dec.DecodeTree(ctx->colours[3 + k].data(), color_bits);
-    previous[0] = (previous[0] + green + red) & modulus_mask;
-    previous[1] = (previous[1] + green) & modulus_mask;
-    previous[2] = (previous[2] + green + blue) & modulus_mask;
-    pt.r = ExpandColour(previous[0], color_bits);
-    pt.g = ExpandColour(previous[1], color_bits);
-    pt.b = ExpandColour(previous[2], color_bits);
-    pt.a = 255;
+    return t;
+  }();
+  static constexpr auto kPopulation = [] {
+    std::array<std::uint8_t, 256> t{};
+    for (std::uint32_t mask = 0; mask < 256; ++mask) t[mask] = static_cast<std::uint8_t>(std::popcount(mask));
+    return t;
+  }();
+  std::vector<std::uint64_t> nodes{0}, children(n + 8);
+  nodes.reserve(n + 8);
+  for (int level = depth - 1; level >= 0; --level) {
+    const RansModel& model = models.all[Models::MaskModel(level)];
+    std::size_t count = 0;
+    for (const std::uint64_t node : nodes) {
+      const std::uint32_t mask = rans.Decode(model);
+      if (mask == 0) return Status(ErrorCode::kCorrupt, "voxel octree has an empty node");
+      const std::uint64_t doubled = node << 1;
+      std::uint64_t* const to = children.data() + count;
+      for (std::size_t k = 0; k < 8; ++k) to[k] = doubled | kExpansion[mask][k];
+      count += kPopulation[mask];
+      if (count > n) return Status(ErrorCode::kCorrupt, "voxel octree holds more voxels than the header's points");
+    }
+    nodes.assign(children.begin(), children.begin() + static_cast<std::ptrdiff_t>(count));
+    if (rans.failed()) return Status(ErrorCode::kTruncated, "voxel octree stream ends early");
   }
-  if (dec.overrun() > 0) return Status(ErrorCode::kTruncated, "voxel stream ends early");
-  if (!dec.ConsumedExactly()) {
-    return Status(ErrorCode::kCorrupt, "voxel stream has bytes after its last symbol");
+  const std::vector<std::uint64_t>& voxels = nodes;
+  if (voxels.size() + extra_points != n) {
+    return Status(ErrorCode::kPointCountMismatch,
+                  "voxel stream holds " + std::to_string(voxels.size() + extra_points) +
+                      " points, header declares " + std::to_string(n));
+  }
+  std::vector<std::uint32_t> per_voxel;
+  if (!extras.empty()) {
+    if (extras.back().first >= voxels.size()) {
+      return Status(ErrorCode::kCorrupt, "voxel extra points name a voxel the octree lacks");
+    }
+    per_voxel.assign(voxels.size(), 1);
+    for (const auto& [v, extra] : extras) per_voxel[v] += static_cast<std::uint32_t>(extra);
+  }
+
+  // Colours first, into 32-bit words: byte stores into the points would alias everything and make
+  // the compiler reload the models' tables after each one.
+  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
+  const RansModel* const models_of = models.all.data();
+  std::size_t green_was_moving = 0;
+  const bool joint_colour = color_bits <= kMaxJointColourBits;
+  std::vector<std::uint32_t> colours(n);
+  std::uint32_t red = 0, green = 0, blue = 0;
+  for (std::uint32_t& packed : colours) {
+    const std::uint32_t green_step = rans.Decode(models_of[kGreenModels + green_was_moving]);
+    const std::size_t green_moved = green_step == 0 ? 0 : 1;
+    green_was_moving = green_moved;
+    std::uint32_t red_step, blue_step;
+    if (joint_colour) {
+      const std::uint32_t pair = rans.Decode(models_of[kRedModels + green_moved]);
+      red_step = pair >> color_bits;
+      blue_step = pair & colour_mask;
+    } else {
+      red_step = rans.Decode(models_of[kRedModels + green_moved]);
+      blue_step = rans.Decode(models_of[kBlueModels + green_moved]);
+    }
+    red = (red + green_step + red_step) & colour_mask;
+    green = (green + green_step) & colour_mask;
+    blue = (blue + green_step + blue_step) & colour_mask;
+    packed = red | (green << 8) | (blue << 16);
+  }
+  if (!rans.FinishedCleanly()) {
+    return Status(rans.failed() ? ErrorCode::kTruncated : ErrorCode::kCorrupt,
+                  "voxel rANS stream does not end where its symbols do");
+  }
+
+  const std::uint32_t axis_mask = (1U << offset_bits) - 1U;
+  const double step = voxel / (1 << offset_bits);
+  // Coordinates are cell * voxel + (q + 0.5) * step; fold the constant half-step and the origin in.
+  const double base[3] = {origin[0] * voxel + 0.5 * step, origin[1] * voxel + 0.5 * step,
+                          origin[2] * voxel + 0.5 * step};
+  BitReader offset_reader(offset_data);
+  out.points.resize(n);
+  PointXYZRGB* to = out.points.data();
+  const std::uint32_t* from = colours.data();
+  for (std::size_t v = 0; v < voxels.size(); ++v) {
+    const std::uint64_t cell = voxels[v];
+    const double corner[3] = {base[0] + static_cast<double>(cell & kFieldMask) * voxel,
+                              base[1] + static_cast<double>((cell >> kField) & kFieldMask) * voxel,
+                              base[2] + static_cast<double>(cell >> (2 * kField)) * voxel};
+    const std::uint32_t points_here = per_voxel.empty() ? 1 : per_voxel[v];
+    for (std::uint32_t k = 0; k < points_here; ++k) {
+      const std::uint32_t q = offset_bits > 0 ? offset_reader.Get(3 * offset_bits) : 0;
+      const std::uint32_t c = *from++;
+      *to++ = PointXYZRGB{static_cast<float>(corner[0] + (q & axis_mask) * step),
+                          static_cast<float>(corner[1] + ((q >> offset_bits) & axis_mask) * step),
+                          static_cast<float>(corner[2] + ((q >> (2 * offset_bits)) & axis_mask) * step),
+                          ExpandColour(c & 0xFF, color_bits), ExpandColour((c >> 8) & 0xFF, color_bits),
+                          ExpandColour(c >> 16, color_bits), 255};
+    }
   }
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;

@@ -21,6 +21,22 @@ TEST(Crc32Test, MatchesTheStandardCheckValue) {
   EXPECT_EQ(Crc32({}), 0U);
 }
 
+TEST(Crc32Test, EightBytesAtATimeAgreesWithTheBitwiseDefinitionAtEveryLength) {
+  auto bitwise = [](const std::vector<std::uint8_t>& bytes, std::size_t n) {
+    std::uint32_t c = 0xFFFFFFFFU;
+    for (std::size_t i = 0; i < n; ++i) {
+      c ^= bytes[i];
+      for (int k = 0; k < 8; ++k) c = (c & 1U) ? 0xEDB88320U ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xFFFFFFFFU;
+  };
+  std::vector<std::uint8_t> bytes(300);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 131 + 7);
+  for (std::size_t n = 0; n <= bytes.size(); ++n) {
+    ASSERT_EQ(Crc32({bytes.data(), n}), bitwise(bytes, n)) << n;
+  }
+}
+
 TEST(PayloadHeaderTest, RoundTripsEveryField) {
   PayloadHeader h;
   h.codec = Codec::kDraco;

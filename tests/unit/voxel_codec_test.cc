@@ -170,6 +170,30 @@ TEST(VoxelCodecTest, HostileBodiesBehindAValidChecksumAreErrorsNotCrashes) {
   EXPECT_GT(rejected, 0);
 }
 
+TEST(VoxelCodecTest, RandomBytesAfterValidParametersAreErrorsNotCrashes) {
+  // Keeps the 20 parameter bytes of a real body (so the decoder gets past them) and replaces the
+  // tables, extra-point list and streams with noise of every length up to the real one.
+  auto good = EncodePayload(Surface(800, 9), EncodeOptions{});
+  ASSERT_TRUE(good.ok());
+  const auto header = ParsePayloadHeader(*good, DecodeLimits{});
+  ASSERT_TRUE(header.ok());
+  std::mt19937 rng(11);
+  int decoded_cleanly = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<std::uint8_t> p(good->begin(), good->begin() + kPayloadHeaderBytes + 20);
+    const std::size_t noise = rng() % (good->size() - p.size() + 1);
+    for (std::size_t i = 0; i < noise; ++i) p.push_back(static_cast<std::uint8_t>(rng()));
+    if (trial % 2 == 0 && noise > 0) p[kPayloadHeaderBytes + 20] = 1 + rng() % 2;  // a valid table kind
+    SetBody(p, *header);
+    auto decoded = DecodePayload(p, DecodeLimits{});
+    if (decoded.ok()) {
+      ++decoded_cleanly;
+      EXPECT_EQ(decoded->size(), 800U);
+    }
+  }
+  EXPECT_LT(decoded_cleanly, 20);
+}
+
 TEST(VoxelCodecTest, EveryTruncationIsRejected) {
   auto good = EncodePayload(Surface(500, 5), EncodeOptions{});
   ASSERT_TRUE(good.ok());

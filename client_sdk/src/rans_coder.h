@@ -1,0 +1,165 @@
+#ifndef POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
+#define POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
+
+// A static-model range asymmetric numeral system (rANS) coder with byte-wise renormalisation.
+//
+// Why not the adaptive binary range coder the voxel codec started with: it spends one adaptive
+// binary decision per bit of every symbol (8 for an octree mask, 4 per colour channel), ~20 a point,
+// and on a 33k-point filtered frame that alone took 9 ms to encode and decode. Counting each
+// model's symbols first and coding whole symbols against those counts takes one step per symbol
+// (a table lookup to decode), at a cost of a few hundred bytes of tables per frame.
+//
+// The encoder codes in reverse (rANS is last-in first-out) so the decoder reads forward. Every
+// model's table travels in the stream; the decoder faces the network, so every table and every
+// state it reads is validated, and reading past the end is counted instead of performed.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace pointcull::detail {
+
+inline constexpr int kRansScaleBits = 12;
+inline constexpr std::uint32_t kRansScale = 1U << kRansScaleBits;
+inline constexpr std::uint32_t kRansLow = 1U << 23;  // state lives in [kRansLow, 256 * kRansLow)
+// Interleaved states: symbol j uses state j % kRansStates. One state's steps form a chain of
+// dependent multiplies and loads; four chains let the CPU overlap them.
+inline constexpr std::size_t kRansStates = 4;
+
+/// One symbol distribution over an alphabet of up to 256 symbols, quantised to kRansScale.
+class RansModel {
+ public:
+  /// Empty model (codes nothing) over `alphabet` symbols.
+  explicit RansModel(int alphabet = 256) : alphabet_(alphabet) {}
+
+  int alphabet() const { return alphabet_; }
+  bool empty() const { return empty_; }
+
+  /// Counts one occurrence (encoder's first pass).
+  void Count(std::uint32_t symbol) { ++counts_[symbol]; }
+
+  /// Turns the counts into frequencies summing to kRansScale, every seen symbol at least 1, or into
+  /// the flat distribution when that codes the counted symbols more cheaply (table included).
+  /// The alphabet must be a power of two no larger than kRansScale.
+  void Normalise();
+
+  /// Appends the table: a kind byte (empty, flat, explicit), then for an explicit one the
+  /// frequencies (runs of absent symbols take two bytes).
+  void AppendTable(std::vector<std::uint8_t>& out) const;
+
+  /// Reads a table written by AppendTable from `in` at `pos`; false if it is malformed (frequencies
+  /// not summing to kRansScale, symbols beyond the alphabet, bytes missing).
+  bool ParseTable(std::span<const std::uint8_t> in, std::size_t& pos);
+
+  std::uint32_t freq(std::uint32_t s) const { return freq_[s]; }
+  std::uint32_t start(std::uint32_t s) const { return start_[s]; }
+  /// What the encoder needs of a symbol, in one load.
+  struct EncodeEntry {
+    std::uint32_t reciprocal;  // floor(x / freq) == (x * reciprocal) >> shift for x < 2^31
+    std::uint32_t limit;       // states at or above it shed a byte before coding the symbol
+    std::uint16_t freq;
+    std::uint16_t start;
+    std::uint32_t shift;
+  };
+  const EncodeEntry& encode_entry(std::uint32_t s) const { return encode_[s]; }
+  /// The symbol whose slot range holds `slot` (< kRansScale); only after ParseTable.
+  std::uint8_t SymbolAt(std::uint32_t slot) const { return slot_symbol_[slot]; }
+
+ private:
+  void BuildStarts();
+
+  static constexpr std::uint8_t kTableEmpty = 0, kTableUniform = 1, kTableExplicit = 2;
+
+  int alphabet_;
+  bool empty_ = true;
+  bool uniform_ = false;
+  std::array<std::uint32_t, 256> counts_{};
+  // 16-bit (kRansScale fits) so that the decoders' 32-bit stores cannot alias them: the compiler
+  // keeps them in registers across a decode loop instead of reloading after every store.
+  std::array<std::uint16_t, 256> freq_{};
+  std::array<std::uint16_t, 256> start_{};
+  std::array<EncodeEntry, 256> encode_{};
+  std::vector<std::uint8_t> slot_symbol_;
+};
+
+/// Collects (model index, symbol) pairs in coding order, then writes them as one rANS stream.
+class RansEncoder {
+ public:
+  /// Room for `capacity` symbols; Add beyond it is a programming error.
+  explicit RansEncoder(std::size_t capacity) : pending_(capacity) {}
+  void Add(std::uint32_t model, std::uint32_t symbol) {
+    pending_[size_++] = static_cast<std::uint16_t>((model << 8) | symbol);
+  }
+
+  /// Appends the stream: the kRansStates final states (4 bytes each) followed by the renormalisation bytes
+  /// in the order the decoder reads them. `models[i]` is model index i; each must be normalised and hold
+  /// every symbol added for it.
+  void Finish(std::span<const RansModel> models, std::vector<std::uint8_t>& out);
+
+ private:
+  std::vector<std::uint16_t> pending_;  // model << 8 | symbol: 2 bytes a symbol, not a pointer
+  std::size_t size_ = 0;
+};
+
+// kRansStates states take turns over one byte stream: a symbol's decode depends on its state's
+// previous step, so taking turns overlaps the chains.
+// Renormalisation is branch-free (a step needs 0, 1 or 2 bytes, unpredictably): reads past the end
+// see a zero pad byte and are only counted, so a hostile stream costs O(1) per symbol and is
+// condemned by failed() / FinishedCleanly().
+class RansDecoder {
+ public:
+  explicit RansDecoder(std::span<const std::uint8_t> in) : bytes_(in.begin(), in.end()), size_(in.size()) {
+    bytes_.push_back(0);
+    for (std::uint32_t& state : state_) {
+      for (int i = 0; i < 4; ++i) state = (state << 8) | NextByte();
+      if (state < kRansLow) bad_state_ = true;
+    }
+  }
+
+  /// Decodes one symbol of `model`. A hostile stream can make the result garbage, never unsafe:
+  /// callers check failed() before trusting the decoded data as a whole.
+  [[gnu::always_inline]] std::uint32_t Decode(const RansModel& model) {
+    if (model.empty()) {
+      bad_state_ = true;
+      return 0;
+    }
+    std::uint32_t& state = state_[turn_];
+    turn_ = (turn_ + 1) % kRansStates;
+    const std::uint32_t slot = state & (kRansScale - 1);
+    const std::uint32_t s = model.SymbolAt(slot);
+    state = model.freq(s) * (state >> kRansScaleBits) + slot - model.start(s);
+    // After a step the state is >= 2^11, so two bytes always restore it to >= kRansLow = 2^23.
+    for (int k = 0; k < 2; ++k) {
+      const bool refill = state < kRansLow;
+      const std::uint32_t byte = bytes_[std::min(pos_, size_)];
+      state = refill ? (state << 8) | byte : state;
+      pos_ += refill ? 1 : 0;
+    }
+    return s;
+  }
+
+  bool failed() const { return bad_state_ || pos_ > size_; }
+  /// True when the stream ended exactly where the encoder's did: every byte read and both states
+  /// back at the encoder's initial value. Anything else is truncation, padding or corruption.
+  bool FinishedCleanly() const {
+    return !failed() && pos_ == size_ &&
+           std::all_of(state_.begin(), state_.end(), [](std::uint32_t s) { return s == kRansLow; });
+  }
+
+ private:
+  std::uint32_t NextByte() { return bytes_[std::min(pos_++, size_)]; }
+
+  std::vector<std::uint8_t> bytes_;  // the stream and one zero pad byte
+  std::size_t size_;
+  std::size_t pos_ = 0;
+  std::array<std::uint32_t, kRansStates> state_{};
+  std::size_t turn_ = 0;
+  bool bad_state_ = false;
+};
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
