@@ -5,7 +5,7 @@
 //
 // Why not the adaptive binary range coder the voxel codec started with: it spends one adaptive
 // binary decision per bit of every symbol (8 for an octree mask, 4 per colour channel), ~20 a point,
-// and on a 33k-point filtered frame that alone took 9 ms to encode and decode. Counting each
+// and on a 33k-point filtered frame that alone took 9-22 ms to encode and decode. Counting each
 // model's symbols first and coding whole symbols against those counts takes one step per symbol
 // (a table lookup to decode), at a cost of a few hundred bytes of tables per frame.
 //

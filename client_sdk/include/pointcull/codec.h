@@ -22,7 +22,7 @@ enum class Codec : std::uint8_t {
   kRaw = 1,        ///< 16 bytes a point, uncompressed; for debugging.
   kDraco = 2,      ///< Google Draco, quantized positions and colours.
   kPclOctree = 3,  ///< PCL octree compression inside a validated container.
-  kVoxel = 4,      ///< PointCull's voxel octree + range coder, for filtered (voxelized) frames.
+  kVoxel = 4,      ///< PointCull's voxel octree + rANS coder, for filtered (voxelized) frames.
 };
 
 /// "raw", "draco", "pcl_octree", "voxel", or "unknown".
