@@ -24,16 +24,6 @@ constexpr std::uint64_t MortonSpread(std::uint64_t v) {
   return v;
 }
 
-inline std::uint32_t MortonCompact(std::uint64_t v) {
-  v &= 0x1249249249249249ULL;
-  v = (v ^ (v >> 2)) & 0x10C30C30C30C30C3ULL;
-  v = (v ^ (v >> 4)) & 0x100F00F00F00F00FULL;
-  v = (v ^ (v >> 8)) & 0x1F0000FF0000FFULL;
-  v = (v ^ (v >> 16)) & 0x1F00000000FFFFULL;
-  v = (v ^ (v >> 32)) & 0x1FFFFF;
-  return static_cast<std::uint32_t>(v);
-}
-
 namespace morton_internal {
 // MortonSpread of every byte: three table lookups per coordinate instead of five shift-mask steps.
 inline constexpr auto kSpreadByte = [] {

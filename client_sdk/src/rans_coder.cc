@@ -1,6 +1,7 @@
 #include "rans_coder.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 
@@ -164,24 +165,17 @@ void RansEncoder::Finish(std::span<const RansModel> models, std::vector<std::uin
     const auto q = static_cast<std::uint32_t>((std::uint64_t{state} * e.reciprocal) >> e.shift);
     state = (q << kRansScaleBits) + (state - q * e.freq) + e.start;
   };
-  // kRansStates symbols an iteration, one per state, the states in registers.
-  static_assert(kRansStates == 4);
-  std::uint32_t s0 = kRansLow, s1 = kRansLow, s2 = kRansLow, s3 = kRansLow;
-  std::uint32_t* const by_turn[4] = {&s0, &s1, &s2, &s3};
+  // kRansStates symbols an iteration, one per state; a fixed-size local array the compiler keeps
+  // in registers.
+  std::array<std::uint32_t, kRansStates> states;
+  states.fill(kRansLow);
   std::size_t j = size_;
-  while (j % kRansStates != 0) {
-    --j;
-    code(*by_turn[j % kRansStates], pending_[j]);
-  }
-  while (j > 0) {
-    code(s3, pending_[j - 1]);
-    code(s2, pending_[j - 2]);
-    code(s1, pending_[j - 3]);
-    code(s0, pending_[j - 4]);
-    j -= 4;
+  for (; j % kRansStates != 0; --j) code(states[(j - 1) % kRansStates], pending_[j - 1]);
+  for (; j > 0; j -= kRansStates) {
+    for (std::size_t k = kRansStates; k-- > 0;) code(states[k], pending_[j - kRansStates + k]);
   }
   for (std::size_t k = kRansStates; k-- > 0;) {
-    for (int i = 0; i < 4; ++i) *--at = static_cast<std::uint8_t>(*by_turn[k] >> (8 * i));
+    for (int i = 0; i < 4; ++i) *--at = static_cast<std::uint8_t>(states[k] >> (8 * i));
   }
   out.insert(out.end(), at, end);
   size_ = 0;
