@@ -69,7 +69,7 @@ void RansModel::BuildStarts() {
     while ((1U << k) < f) ++k;
     const std::uint64_t numerator = std::uint64_t{1} << (31 + k);
     encode_[i] = EncodeEntry{static_cast<std::uint32_t>((numerator + f - 1) / f),
-                             ((kRansLow >> kRansScaleBits) << 8) * f, static_cast<std::uint16_t>(f),
+                             ((kRansLow >> kRansScaleBits) << kRansWordBits) * f, static_cast<std::uint16_t>(f),
                              static_cast<std::uint16_t>(start_[i]), static_cast<std::uint32_t>(31 + k)};
   }
 }
@@ -144,24 +144,39 @@ bool RansModel::ParseTable(std::span<const std::uint8_t> in, std::size_t& pos) {
   return true;
 }
 
+void RansEncoder::CountInto(std::span<RansModel> models) const {
+  constexpr std::size_t kLanes = 4;
+  const std::size_t entries = models.size() * 256;
+  std::vector<std::uint32_t> histogram(kLanes * entries, 0);
+  std::size_t j = 0;
+  for (; j + kLanes <= size_; j += kLanes) {
+    for (std::size_t lane = 0; lane < kLanes; ++lane) ++histogram[lane * entries + pending_[j + lane]];
+  }
+  for (; j < size_; ++j) ++histogram[pending_[j]];
+  for (std::size_t e = 0; e < entries; ++e) {
+    std::uint32_t total = 0;
+    for (std::size_t lane = 0; lane < kLanes; ++lane) total += histogram[lane * entries + e];
+    if (total != 0) models[e >> 8].AddCount(static_cast<std::uint32_t>(e & 0xFFU), total);
+  }
+}
+
 void RansEncoder::Finish(std::span<const RansModel> models, std::vector<std::uint8_t>& out) {
-  // Coded last symbol first, so the bytes come out in the reverse of the decoder's reading order:
-  // they fill a buffer from its end. A step emits at most 2 bytes (the state is < 2^31 and the
-  // limit >= 2^19), so 2 per symbol bounds the buffer. Symbol j uses state j % kRansStates, as in
-  // decoding.
-  // Emission is branch free: a byte is always written below the cursor, the cursor moves only
+  // Coded last symbol first, so the words come out in the reverse of the decoder's reading order:
+  // they fill a buffer from its end. A step emits at most one word (the state is < 2^31 and the
+  // limit >= 2^19), so 2 bytes per symbol bound the buffer. Symbol j uses state j % kRansStates, as
+  // in decoding.
+  // Emission is branch free: a word is always written below the cursor, the cursor moves only
   // when it was due.
   std::vector<std::uint8_t> buffer(2 * size_ + 4 * kRansStates + 8);
   std::uint8_t* const end = buffer.data() + buffer.size();
   std::uint8_t* at = end;
   auto code = [&](std::uint32_t& state, std::uint16_t entry) {
     const RansModel::EncodeEntry& e = models[entry >> 8].encode_entry(entry & 0xFFU);
-    for (int k = 0; k < 2; ++k) {
-      const bool shed = state >= e.limit;
-      at[-1] = static_cast<std::uint8_t>(state & 0xFF);
-      at -= shed ? 1 : 0;
-      state = shed ? state >> 8 : state;
-    }
+    const bool shed = state >= e.limit;
+    at[-2] = static_cast<std::uint8_t>(state & 0xFF);
+    at[-1] = static_cast<std::uint8_t>((state >> 8) & 0xFF);
+    at -= shed ? 2 : 0;
+    state = shed ? state >> kRansWordBits : state;
     const auto q = static_cast<std::uint32_t>((std::uint64_t{state} * e.reciprocal) >> e.shift);
     state = (q << kRansScaleBits) + (state - q * e.freq) + e.start;
   };
@@ -178,7 +193,5 @@ void RansEncoder::Finish(std::span<const RansModel> models, std::vector<std::uin
     for (int i = 0; i < 4; ++i) *--at = static_cast<std::uint8_t>(states[k] >> (8 * i));
   }
   out.insert(out.end(), at, end);
-  size_ = 0;
 }
-
 }  // namespace pointcull::detail

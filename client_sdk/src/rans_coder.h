@@ -24,7 +24,12 @@ namespace pointcull::detail {
 
 inline constexpr int kRansScaleBits = 12;
 inline constexpr std::uint32_t kRansScale = 1U << kRansScaleBits;
-inline constexpr std::uint32_t kRansLow = 1U << 23;  // state lives in [kRansLow, 256 * kRansLow)
+// The state lives in [kRansLow, 2^31) and is renormalised 16 bits at a time: one decoded symbol
+// never needs more than one 16-bit word (the byte-wise variant needed up to two bytes a step, and
+// its two branch-free refill checks were a third of decoding), and states below 2^31 keep the
+// encoder's reciprocal division exact.
+inline constexpr std::uint32_t kRansLow = 1U << 15;
+inline constexpr int kRansWordBits = 16;
 // Interleaved states: symbol j uses state j % kRansStates. One state's steps form a chain of
 // dependent multiplies and loads; two chains cut decoding office1 from 1.6 to 1.3 ms here, four
 // measured no better.
@@ -39,8 +44,8 @@ class RansModel {
   int alphabet() const { return alphabet_; }
   bool empty() const { return empty_; }
 
-  /// Counts one occurrence (encoder's first pass).
-  void Count(std::uint32_t symbol) { ++counts_[symbol]; }
+  /// Counts `n` occurrences (encoder's first pass).
+  void AddCount(std::uint32_t symbol, std::uint32_t n) { counts_[symbol] += n; }
 
   /// Turns the counts into frequencies summing to kRansScale, every seen symbol at least 1, or into
   /// the flat distribution when that codes the counted symbols more cheaply (table included).
@@ -60,7 +65,7 @@ class RansModel {
   /// What the encoder needs of a symbol, in one load.
   struct EncodeEntry {
     std::uint32_t reciprocal;  // floor(x / freq) == (x * reciprocal) >> shift for x < 2^31
-    std::uint32_t limit;       // states at or above it shed a byte before coding the symbol
+    std::uint32_t limit;       // states at or above it shed a word before coding the symbol
     std::uint16_t freq;
     std::uint16_t start;
     std::uint32_t shift;
@@ -95,9 +100,13 @@ class RansEncoder {
     pending_[size_++] = static_cast<std::uint16_t>((model << 8) | symbol);
   }
 
-  /// Appends the stream: the kRansStates final states (4 bytes each) followed by the renormalisation bytes
-  /// in the order the decoder reads them. `models[i]` is model index i; each must be normalised and hold
-  /// every symbol added for it.
+  /// Adds every symbol added so far to its model's counts. Four interleaved histograms: runs of one
+  /// symbol (a flat colour patch) would otherwise chain every increment through one memory word.
+  void CountInto(std::span<RansModel> models) const;
+
+  /// Appends the stream: the kRansStates final states (4 bytes each) followed by the renormalisation
+  /// words (16-bit, little-endian) in the order the decoder reads them. `models[i]` is model index i;
+  /// each must be normalised and hold every symbol added for it.
   void Finish(std::span<const RansModel> models, std::vector<std::uint8_t>& out);
 
  private:
@@ -107,16 +116,21 @@ class RansEncoder {
 
 // kRansStates states take turns over one byte stream: a symbol's decode depends on its state's
 // previous step, so taking turns overlaps the chains.
-// Renormalisation is branch-free (a step needs 0, 1 or 2 bytes, unpredictably): reads past the end
-// repeat the last byte and are only counted, so a hostile stream costs O(1) per symbol and is
+// Renormalisation is branch-free (a step needs a word or not, unpredictably): reads past the end
+// repeat the last word and are only counted, so a hostile stream costs O(1) per symbol and is
 // condemned by failed() / FinishedCleanly().
 class RansDecoder {
  public:
   explicit RansDecoder(std::span<const std::uint8_t> in)
-      : data_(in.empty() ? &kNoByte : in.data()), size_(in.size()), last_(in.empty() ? 0 : in.size() - 1) {
+      : data_(in.size() < 2 ? kNoBytes.data() : in.data()),
+        size_(in.size()),
+        last_word_(in.size() < 2 ? 0 : in.size() - 2) {
     for (std::uint32_t& state : state_) {
-      for (int i = 0; i < 4; ++i) state = (state << 8) | NextByte();
-      if (state < kRansLow) bad_state_ = true;
+      for (int i = 0; i < 4; ++i) {
+        state = (state << 8) | (pos_ < size_ ? in[pos_] : 0U);
+        ++pos_;
+      }
+      if (state < kRansLow || state >= (1U << 31)) bad_state_ = true;
     }
   }
 
@@ -132,13 +146,12 @@ class RansDecoder {
     const std::uint32_t slot = state & (kRansScale - 1);
     const std::uint32_t s = model.SymbolAt(slot);
     state = model.freq(s) * (state >> kRansScaleBits) + slot - model.start(s);
-    // After a step the state is >= 2^11, so two bytes always restore it to >= kRansLow = 2^23.
-    for (int k = 0; k < 2; ++k) {
-      const bool refill = state < kRansLow;
-      const std::uint32_t byte = data_[std::min(pos_, last_)];
-      state = refill ? (state << 8) | byte : state;
-      pos_ += refill ? 1 : 0;
-    }
+    // After a step the state is >= 2^3, so one word always restores it to >= kRansLow = 2^15.
+    const bool refill = state < kRansLow;
+    const std::uint8_t* const word = data_ + std::min(pos_, last_word_);
+    const std::uint32_t bits = std::uint32_t{word[0]} | (std::uint32_t{word[1]} << 8);
+    state = refill ? (state << kRansWordBits) | bits : state;
+    pos_ += refill ? 2 : 0;
     return s;
   }
 
@@ -151,12 +164,10 @@ class RansDecoder {
   }
 
  private:
-  std::uint32_t NextByte() { return data_[std::min(pos_++, last_)]; }
-
-  static constexpr std::uint8_t kNoByte = 0;  // what an empty stream reads
+  static constexpr std::array<std::uint8_t, 2> kNoBytes{};  // what a stream under a word reads
   const std::uint8_t* data_;
   std::size_t size_;
-  std::size_t last_;  // reads are clamped here
+  std::size_t last_word_;  // word reads are clamped here
   std::size_t pos_ = 0;
   std::array<std::uint32_t, kRansStates> state_{};
   std::size_t turn_ = 0;

@@ -242,7 +242,9 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
     std::uint64_t payload = 0;
     for (std::size_t a = 0; a < 3; ++a) {
       // In units of the offset step: the high bits are the voxel, the low bits the offset.
-      const auto fine = static_cast<std::uint64_t>(c[a] * steps);
+      // Through a signed conversion: one instruction, where double to unsigned 64-bit takes a
+      // compare and two paths on x86. The value is below 2^25 (depth <= 21, offset bits <= 4).
+      const auto fine = static_cast<std::uint64_t>(static_cast<std::int32_t>(c[a] * steps));
       cell[a] = static_cast<std::uint32_t>(fine >> offset_bits);
       payload |= (fine & static_cast<std::uint64_t>(steps - 1)) << (a * static_cast<std::size_t>(offset_bits));
     }
@@ -304,10 +306,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
 
   Models models(color_bits);
   RansEncoder rans(node_count + 3 * n);
-  auto code = [&](std::uint32_t model, std::uint32_t symbol) {
-    models.all[model].Count(symbol);
-    rans.Add(model, symbol);
-  };
+  auto code = [&](std::uint32_t model, std::uint32_t symbol) { rans.Add(model, symbol); };
   for (int level = depth - 1; level >= 0; --level) {
     const std::uint32_t model = Models::MaskModel(level);
     for (const std::uint8_t m : masks[static_cast<std::size_t>(level)]) code(model, m);
@@ -341,6 +340,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   }
   offset_writer.Flush();
 
+  rans.CountInto(models.all);
   for (RansModel& m : models.all) {
     m.Normalise();
     m.AppendTable(out);

@@ -121,9 +121,9 @@ GeometricError Compare(const PointCloud& original, const PointCloud& decoded) {
 
 void CodecTable(const Args& a) {
   std::printf("\n== Wire size of a filtered frame: PCL MED_RES_ONLINE_COMPRESSION_WITH_COLOR vs SDK ==\n");
-  std::printf("%-38s %6s | %8s %6s %7s %7s | %8s %6s %7s %7s %7s %6s\n", "frame", "points",
+  std::printf("%-38s %6s | %8s %6s %7s %7s | %8s %6s %7s %7s %7s %6s %7s %7s\n", "frame", "points",
               "pcl_B", "bit/pt", "mean_mm", "max_mm", "sdk_B", "bit/pt", "mean_mm", "max_mm",
-              "enc+dec", "ratio");
+              "enc+dec", "ratio", "enc", "dec");
   const EncodeOptions& options = a.encode;
   for (const std::string& name : kFrames) {
     auto cloud = LoadPcd(a.data + "/real/" + name);
@@ -136,22 +136,26 @@ void CodecTable(const Args& a) {
     const std::string pcl_bytes = reference::PclOctreeCompress(f, &pcl_decoded);
     const GeometricError pcl_err = Compare(f, pcl_decoded);
 
-    std::vector<double> times;
+    std::vector<double> times, encode_times, decode_times;
     std::vector<std::uint8_t> payload;
     PointCloud decoded;
     for (int r = 0; r < std::max(3, a.reps / 2); ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       payload = std::move(EncodePayload(f, options)).value();
+      const auto t1 = std::chrono::steady_clock::now();
       decoded = std::move(DecodePayload(payload, DecodeLimits{})).value();
       times.push_back(bench::MsSince(t0));
+      encode_times.push_back(bench::MsSince(t0) - bench::MsSince(t1));
+      decode_times.push_back(bench::MsSince(t1));
     }
     const GeometricError err = Compare(f, decoded);
     const double n = static_cast<double>(f.size());
     const double ratio = static_cast<double>(pcl_bytes.size()) / static_cast<double>(payload.size());
-    std::printf("%-38s %6zu | %8zu %6.1f %7.2f %7.2f | %8zu %6.1f %7.2f %7.2f %6.2fms %5.2fx\n",
+    std::printf("%-38s %6zu | %8zu %6.1f %7.2f %7.2f | %8zu %6.1f %7.2f %7.2f %6.2fms %5.2fx %5.2fms %5.2fms\n",
                 name.c_str(), f.size(), pcl_bytes.size(), 8.0 * pcl_bytes.size() / n,
                 pcl_err.mean_mm, pcl_err.max_mm, payload.size(), 8.0 * payload.size() / n,
-                err.mean_mm, err.max_mm, bench::Percentile(times, 0.5), ratio);
+                err.mean_mm, err.max_mm, bench::Percentile(times, 0.5), ratio,
+                bench::Percentile(encode_times, 0.5), bench::Percentile(decode_times, 0.5));
     if (ratio < 2.0 || err.mean_mm > pcl_err.mean_mm || err.max_mm > pcl_err.max_mm) {
       codec_ok = false;
       codec_notes += " size/error missed on " + name + ";";
