@@ -6,6 +6,7 @@ add_library(pointcull_service_core STATIC
   core/covariance_descriptor.cc
   core/voxel_neighbourhood.cc
   core/segmenter.cc
+  core/rim_merge.cc
   core/normals.cc
   core/svm_classifier.cc
   core/svm_training.cc

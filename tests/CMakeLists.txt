@@ -24,6 +24,7 @@ add_executable(pointcull_unit_tests
   unit/simulator_test.cc
   unit/descriptor_test.cc
   unit/tracking_test.cc
+  unit/rim_merge_test.cc
   unit/model_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference

@@ -166,6 +166,13 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
   f->set_culled_raw_bytes_since_last(r.culled_raw_bytes_since_last);
   f->set_raw_bytes(r.raw_bytes);
   f->set_forced(r.forced);
+  if (r.filter.plane_found) {
+    v1::Plane* plane = f->mutable_support_plane();
+    plane->set_a(r.filter.plane[0]);
+    plane->set_b(r.filter.plane[1]);
+    plane->set_c(r.filter.plane[2]);
+    plane->set_d(r.filter.plane[3]);
+  }
   s.queue.push_back(PendingFrame{sequence, std::move(request), 0});
   while (s.queue.size() > s.options.max_queued_frames) {
     s.queue.pop_front();  // fresh data beats old data

@@ -28,11 +28,12 @@ FilterOptions LeftoverPlaneFilter(float voxel) {
 FramePipeline::FramePipeline(const PipelineOptions& options, const SvmClassifier* classifier)
     : options_(options), classifier_(classifier) {}
 
-FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
+FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, const SupportPlane& support,
                                                      StageTimes* times) const {
   StageTimes local;
   StageTimes& t = times ? *times : local;
   DescribedFrame out;
+  SupportPlane plane = support;
   auto start = Clock::now();
   if (options_.remove_leftover_plane && input.size() >= 2000) {
     // One filter per worker thread: its buffers are reused frame after frame instead of being
@@ -48,6 +49,7 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
     if (cleaned.stats.plane_found) {
       out.plane_removed = true;
       out.cleaned = std::move(cleaned.cloud);
+      if (!plane) plane = cleaned.stats.plane;
     }
   }
   const PointCloud& cloud = out.points(input);
@@ -62,6 +64,7 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
 
   start = Clock::now();
   auto clusters = ExtractClusters(cloud.points, neighbours, options_.segmenter, normals);
+  if (plane) MergeClustersSharingARim(cloud.points, *plane, options_.rim_merge, clusters);
   t.segment_us += MicrosSince(start);
 
   start = Clock::now();
@@ -77,10 +80,10 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input,
   return out;
 }
 
-FrameAnalysis FramePipeline::Analyze(const PointCloud& input, SessionVision& session,
-                                     StageTimes& times) const {
+FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane& support,
+                                     SessionVision& session, StageTimes& times) const {
   FrameAnalysis analysis;
-  const DescribedFrame frame = Describe(input, &times);
+  const DescribedFrame frame = Describe(input, support, &times);
   const PointCloud& cloud = frame.points(input);
 
   auto start = Clock::now();

@@ -10,6 +10,7 @@
 #include "pointcull/frame_filter.h"
 #include "pointcull/point_cloud.h"
 #include "service/core/frame_processor.h"
+#include "service/core/rim_merge.h"
 #include "service/core/segmenter.h"
 #include "service/core/svm_classifier.h"
 #include "service/core/threshold_controller.h"
@@ -23,10 +24,17 @@ struct PipelineOptions {
   /// Neighbours for normals and clustering lie within this distance (see voxel_neighbourhood.h).
   float neighbour_radius_m = 0.02F;
   SegmenterOptions segmenter;
+  /// Joins the pieces of bowls and pots split by their own occlusion; needs the support plane.
+  RimMergeOptions rim_merge;
   /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
   bool remove_leftover_plane = true;
   TrackerOptions tracker;
 };
+
+/// The plane a filter removed, as the pipeline takes it.
+inline SupportPlane SupportPlaneOf(const FilterStats& stats) {
+  return stats.plane_found ? SupportPlane(stats.plane) : std::nullopt;
+}
 
 /// What a session keeps between frames.
 struct SessionVision {
@@ -47,7 +55,8 @@ class FramePipeline {
   /// `classifier` may be null (no labels; Algorithm 2 then never steps). It must outlive this.
   FramePipeline(const PipelineOptions& options, const SvmClassifier* classifier);
 
-  FrameAnalysis Analyze(const PointCloud& cloud, SessionVision& session, StageTimes& times) const;
+  FrameAnalysis Analyze(const PointCloud& cloud, const SupportPlane& support, SessionVision& session,
+                        StageTimes& times) const;
 
   /// The clusters of a frame with their descriptors, before classification (also what training
   /// tools use). Cluster indices refer to points(input).
@@ -61,7 +70,10 @@ class FramePipeline {
     std::vector<Cluster> clusters;
     const PointCloud& points(const PointCloud& input) const { return plane_removed ? cleaned : input; }
   };
-  DescribedFrame Describe(const PointCloud& cloud, StageTimes* times = nullptr) const;
+  /// `support`: the plane the robot removed, if any; a leftover plane the server removes itself
+  /// serves when it is absent.
+  DescribedFrame Describe(const PointCloud& cloud, const SupportPlane& support = std::nullopt,
+                          StageTimes* times = nullptr) const;
 
   const PipelineOptions& options() const { return options_; }
   const SvmClassifier* classifier() const { return classifier_; }

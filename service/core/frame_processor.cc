@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <span>
 
@@ -11,6 +12,16 @@
 
 namespace pointcull::service {
 using detail::MicrosSince;
+
+namespace {
+bool IsUnitPlane(const std::array<float, 4>& p) {
+  for (const float c : p) {
+    if (!std::isfinite(c)) return false;
+  }
+  const double length = std::sqrt(double{p[0]} * p[0] + double{p[1]} * p[1] + double{p[2]} * p[2]);
+  return std::abs(length - 1.0) <= 1e-3;
+}
+}  // namespace
 
 FrameProcessor::FrameProcessor(FrameProcessorOptions options, const FramePipeline* pipeline)
     : options_(std::move(options)), pipeline_(pipeline) {}
@@ -35,6 +46,9 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
     out.error = Status(ErrorCode::kCodecMismatch,
                        std::string("codec ") + CodecName(input.codec) +
                            " is not enabled on this server");
+  } else if (input.support_plane && !IsUnitPlane(*input.support_plane)) {
+    out.error = Status(ErrorCode::kInvalidArgument,
+                       "support_plane must be finite with a unit-length normal (a, b, c)");
   } else if (header->point_count != input.declared_points) {
     out.error = Status(ErrorCode::kPointCountMismatch,
                        "frame declares " + std::to_string(input.declared_points) +
@@ -54,7 +68,7 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
   out.decoded_points = static_cast<std::uint32_t>(cloud->size());
   if (pipeline_ != nullptr && session != nullptr) {
     try {
-      FrameAnalysis analysis = pipeline_->Analyze(*cloud, *session, out.times);
+      FrameAnalysis analysis = pipeline_->Analyze(*cloud, input.support_plane, *session, out.times);
       out.objects = std::move(analysis.objects);
       out.step = analysis.step;
     } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +14,10 @@
 
 namespace pointcull::service {
 
+/// The support plane (table, floor) the robot removed from a frame, when it found one:
+/// a x + b y + c z + d = 0 with a unit normal, in the frame's coordinates.
+using SupportPlane = std::optional<std::array<float, 4>>;
+
 /// One frame as the core sees it: no protobuf, no gRPC.
 struct FrameInput {
   std::uint64_t sequence = 0;
@@ -21,6 +26,9 @@ struct FrameInput {
   std::string_view payload;
   /// The point count the frame message declared (checked against the payload header).
   std::uint32_t declared_points = 0;
+  /// What the robot's filter removed as the dominant plane; lets the pipeline join the pieces of
+  /// hollow objects (rim_merge.h). Checked: finite, unit normal.
+  SupportPlane support_plane;
 };
 
 /// Microseconds spent per stage.

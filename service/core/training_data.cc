@@ -7,7 +7,7 @@ std::optional<TrainingSample> SampleFromView(const PointCloud& view, FrameFilter
                                              const std::string& group) {
   FilteredFrame filtered;
   filter.Apply(view, filtered);
-  const auto described = pipeline.Describe(filtered.cloud);
+  const auto described = pipeline.Describe(filtered.cloud, SupportPlaneOf(filtered.stats));
   if (described.clusters.empty()) return std::nullopt;  // clusters come largest first
   TrainingSample s;
   s.x = described.clusters.front().descriptor;

@@ -21,7 +21,7 @@ v1::FrameErrorCode ToFrameErrorCode(ErrorCode code) {
     case ErrorCode::kNonFinitePoint: return v1::FRAME_ERROR_NON_FINITE_POINT;
     case ErrorCode::kEmpty: return v1::FRAME_ERROR_EMPTY;
     case ErrorCode::kSizeLimit: return v1::FRAME_ERROR_SIZE_LIMIT;
-    case ErrorCode::kInvalidArgument:
+    case ErrorCode::kInvalidArgument: return v1::FRAME_ERROR_INVALID_ARGUMENT;
     case ErrorCode::kIo:
     case ErrorCode::kInternal: return v1::FRAME_ERROR_INTERNAL;
   }

@@ -149,6 +149,10 @@ void StreamReactor::SubmitNextLocked() {
     input.codec = static_cast<Codec>(f.codec());
     input.payload = f.payload();
     input.declared_points = f.point_count();
+    if (f.has_support_plane()) {
+      const v1::Plane& p = f.support_plane();
+      input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};
+    }
     FrameOutcome outcome;
     try {
       outcome = processor->Process(input, vision);

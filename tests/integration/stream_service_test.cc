@@ -282,6 +282,31 @@ INSTANTIATE_TEST_SUITE_P(
                      v1::FRAME_ERROR_SIZE_LIMIT}),
     [](const auto& info) { return std::string(info.param.name); });
 
+TEST_F(StreamServiceTest, ASupportPlaneMustHaveAUnitNormalAndAGoodOneIsAccepted) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-support-plane"));
+  const PointCloud cloud = SmallCloud();
+  const auto points = static_cast<std::uint32_t>(cloud.size());
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kRaw);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::array<float, 4> bad_planes[] = {{0, 0, 2, -1}, {0, 0, 0, 0}, {nan, 0, 1, -1}};
+  std::uint64_t sequence = 0;
+  for (const auto& plane : bad_planes) {
+    ASSERT_TRUE(stream.SendFrame(++sequence, Codec::kRaw, payload, points, plane));
+    v1::FrameResult result;
+    ASSERT_TRUE(stream.ReadResult(&result));
+    ASSERT_TRUE(result.has_error()) << plane[0] << " " << plane[2];
+    EXPECT_EQ(result.error().code(), v1::FRAME_ERROR_INVALID_ARGUMENT) << result.error().message();
+    EXPECT_NE(result.error().message().find("support_plane"), std::string::npos);
+  }
+  ASSERT_TRUE(stream.SendFrame(++sequence, Codec::kRaw, payload, points, std::array<float, 4>{0, -0.6F, -0.8F, 1.0F}));
+  v1::FrameResult good;
+  ASSERT_TRUE(stream.ReadResult(&good));
+  EXPECT_FALSE(good.has_error()) << good.error().message();
+  EXPECT_EQ(good.decoded_point_count(), cloud.size());
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
 TEST(FrameLimitsTest, ACodecThisReplicaDoesNotDecodeIsAFrameError) {
   service::ServerConfig config = TestServer::DefaultConfig();
   config.codecs = {Codec::kVoxel, Codec::kDraco};

@@ -98,7 +98,7 @@ TEST(VisionStreamTest, TrackIdsPersistThroughSmallMotions) {
     FilteredFrame filtered;
     filter.Apply(frame.cloud, filtered);
     service::StageTimes times;
-    const auto analysis = pipeline.Analyze(filtered.cloud, session, times);
+    const auto analysis = pipeline.Analyze(filtered.cloud, service::SupportPlaneOf(filtered.stats), session, times);
     // The three largest clusters are the three objects.
     ASSERT_GE(analysis.objects.size(), 3U) << k;
     for (std::size_t i = 0; i < 3; ++i) ids_by_label[analysis.objects[i].label].insert(analysis.objects[i].track_id);

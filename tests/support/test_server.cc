@@ -101,13 +101,21 @@ bool TestStream::Start(const std::string& robot_id, v1::SessionAccepted* accepte
 }
 
 bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
-                           const std::vector<std::uint8_t>& payload, std::uint32_t point_count) {
+                           const std::vector<std::uint8_t>& payload, std::uint32_t point_count,
+                           const std::optional<std::array<float, 4>>& support_plane) {
   v1::StreamRequest request;
   v1::Frame* f = request.mutable_frame();
   f->set_sequence(sequence);
   f->set_codec(static_cast<v1::Codec>(codec));
   f->set_payload(payload.data(), payload.size());
   f->set_point_count(point_count);
+  if (support_plane) {
+    v1::Plane* p = f->mutable_support_plane();
+    p->set_a((*support_plane)[0]);
+    p->set_b((*support_plane)[1]);
+    p->set_c((*support_plane)[2]);
+    p->set_d((*support_plane)[3]);
+  }
   return stream_->Write(request);
 }
 

@@ -5,7 +5,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,7 +55,7 @@ class TestStream {
   bool Start(const std::string& robot_id, v1::SessionAccepted* accepted = nullptr);
   /// Sends one frame.
   bool SendFrame(std::uint64_t sequence, Codec codec, const std::vector<std::uint8_t>& payload,
-                 std::uint32_t point_count);
+                 std::uint32_t point_count, const std::optional<std::array<float, 4>>& support_plane = std::nullopt);
 
  private:
   grpc::ClientContext context_;

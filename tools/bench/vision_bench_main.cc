@@ -48,12 +48,13 @@ bool ok_speed = true, ok_segmentation = true, ok_model = true;
 
 service::FrameOutcome ProcessOnce(const service::FrameProcessor& processor,
                                   const std::vector<std::uint8_t>& payload, std::uint32_t points,
-                                  service::SessionVision& session) {
+                                  const service::SupportPlane& plane, service::SessionVision& session) {
   service::FrameInput in;
   in.sequence = 1;
   in.codec = Codec::kVoxel;
   in.payload = std::string_view(reinterpret_cast<const char*>(payload.data()), payload.size());
   in.declared_points = points;
+  in.support_plane = plane;
   return processor.Process(in, &session);
 }
 
@@ -68,7 +69,12 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
   const bool only_throughput = a.only == "throughput";
   const std::vector<std::string> frames = {"milk_cartoon_all_small_clorox.pcd",
                                            "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
-  std::vector<std::pair<std::vector<std::uint8_t>, std::uint32_t>> payloads;
+  struct Encoded {
+    std::vector<std::uint8_t> payload;
+    std::uint32_t points;
+    service::SupportPlane plane;
+  };
+  std::vector<Encoded> payloads;
   for (const std::string& name : frames) {
     auto raw = LoadPcd(a.data + "/real/" + name);
     if (!raw.ok()) {
@@ -81,7 +87,8 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
     auto payload = EncodePayload(f.cloud, EncodeOptions{});
     if (!payload.ok()) continue;
     const auto points = static_cast<std::uint32_t>(f.cloud.size());
-    payloads.emplace_back(*payload, points);
+    const service::SupportPlane plane = service::SupportPlaneOf(f.stats);
+    payloads.push_back(Encoded{*payload, points, plane});
     if (only_throughput) continue;
     service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
     std::vector<double> times;
@@ -89,7 +96,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
     std::vector<double> stage_sum(6, 0);
     for (int r = 0; r < a.reps + 2; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
-      const auto out = ProcessOnce(processor, *payload, points, session);
+      const auto out = ProcessOnce(processor, *payload, points, plane, session);
       const double ms = bench::MsSince(t0);
       if (r < 2) continue;
       times.push_back(ms);
@@ -123,8 +130,8 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
           service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
           // Every session streams the same mix (milk and mug frames alternating).
           for (int k = 0; k < per_session; ++k) {
-            const auto& [payload, points] = payloads[static_cast<std::size_t>(k + s) % 2];
-            ProcessOnce(processor, payload, points, session);
+            const auto& [payload, points, plane] = payloads[static_cast<std::size_t>(k + s) % 2];
+            ProcessOnce(processor, payload, points, plane, session);
           }
         });
       }
@@ -210,7 +217,7 @@ void SegmentationTable(const Args& a) {
       ok_segmentation = false;
       continue;
     }
-    const auto described = pipeline.Describe(f.filtered.cloud);
+    const auto described = pipeline.Describe(f.filtered.cloud, service::SupportPlaneOf(f.filtered.stats));
     std::vector<int> cluster_of_voxel(f.filtered.cloud.size(), -1);
     for (std::size_t c = 0; c < described.clusters.size(); ++c) {
       for (std::uint32_t v : described.clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
