@@ -46,3 +46,14 @@ target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core poi
 
 add_executable(pointcull-session-bench bench/session_bench_main.cc)
 target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
+
+# The paper's Table I through the real stack (README's main job).
+add_executable(pointcull-bench
+  paper_bench/paper_bench_main.cc
+  paper_bench/policies.cc
+  paper_bench/policy_run.cc
+  paper_bench/frame_truth.cc
+  paper_bench/table_report.cc
+)
+target_link_libraries(pointcull-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
+install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -139,11 +139,16 @@ Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
 Session::Session(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Session::~Session() { Stop(); }
 
-SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture) {
+SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture,
+                              SubmitInfo* info) {
   Impl& s = *impl_;
   CullResult r = s.culler->Process(frame, capture);
   std::unique_lock<std::mutex> lock(s.mu);
   const std::uint64_t sequence = ++s.next_sequence;
+  if (info != nullptr) {
+    *info = SubmitInfo{sequence, r.entropy, r.threshold, r.forced, r.raw_bytes,
+                       r.outcome == CullOutcome::kEncoded ? r.payload.size() : 0, r.error.message()};
+  }
   ++s.counters.captured;
   s.counters.raw_bytes += r.raw_bytes;
   if (r.outcome == CullOutcome::kError) return SubmitOutcome::kError;
@@ -300,7 +305,7 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
   while (stream->Read(&response)) {
     if (response.has_threshold_update()) {
       const auto& u = response.threshold_update();
-      culler->SetThreshold(u.threshold());
+      if (options.apply_threshold_updates) culler->SetThreshold(u.threshold());
       ThresholdChange change{u.threshold(), u.previous_threshold(), ReasonName(u.reason()),
                              u.caused_by_sequence()};
       std::function<void(const ThresholdChange&)> callback;

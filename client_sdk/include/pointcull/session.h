@@ -27,6 +27,10 @@ struct SessionOptions {
   std::string target;
   std::string robot_id;
   CullerOptions culler;
+  /// Whether the server's threshold updates drive the culler (the paper's loop). false keeps the
+  /// culler's own threshold (updates are still reported to OnThresholdUpdate): a fixed-threshold
+  /// rule, for comparisons.
+  bool apply_threshold_updates = true;
   /// Encoded frames waiting for the network. When full, the oldest is dropped (fresh data beats
   /// old data) and counted as a congestion drop.
   std::size_t max_queued_frames = 8;
@@ -99,6 +103,17 @@ struct SessionCounters {
 /// What Submit() did with a frame.
 enum class SubmitOutcome { kQueued, kCulled, kError };
 
+/// The culler's view of one submitted frame.
+struct SubmitInfo {
+  std::uint64_t sequence = 0;
+  double entropy = 0;    ///< scene entropy, nats
+  double threshold = 0;  ///< the threshold the decision used
+  bool forced = false;   ///< sent by the safety net
+  std::uint64_t raw_bytes = 0;
+  std::uint64_t payload_bytes = 0;  ///< 0 unless queued
+  std::string error;                ///< why, when the outcome is kError
+};
+
 /// Thread-safety: Submit() from one thread at a time (the sensor thread). Everything else may be
 /// called from any thread. Callbacks run on the session's network thread: keep them short, and do
 /// not call Stop() or destroy the session from inside one.
@@ -114,8 +129,10 @@ class Session {
 
   /// Culls and encodes `frame` and queues it for sending; never blocks on the network.
   /// Thread-safety: one caller at a time.
+  /// `info`, when given, receives the frame's entropy, threshold and sizes.
   SubmitOutcome Submit(const PointCloud& frame,
-                       std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now());
+                       std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now(),
+                       SubmitInfo* info = nullptr);
 
   /// Callbacks; set them before the first Submit(). Thread-safety: any thread.
   void OnResult(std::function<void(const FrameResultInfo&)> callback);

@@ -1,0 +1,134 @@
+#include "tools/paper_bench/table_report.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace pointcull::paper_bench {
+
+PolicyTotals Totals(const SetRuns& set, Policy policy) {
+  PolicyTotals t;
+  for (const SetRuns::Run& r : set.runs) {
+    if (r.run.policy != policy) continue;
+    ++t.runs;
+    t.captured += r.run.frames.size();
+    t.sent += r.run.sent;
+    t.correct += r.run.correct;
+    t.errors += r.run.errors;
+    t.raw_bytes += r.run.raw_bytes;
+    t.raw_not_sent += r.run.raw_bytes_not_sent;
+    t.wire_bytes += r.run.wire_bytes;
+  }
+  return t;
+}
+
+void PrintTable(std::FILE* out, const SetRuns& set) {
+  std::fprintf(out, "\nTable I, set %s (%s):\n", set.set.c_str(),
+               set.has_truth ? "per run, mean over seeds" : "recorded frames, no ground truth");
+  std::fprintf(out, "%-15s %15s %9s %13s %13s %12s %13s %11s\n", "policy", "sent/captured", "accuracy",
+               "saved MB@12MB", "saved MB real", "wire kB", "wire B/frame", "raw/wire");
+  for (const Policy p : AllPolicies()) {
+    const PolicyTotals t = Totals(set, p);
+    if (t.runs == 0) continue;
+    const double runs = static_cast<double>(t.runs);
+    const double sent = static_cast<double>(t.sent) / runs, captured = static_cast<double>(t.captured) / runs;
+    char share[32], accuracy[16];
+    std::snprintf(share, sizeof share, "%.1f/%.0f", sent, captured);
+    if (set.has_truth) {
+      std::snprintf(accuracy, sizeof accuracy, "%.1f%%", t.accuracy());
+    } else {
+      std::snprintf(accuracy, sizeof accuracy, "-");
+    }
+    std::fprintf(out, "%-15s %15s %9s %13.1f %13.1f %12.1f %13.0f %10.0fx%s\n", PolicyName(p), share, accuracy,
+                 (captured - sent) * kPaperRawFrameMB, static_cast<double>(t.raw_not_sent) / runs / 1e6,
+                 static_cast<double>(t.wire_bytes) / runs / 1e3, t.wire_per_captured(),
+                 t.wire_bytes ? t.raw_per_captured() / t.wire_per_captured() : 0.0,
+                 t.errors ? "  (frame errors!)" : "");
+  }
+}
+
+bool AppendFramesCsv(const std::string& path, const SetRuns& set, bool header) {
+  std::ofstream out(path, header ? std::ios::trunc : std::ios::app);
+  if (!out) return false;
+  if (header) out << "set,seed,policy,frame,entropy,threshold,sent,answered,correct,raw_bytes,wire_bytes,labels\n";
+  for (const SetRuns::Run& r : set.runs) {
+    for (std::size_t t = 0; t < r.run.frames.size(); ++t) {
+      const FrameRecord& f = r.run.frames[t];
+      out << set.set << ',' << r.seed << ',' << PolicyName(r.run.policy) << ',' << t << ',';
+      if (std::isfinite(f.entropy)) out << f.entropy;
+      out << ',' << f.threshold << ',' << f.sent << ',' << f.answered << ',';
+      if (set.has_truth) out << f.correct;
+      out << ',' << f.raw_bytes << ',' << f.wire_bytes << ',';
+      for (std::size_t k = 0; k < f.labels.size(); ++k) out << (k ? ";" : "") << f.labels[k];
+      out << '\n';
+    }
+  }
+  return static_cast<bool>(out);
+}
+
+bool AppendSummaryCsv(const std::string& path, const SetRuns& set, bool header) {
+  std::ofstream out(path, header ? std::ios::trunc : std::ios::app);
+  if (!out) return false;
+  if (header) {
+    out << "set,policy,runs,captured,sent,accuracy_percent,saved_mb_at_12mb,saved_mb_real,wire_bytes,"
+           "wire_bytes_per_captured_frame,raw_over_wire\n";
+  }
+  for (const Policy p : AllPolicies()) {
+    const PolicyTotals t = Totals(set, p);
+    if (t.runs == 0) continue;
+    out << set.set << ',' << PolicyName(p) << ',' << t.runs << ',' << t.captured << ',' << t.sent << ',';
+    if (set.has_truth) out << t.accuracy();
+    out << ',' << static_cast<double>(t.captured - t.sent) * kPaperRawFrameMB << ','
+        << static_cast<double>(t.raw_not_sent) / 1e6 << ',' << t.wire_bytes << ',' << t.wire_per_captured() << ','
+        << (t.wire_bytes ? t.raw_per_captured() / t.wire_per_captured() : 0.0) << '\n';
+  }
+  return static_cast<bool>(out);
+}
+
+std::string PlotSet(const std::string& dir, const SetRuns& set) {
+  if (set.runs.empty()) return "";
+  const int seed = set.runs.front().seed;
+  const std::string data = dir + "/plot_" + set.set + ".dat";
+  const std::string png = dir + "/set_" + set.set + ".png";
+  const std::string script = dir + "/plot_" + set.set + ".gp";
+  {
+    // One block per policy (gnuplot's "index"): frame, entropy, threshold, sent.
+    std::ofstream out(data);
+    if (!out) return "";
+    for (const Policy p : AllPolicies()) {
+      out << "# " << PolicyName(p) << '\n';
+      for (const SetRuns::Run& r : set.runs) {
+        if (r.seed != seed || r.run.policy != p) continue;
+        for (std::size_t t = 0; t < r.run.frames.size(); ++t) {
+          const FrameRecord& f = r.run.frames[t];
+          out << t << ' ' << (std::isfinite(f.entropy) ? std::to_string(f.entropy) : std::string("NaN")) << ' '
+              << f.threshold << ' ' << (f.sent ? 1 : 0) << '\n';
+        }
+      }
+      out << "\n\n";
+    }
+  }
+  {
+    std::ofstream gp(script);
+    if (!gp) return "";
+    gp << "set terminal png size 900,720 font ',10'\n"
+       << "set output '" << png << "'\n"
+       << "set multiplot layout 3,1 title 'Set " << set.set << " (seed " << seed << "): entropy, threshold, frames sent'\n"
+       << "set grid\nset xlabel 'captured frame'\nset key outside right\n"
+       << "set ylabel 'scene entropy H (nats)'\n"
+       << "plot '" << data << "' index 0 using 1:2 with linespoints title 'H'\n"
+       << "set ylabel 'threshold (nats)'\n"
+       << "plot '" << data << "' index 1 using 1:3 with steps lw 2 title 'paper_loop', "
+       << "'' index 2 using 1:3 with steps title 'reference_rule', "
+       << "'' index 4 using 1:3 with steps dt 2 title 'absolute'\n"
+       << "set ylabel 'policy'\nset yrange [-0.5:4.5]\n"
+       << "set ytics ('send_all' 0, 'paper_loop' 1, 'reference' 2, 'uniform' 3, 'absolute' 4)\n"
+       << "plot for [i=0:4] '" << data << "' index i using 1:($4 > 0 ? i : 1/0) with points pt 7 ps 1.2 notitle\n"
+       << "unset multiplot\n";
+  }
+  const std::string command = "gnuplot '" + script + "' 2>/dev/null";
+  if (std::system(command.c_str()) != 0) return "";
+  return png;
+}
+
+}  // namespace pointcull::paper_bench
