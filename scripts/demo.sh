@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The demo session end to end: installs and builds, starts pointcull-server on loopback, and runs a
-# simulated robot's lap around object set A through the SDK's culler; the frames it sends stream to
-# the server, every result is printed, then the server stops.
-# Extra arguments go to pointcull-stream (e.g. --set C, --codec draco, or --pcd FILE ...).
+# The main job end to end: installs and builds, starts pointcull-server (built-in model) on
+# loopback, and streams a simulated robot's lap around object set A through the SDK under five
+# frame-selection policies (pointcull-bench): prints the paper's Table I rows, writes CSV and a plot
+# to build/demo/, then stops the server.
+# Extra arguments go to pointcull-bench (e.g. --sets A,B,C --seeds 3, or --replay DIR).
+# `scripts/demo.sh --stream` instead prints every frame's result of one session (pointcull-stream).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -31,4 +33,10 @@ if [[ ! -s "$work/port" ]]; then
 fi
 port=$(cat "$work/port")
 echo "demo: pointcull-server on 127.0.0.1:$port"
-"$build_dir/tools/pointcull-stream" --target "127.0.0.1:$port" --set A "$@"
+if [[ "${1:-}" == "--stream" ]]; then
+  shift
+  "$build_dir/tools/pointcull-stream" --target "127.0.0.1:$port" --set A "$@"
+else
+  "$build_dir/tools/pointcull-bench" --target "127.0.0.1:$port" --sets A --seeds 1 \
+    --out "$build_dir/demo" --no-progress "$@"
+fi

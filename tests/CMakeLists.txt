@@ -39,8 +39,10 @@ add_executable(pointcull_integration_tests
   integration/vision_stream_test.cc
   integration/session_test.cc
   integration/metrics_test.cc
+  integration/paper_bench_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
+  pointcull_paper_bench
   pointcull_health_check pointcull_default_model pointcull::service_metrics
   GTest::gtest_main pointcull_warnings)
 target_compile_definitions(pointcull_integration_tests PRIVATE

@@ -48,12 +48,14 @@ add_executable(pointcull-session-bench bench/session_bench_main.cc)
 target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
 
 # The paper's Table I through the real stack (README's main job).
-add_executable(pointcull-bench
-  paper_bench/paper_bench_main.cc
+add_library(pointcull_paper_bench STATIC
   paper_bench/policies.cc
   paper_bench/policy_run.cc
   paper_bench/frame_truth.cc
   paper_bench/table_report.cc
 )
-target_link_libraries(pointcull-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
+target_include_directories(pointcull_paper_bench PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(pointcull_paper_bench PUBLIC pointcull::sim pointcull::client_sdk PRIVATE pointcull_warnings)
+add_executable(pointcull-bench paper_bench/paper_bench_main.cc)
+target_link_libraries(pointcull-bench PRIVATE pointcull_paper_bench pointcull::service_grpc pointcull_warnings)
 install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -33,12 +33,14 @@ struct Args {
   std::string target;  // empty: an in-process server on a loopback port
   std::string replay;
   double initial_threshold = 0.02;
+  double threshold_delta = -1, threshold_max = -1;  // < 0: the server's defaults
   bool progress = true;
 };
 
 void Usage() {
   std::cout << "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--frames-per-lap N] [--out DIR]\n"
                "                       [--target HOST:PORT] [--initial-threshold NATS] [--no-progress]\n"
+               "                       [--threshold-delta NATS] [--threshold-max NATS] (in-process server)\n"
                "       pointcull-bench --replay DIR [--out DIR] [--target HOST:PORT]\n"
                "Runs five frame-selection policies on the same captured frames through a real\n"
                "pointcull-server (in-process on a loopback port unless --target names one) and\n"
@@ -81,6 +83,10 @@ bool Parse(int argc, char** argv, Args& a) {
       a.replay = v;
     } else if (f == "--initial-threshold" && (v = next())) {
       a.initial_threshold = std::atof(v);
+    } else if (f == "--threshold-delta" && (v = next())) {
+      a.threshold_delta = std::atof(v);
+    } else if (f == "--threshold-max" && (v = next())) {
+      a.threshold_max = std::atof(v);
     } else if (f == "--no-progress") {
       a.progress = false;
     } else {
@@ -196,6 +202,8 @@ int main(int argc, char** argv) {
     service::ServerConfig config;
     config.listen_address = "127.0.0.1:0";
     config.metrics_listen.clear();
+    if (a.threshold_delta >= 0) config.threshold_delta = a.threshold_delta;
+    if (a.threshold_max >= 0) config.threshold_max = a.threshold_max;
     auto s = service::GrpcServer::Start(config);
     if (!s.ok()) {
       std::cerr << "pointcull-bench: cannot start the server: " << s.status().ToString() << "\n";

@@ -111,7 +111,7 @@ std::string PlotSet(const std::string& dir, const SetRuns& set) {
   {
     std::ofstream gp(script);
     if (!gp) return "";
-    gp << "set terminal png size 900,720 font ',10'\n"
+    gp << "set terminal png size 900,720 font ',10' noenhanced\n"
        << "set output '" << png << "'\n"
        << "set multiplot layout 3,1 title 'Set " << set.set << " (seed " << seed << "): entropy, threshold, frames sent'\n"
        << "set grid\nset xlabel 'captured frame'\nset key outside right\n"
