@@ -3,7 +3,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc)
+add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
+  support/child_process.cc support/http_client.cc)
 target_include_directories(pointcull_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(pointcull_test_support PRIVATE
   POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}")
@@ -40,6 +41,7 @@ add_executable(pointcull_integration_tests
   integration/session_test.cc
   integration/metrics_test.cc
   integration/paper_bench_test.cc
+  integration/prometheus_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench
@@ -47,7 +49,8 @@ target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support
   GTest::gtest_main pointcull_warnings)
 target_compile_definitions(pointcull_integration_tests PRIVATE
   POINTCULL_SERVER_BINARY="$<TARGET_FILE:pointcull-server>"
-  POINTCULL_HEALTH_BINARY="$<TARGET_FILE:pointcull-health>")
+  POINTCULL_HEALTH_BINARY="$<TARGET_FILE:pointcull-health>"
+  POINTCULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(pointcull_integration_tests pointcull-server pointcull-health)
 
 gtest_discover_tests(pointcull_integration_tests DISCOVERY_TIMEOUT 60

@@ -60,6 +60,13 @@ struct ServerMetrics::Impl {
     for (const char* stage : {"decode", "segment", "normals", "describe", "classify", "track"}) {
       stages.push_back(&stage_seconds.Add({{"stage", stage}}, StageBuckets()));
     }
+    // Every value of the small fixed label sets exists from the start, at 0: a dashboard's ratio
+    // of two series (mismatch votes over all votes) then has data before the first mismatch, and
+    // rate() sees the first increment.
+    for (const char* vote : {"match", "mismatch"}) votes.Add({{"vote", vote}});
+    for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
+    for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
+    for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
   }
 
   std::shared_ptr<prometheus::Registry> registry;

@@ -1,17 +1,14 @@
 // The server's Prometheus metrics count what a session really did, and /metrics serves them.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <sstream>
 #include <thread>
 
 #include "service/metrics/metrics_endpoint.h"
 #include "service/metrics/server_metrics.h"
+#include "tests/support/http_client.h"
 #include "tests/support/test_server.h"
 #include "tools/sim/synthetic_scene.h"
 
@@ -91,26 +88,6 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
   EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"1 (pointcull-train --sim 36 --seed 1)\"}"), 1);
 }
 
-// A real HTTP GET against the endpoint pointcull-server serves.
-std::string HttpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string response;
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
-    const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
-    if (write(fd, request.data(), request.size()) == static_cast<ssize_t>(request.size())) {
-      char buffer[4096];
-      ssize_t n;
-      while ((n = read(fd, buffer, sizeof(buffer))) > 0) response.append(buffer, static_cast<std::size_t>(n));
-    }
-  }
-  close(fd);
-  return response;
-}
-
 TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
   auto registry = std::make_shared<prometheus::Registry>();
   service::ServerMetrics metrics(registry);
@@ -118,8 +95,9 @@ TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
   const int port = FreeLoopbackPort();
   auto endpoint = service::MetricsEndpoint::Start("127.0.0.1:" + std::to_string(port), registry);
   ASSERT_TRUE(endpoint.ok()) << endpoint.status().ToString();
-  const std::string body = HttpGet(port, "/metrics");
-  EXPECT_NE(body.find("200 OK"), std::string::npos) << body.substr(0, 200);
+  const HttpResponse response = HttpGet(port, "/metrics");
+  EXPECT_EQ(response.status, 200) << response.body.substr(0, 200);
+  const std::string& body = response.body;
   EXPECT_NE(body.find("pointcull_build_info{version=\"0.1.0\"} 1"), std::string::npos);
   EXPECT_NE(body.find("pointcull_model_info{model_id=\"m\",version=\"v\"} 1"), std::string::npos);
   EXPECT_NE(body.find("# TYPE pointcull_stage_seconds histogram"), std::string::npos);

@@ -13,67 +13,20 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support/child_process.h"
 #include "tests/support/test_server.h"
 #include "tools/health/health_check.h"
 
 namespace pointcull::testing {
 namespace {
 
-class ServerProcess {
+// pointcull-server with `args`.
+class ServerProcess : public ChildProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> args) {
-    std::vector<char*> argv;
-    std::string binary = POINTCULL_SERVER_BINARY;
-    argv.push_back(binary.data());
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      execv(binary.c_str(), argv.data());
-      _exit(127);
-    }
-  }
-  ~ServerProcess() {
-    if (pid_ > 0 && !exited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  // Exit code, or -1 if it did not exit within `timeout`.
-  int WaitExit(std::chrono::seconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return -1;
-  }
-  void Signal(int sig) { kill(pid_, sig); }
-
- private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
+  explicit ServerProcess(std::vector<std::string> args) : ChildProcess(POINTCULL_SERVER_BINARY, std::move(args)) {}
 };
 
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          (name + "." + std::to_string(getpid()) + "." + std::to_string(std::rand())))
-      .string();
-}
-
-int WaitForPort(const std::string& port_file) {
-  for (int i = 0; i < 500; ++i) {
-    std::ifstream in(port_file);
-    int port = 0;
-    if (in >> port && port > 0) return port;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return 0;
-}
+int WaitForPort(const std::string& port_file) { return WaitForPortFile(port_file); }
 
 int HealthStatus(const std::string& address, const std::string& service) {
   return static_cast<int>(health::CheckHealth(address, service));
