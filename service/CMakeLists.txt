@@ -34,6 +34,7 @@ add_library(pointcull_service_grpc STATIC
   grpc/status_mapping.cc
   grpc/protocol_rules.cc
   grpc/stream_reactor.cc
+  grpc/session_registry.cc
   grpc/grpc_server.cc
 )
 add_library(pointcull::service_grpc ALIAS pointcull_service_grpc)

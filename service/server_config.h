@@ -31,6 +31,11 @@ struct ServerConfig {
   /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.
   std::vector<Codec> codecs = {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree};
   double shutdown_grace_seconds = 10.0;
+  /// Connections older than this get a GOAWAY (their streams then have max_connection_age_grace
+  /// to end before being cut), so robots that connect to replicas directly (Kubernetes headless
+  /// service, client-side round_robin) spread onto new replicas over time. 0 = never.
+  double max_connection_age_seconds = 1800.0;
+  double max_connection_age_grace_seconds = 300.0;
   /// Testing aid: every frame waits this long before processing (emulates a slow link or server).
   std::uint32_t debug_frame_delay_ms = 0;
   /// Algorithm 2: start value for new sessions, step per cluster, ceiling.

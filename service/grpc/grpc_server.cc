@@ -69,6 +69,7 @@ struct GrpcServer::Impl {
                                            config.threshold_max};
     context.processor = &processor;
     context.pool = &pool;
+    context.sessions = &sessions;
   }
 
   // Declaration order is destruction order in reverse: the server goes first, then the pool
@@ -78,6 +79,7 @@ struct GrpcServer::Impl {
   FrameProcessor processor;
   ServiceContext context;
   WorkerPool pool;
+  SessionRegistry sessions;
   std::unique_ptr<ClassifierService> service;
   std::unique_ptr<grpc::Server> server;
   int port = 0;
@@ -120,6 +122,12 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 1000);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
   builder.SetMaxSendMessageSize(16 << 20);
+  if (config.max_connection_age_seconds > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                               static_cast<int>(std::min(config.max_connection_age_seconds * 1000.0, 2e9)));
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                               static_cast<int>(std::min(config.max_connection_age_grace_seconds * 1000.0, 2e9)));
+  }
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {
     return absl::UnavailableError("cannot listen on " + config.listen_address);
@@ -135,8 +143,17 @@ int GrpcServer::port() const { return impl_->port; }
 
 void GrpcServer::Shutdown(std::chrono::milliseconds grace) {
   std::call_once(impl_->shutdown_once, [&] {
+    // Balancers stop sending new sessions; open ones answer what they hold and are told to
+    // reconnect elsewhere (session_registry.h). Whatever is still open at the deadline is cut.
     if (auto* health = impl_->server->GetHealthCheckService()) health->SetServingStatus(false);
-    impl_->server->Shutdown(std::chrono::system_clock::now() + grace);
+    const auto deadline = std::chrono::steady_clock::now() + grace;
+    if (grace.count() > 0) {
+      impl_->sessions.Drain();
+      impl_->sessions.WaitEmpty(deadline);
+    }
+    const auto left = std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration::zero());
+    impl_->server->Shutdown(std::chrono::system_clock::now() +
+                            std::chrono::duration_cast<std::chrono::system_clock::duration>(left));
   });
 }
 

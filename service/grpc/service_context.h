@@ -9,6 +9,7 @@
 #include "service/core/frame_processor.h"
 #include "service/core/worker_pool.h"
 #include "service/metrics/server_metrics.h"
+#include "service/grpc/session_registry.h"
 #include "service/server_config.h"
 
 namespace pointcull::service {
@@ -26,6 +27,8 @@ struct ServiceContext {
   ServerMetrics* metrics = nullptr;
   std::vector<std::string> labels;
   WorkerPool* pool = nullptr;
+  /// Every open stream, for draining.
+  SessionRegistry* sessions = nullptr;
 };
 
 }  // namespace pointcull::service

@@ -26,6 +26,39 @@ StreamReactor::StreamReactor(const ServiceContext& context)
     : context_(context), request_(std::make_unique<v1::StreamRequest>()) {
   reading_ = true;
   StartRead(request_.get());
+  if (context_.sessions != nullptr) context_.sessions->Add(this);
+}
+
+void StreamReactor::BeginDrain() {
+  // Called under the registry's lock: the stream's operations start from a pool task instead
+  // (a Finish may run OnDone, which takes that lock). The pending kick keeps `this` alive like a
+  // frame on the pool does.
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (draining_ || done_) return;
+    draining_ = true;
+    drain_kick_pending_ = true;
+  }
+  context_.pool->Submit([this] {
+    Actions actions;
+    bool run = false;
+    bool delete_now = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      drain_kick_pending_ = false;
+      if (done_) {
+        delete_now = !processing_;
+      } else {
+        AdvanceLocked(actions);
+        run = ClaimOpsLocked(actions);
+      }
+    }
+    if (delete_now) {
+      delete this;
+      return;
+    }
+    if (run) RunOps();
+  });
 }
 
 void StreamReactor::OnReadDone(bool ok) {
@@ -179,7 +212,7 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
                                        context_.labels);
     }
     if (done_) {
-      delete_now = true;
+      delete_now = !drain_kick_pending_;
     } else {
       if (!finish_status_) {
         v1::StreamResponse response;
@@ -255,6 +288,20 @@ void StreamReactor::AdvanceLocked(Actions& actions) {
     if (!write_in_flight_ && writes_.empty()) {
       finish_called_ = true;
       actions.push_back(Op{Op::Kind::kFinish, nullptr, *finish_status_});
+    }
+    return;
+  }
+  if (draining_) {
+    // Frames received are answered; then the stream ends so the robot moves on. A read still in
+    // flight completes (with ok=false once the stream is finished); a frame in it goes unanswered
+    // here and the SDK sends it again to the next replica.
+    if (pending_.empty() && !processing_) {
+      finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                    "replica " + context_.replica_id + " is draining: reconnect to another replica");
+      if (!write_in_flight_ && writes_.empty()) {
+        finish_called_ = true;
+        actions.push_back(Op{Op::Kind::kFinish, nullptr, *finish_status_});
+      }
     }
     return;
   }
@@ -335,6 +382,7 @@ void StreamReactor::OnCancel() {
 }
 
 void StreamReactor::OnDone() {
+  if (context_.sessions != nullptr) context_.sessions->Remove(this);
   bool delete_now = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -345,7 +393,7 @@ void StreamReactor::OnDone() {
                                      : code == grpc::StatusCode::CANCELLED ? "cancelled"
                                                                            : "error");
     }
-    delete_now = !processing_;
+    delete_now = !processing_ && !drain_kick_pending_;
   }
   if (delete_now) delete this;
 }

@@ -27,9 +27,14 @@ namespace pointcull::service {
 /// whichever of the two comes last deletes it.
 /// Thread-safety: reactions and pool completions run on arbitrary threads; all state is guarded by
 /// mu_, and no gRPC operation is started while mu_ is held.
-class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse> {
+class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>,
+                            public Drainable {
  public:
   explicit StreamReactor(const ServiceContext& context);
+
+  /// The replica is stopping: read nothing more, answer the frames held, then end the stream with
+  /// UNAVAILABLE so the robot reconnects to another replica (session_registry.h).
+  void BeginDrain() override;
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -86,6 +91,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool running_ops_ = false;
   bool done_ = false;
   bool session_counted_ = false;
+  bool draining_ = false;
+  bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
 };
 
 }  // namespace pointcull::service

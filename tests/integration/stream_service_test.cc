@@ -378,3 +378,38 @@ TEST_F(StreamServiceTest, ClientCancellingMidStreamLeavesTheServerServing) {
 
 }  // namespace
 }  // namespace pointcull::testing
+
+namespace pointcull::testing {
+namespace {
+
+// SIGTERM's drain: frames a session holds are answered, then the stream ends with UNAVAILABLE
+// telling the robot to reconnect elsewhere; nothing is cut while the grace lasts.
+TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.debug_frame_delay_ms = 150;  // frames are still held when the drain starts
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-drained"));
+  const PointCloud cloud = SmallCloud();
+  const auto points = static_cast<std::uint32_t>(cloud.size());
+  for (std::uint64_t k = 1; k <= 3; ++k) ASSERT_TRUE(stream.SendFrame(k, Codec::kRaw, Encode(cloud, Codec::kRaw), points));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::thread stopper([&] { server.server().Shutdown(std::chrono::seconds(10)); });
+  std::vector<std::uint64_t> answered;
+  v1::StreamResponse response;
+  while (stream.Read(&response)) {
+    if (response.has_result()) {
+      EXPECT_FALSE(response.result().has_error()) << response.result().error().message();
+      answered.push_back(response.result().sequence());
+    }
+  }
+  const grpc::Status status = stream.Finish();
+  stopper.join();
+  EXPECT_EQ(answered, (std::vector<std::uint64_t>{1, 2, 3}));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  EXPECT_NE(status.error_message().find("draining"), std::string::npos) << status.error_message();
+}
+
+}  // namespace
+}  // namespace pointcull::testing

@@ -1,0 +1,50 @@
+#ifndef POINTCULL_SERVICE_GRPC_SESSION_REGISTRY_H_
+#define POINTCULL_SERVICE_GRPC_SESSION_REGISTRY_H_
+
+// The open session streams of a replica, so that a drain reaches every one of them.
+//
+// Why a drain of our own: grpc::Server::Shutdown(deadline) lets open streams run until the deadline
+// and then cancels them, so frames in flight at that moment are lost, and a robot's stream (which
+// never ends by itself) always reaches the deadline. Draining instead asks each session to answer
+// the frames it holds, read no more, and end with UNAVAILABLE ("reconnect elsewhere"): the SDK
+// reconnects through the balancer to another replica and resumes with its threshold.
+
+#include <condition_variable>
+#include <chrono>
+#include <mutex>
+#include <set>
+
+namespace pointcull::service {
+
+/// What a stream exposes to the registry.
+class Drainable {
+ public:
+  virtual ~Drainable() = default;
+  /// Stop reading, answer what is held, then end with UNAVAILABLE. Called at most once, with the
+  /// registry's lock held: must not call back into the registry.
+  virtual void BeginDrain() = 0;
+};
+
+/// Thread-safety: every method from any thread.
+class SessionRegistry {
+ public:
+  /// Registers a new stream; when the replica is already draining it is told to drain at once.
+  void Add(Drainable* stream);
+  /// Before the stream is destroyed.
+  void Remove(Drainable* stream);
+  /// Tells every open stream to drain, and every later one.
+  void Drain();
+  bool draining() const;
+  /// Waits until no stream is open or `deadline` passes; true when none is open.
+  bool WaitEmpty(std::chrono::steady_clock::time_point deadline);
+
+ private:
+  mutable std::mutex mu_;
+  std::condition_variable empty_;
+  std::set<Drainable*> streams_;
+  bool draining_ = false;
+};
+
+}  // namespace pointcull::service
+
+#endif  // POINTCULL_SERVICE_GRPC_SESSION_REGISTRY_H_
