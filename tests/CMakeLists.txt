@@ -42,6 +42,7 @@ add_executable(pointcull_integration_tests
   integration/metrics_test.cc
   integration/paper_bench_test.cc
   integration/prometheus_test.cc
+  integration/scale_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench

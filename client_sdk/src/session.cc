@@ -78,6 +78,7 @@ struct Session::Impl {
   bool stream_broken = false;
   grpc::ClientContext* current = nullptr;
   std::string session_id;
+  std::string replica_id;
   std::vector<ObjectLabel> labels;
   std::deque<FrameResultInfo> polled;
   std::function<void(const FrameResultInfo&)> on_result;
@@ -268,6 +269,7 @@ bool Session::Impl::RunStream() {
   if (accepted) {
     std::lock_guard<std::mutex> lock(mu);
     session_id = response.accepted().session_id();
+    replica_id = response.accepted().replica_id();
     counters.connected = true;
   }
   std::thread reader;
@@ -379,6 +381,11 @@ SessionCounters Session::counters() const {
   SessionCounters c = impl_->counters;
   c.threshold = impl_->culler->threshold();
   return c;
+}
+
+std::string Session::replica_id() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->replica_id;
 }
 
 std::string Session::session_id() const {

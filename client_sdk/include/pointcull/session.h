@@ -150,6 +150,9 @@ class Session {
   SessionCounters counters() const;
   /// Empty until the service accepted the session. Thread-safety: any thread.
   std::string session_id() const;
+  /// The replica that accepted the current stream (it changes when a reconnect lands elsewhere).
+  /// Thread-safety: any thread.
+  std::string replica_id() const;
   /// The sequence number Submit() gave the last frame (0 before the first).
   std::uint64_t last_sequence() const;
 
