@@ -1,10 +1,19 @@
 // The deployment files parse with the tools that consume them. No Docker engine or Kubernetes
-// cluster runs here: docker-compose only validates its file (`config`), and kubectl renders the
-// manifests offline (`kustomize`; `kubectl create --dry-run=client` needs an API server for
-// discovery). Debian 12 has no kubectl package: without one that test says so and is skipped.
+// cluster runs here: docker-compose only validates its file (`config`), and kubectl's client-side
+// dry run talks to a fake discovery server (below). Debian 12 has no kubectl package: without one
+// that test says so and is skipped.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <array>
+#include <atomic>
+#include <map>
+#include <thread>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -40,17 +49,114 @@ TEST(DeployConfigTest, PrometheusConfigIsValid) {
   ASSERT_EQ(RunCommand("promtool check config " + kSource + "/deploy/prometheus/prometheus.yml", out), 0) << out;
 }
 
-TEST(DeployConfigTest, KubernetesManifestsRender) {
+// A FAKE Kubernetes API server: it answers only the discovery requests kubectl makes before a
+// client-side dry run, with the real groups, versions and kinds of the resources deploy/k8s uses.
+// Nothing else of Kubernetes runs (no cluster can here); kubectl then parses every manifest and maps
+// each apiVersion/kind against this list, so a misspelt kind or a retired version fails.
+class FakeKubeDiscovery {
+ public:
+  FakeKubeDiscovery() {
+    fd_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof(addr);
+    bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+    listen(fd_, 16);
+    getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len);
+    port_ = ntohs(addr.sin_port);
+    thread_ = std::thread([this] { Serve(); });
+  }
+  ~FakeKubeDiscovery() {
+    stop_ = true;
+    shutdown(fd_, SHUT_RDWR);
+    close(fd_);
+    thread_.join();
+  }
+  int port() const { return port_; }
+
+ private:
+  static std::string Body(const std::string& path) {
+    const std::map<std::string, std::vector<std::array<std::string, 2>>> resources = {
+        {"v1", {{"configmaps", "ConfigMap"}, {"services", "Service"}}},
+        {"apps/v1", {{"deployments", "Deployment"}}},
+        {"autoscaling/v2", {{"horizontalpodautoscalers", "HorizontalPodAutoscaler"}}},
+        {"policy/v1", {{"poddisruptionbudgets", "PodDisruptionBudget"}}},
+        {"networking.k8s.io/v1", {{"ingresses", "Ingress"}}}};
+    if (path == "/version") return R"({"major":"1","minor":"29","gitVersion":"v1.29.0-fake"})";
+    if (path == "/api") return R"({"kind":"APIVersions","versions":["v1"],"serverAddressByClientCIDRs":[]})";
+    if (path == "/apis") {
+      std::string groups;
+      for (const auto& [gv, list] : resources) {
+        const std::size_t slash = gv.find('/');
+        if (slash == std::string::npos) continue;
+        const std::string entry = R"({"groupVersion":")" + gv + R"(","version":")" + gv.substr(slash + 1) + R"("})";
+        groups += std::string(groups.empty() ? "" : ",") + R"({"name":")" + gv.substr(0, slash) +
+                  R"(","versions":[)" + entry + R"(],"preferredVersion":)" + entry + "}";
+      }
+      return R"({"kind":"APIGroupList","apiVersion":"v1","groups":[)" + groups + "]}";
+    }
+    for (const auto& [gv, list] : resources) {
+      if (path != "/api/" + gv && path != "/apis/" + gv) continue;
+      std::string items;
+      for (const auto& [name, kind] : list) {
+        items += std::string(items.empty() ? "" : ",") + R"({"name":")" + name + R"(","singularName":"","namespaced":true,"kind":")" +
+                 kind + R"(","verbs":["create","get","list"]})";
+      }
+      return R"({"kind":"APIResourceList","apiVersion":"v1","groupVersion":")" + gv + R"(","resources":[)" + items + "]}";
+    }
+    return "";
+  }
+
+  void Serve() {
+    while (!stop_) {
+      const int client = accept(fd_, nullptr, nullptr);
+      if (client < 0) continue;
+      std::string request;
+      char buffer[4096];
+      ssize_t n;
+      while (request.find("\r\n\r\n") == std::string::npos && (n = read(client, buffer, sizeof buffer)) > 0) {
+        request.append(buffer, static_cast<std::size_t>(n));
+      }
+      const std::size_t start = request.find(' ') + 1;
+      std::string path = request.substr(start, request.find(' ', start) - start);
+      path = path.substr(0, path.find('?'));
+      const std::string body = Body(path);
+      const std::string response =
+          (body.empty() ? std::string("HTTP/1.1 404 Not Found\r\n") : std::string("HTTP/1.1 200 OK\r\n")) +
+          "Content-Type: application/json\r\nConnection: close\r\nContent-Length: " + std::to_string(body.size()) +
+          "\r\n\r\n" + body;
+      if (write(client, response.data(), response.size()) < 0) {
+        // kubectl gave up on this request; the next one is answered anyway.
+      }
+      close(client);
+    }
+  }
+
+  int fd_ = -1;
+  int port_ = 0;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+TEST(DeployConfigTest, KubernetesManifestsPassAClientSideDryRun) {
   std::string out;
   if (RunCommand("command -v kubectl", out) != 0) {
     GTEST_SKIP() << "SKIPPED: kubectl is not installed (Debian 12 does not package it); "
                     "the Kubernetes manifests were not parsed";
   }
-  ASSERT_EQ(RunCommand("kubectl kustomize " + kSource + "/deploy/k8s", out), 0) << out;
-  for (const char* kind : {"kind: Deployment", "kind: Service", "kind: HorizontalPodAutoscaler",
-                           "kind: PodDisruptionBudget", "kind: ConfigMap", "kind: Ingress", "clusterIP: None",
-                           "readinessProbe", "preStop"}) {
-    EXPECT_NE(out.find(kind), std::string::npos) << kind;
+  FakeKubeDiscovery api;
+  ASSERT_EQ(RunCommand("kubectl --server=http://127.0.0.1:" + std::to_string(api.port()) +
+                           " create --dry-run=client --validate=false -f " + kSource + "/deploy/k8s/",
+                       out),
+            0)
+      << out;
+  for (const char* created : {"configmap/pointcull-settings", "deployment.apps/pointcull-classifier",
+                              "service/pointcull-classifier ", "service/pointcull-classifier-headless",
+                              "horizontalpodautoscaler.autoscaling/pointcull-classifier",
+                              "poddisruptionbudget.policy/pointcull-classifier",
+                              "ingress.networking.k8s.io/pointcull-classifier"}) {
+    EXPECT_NE(out.find(created), std::string::npos) << created << " in:\n" << out;
   }
 }
 

@@ -88,6 +88,7 @@ struct SessionLog {
   std::map<std::uint64_t, int> results;  // sequence -> results received
   std::set<std::uint64_t> lost;
   std::uint64_t queued = 0;
+  int session_start_updates = 0;  // the server overriding the robot's threshold at a (re)start
 };
 
 TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
@@ -148,6 +149,10 @@ TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
     (*session)->OnResult([log](const FrameResultInfo& r) {
       std::lock_guard<std::mutex> lock(log->mu);
       ++log->results[r.sequence];
+    });
+    (*session)->OnThresholdUpdate([log](const ThresholdChange& c) {
+      std::lock_guard<std::mutex> lock(log->mu);
+      log->session_start_updates += c.reason == "session_start" ? 1 : 0;
     });
     (*session)->OnFrameLost([log](std::uint64_t sequence) {
       std::lock_guard<std::mutex> lock(log->mu);
@@ -225,6 +230,9 @@ TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
     // before they were sent are counted apart).
     EXPECT_EQ(answered + log.lost.size() + c.congestion_dropped, log.queued) << "robot " << s;
     EXPECT_EQ(sessions[i]->session_id(), ids[i]) << "robot " << s << " resumed its session";
+    // The robot starts at the server's initial threshold; a resume elsewhere keeps the threshold
+    // the robot echoes, so no replica ever overrides it at a (re)start.
+    EXPECT_EQ(log.session_start_updates, 0) << "robot " << s << " did not resume with its threshold";
     results += answered;
     lost += log.lost.size();
     if (before_kill[i] == "replica-0") {
