@@ -59,3 +59,7 @@ target_link_libraries(pointcull_paper_bench PUBLIC pointcull::sim pointcull::cli
 add_executable(pointcull-bench paper_bench/paper_bench_main.cc)
 target_link_libraries(pointcull-bench PRIVATE pointcull_paper_bench pointcull::service_grpc pointcull_warnings)
 install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(pointcull-load load/load_main.cc)
+target_link_libraries(pointcull-load PRIVATE pointcull::sim pointcull::proto gRPC::grpc++ pointcull_warnings)
+install(TARGETS pointcull-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,232 @@
+// pointcull-load: N robot sessions at F frames/s each against one replica (or a balancer), stepping
+// N up, with the achieved throughput and the p50/p99 of the server's frame latency (arrival to
+// result, queue wait included) and of the round trip. Finds the knee: the largest load whose p99
+// stays within the latency budget and whose throughput keeps up with the offered rate.
+//
+// The robots send what the SDK would (simulated set A frames, filtered and voxel-encoded once, with
+// their support plane) over plain gRPC streams, so the client costs next to nothing and the server
+// is what is measured. Pin them apart for a per-core figure:
+//   taskset -c 1 pointcull-server --workers=1 --port-file=/tmp/p &
+//   taskset -c 0 pointcull-load --target 127.0.0.1:$(cat /tmp/p)
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "pointcull/codec.h"
+#include "pointcull/frame_filter.h"
+#include "pointcull/v1/classifier.grpc.pb.h"
+#include "tools/bench/bench_support.h"
+#include "tools/sim/simulation.h"
+
+namespace {
+
+using namespace pointcull;
+using Clock = std::chrono::steady_clock;
+
+struct Args {
+  std::string target;
+  std::vector<int> sessions = {1, 2, 4, 8, 16, 32, 64};
+  double fps = 10;
+  double seconds = 5;
+  double budget_ms = 50;
+};
+
+struct EncodedFrame {
+  std::string payload;
+  std::uint32_t points = 0;
+  std::array<float, 4> plane{};
+  bool has_plane = false;
+};
+
+std::vector<EncodedFrame> RobotFrames() {
+  const sim::Capture lap = sim::TestRunCapture(sim::ObjectSet::kA);
+  sim::Renderer renderer;
+  sim::SimFrame frame;
+  FrameFilter filter;
+  std::vector<EncodedFrame> out;
+  for (std::size_t k = 0; k < lap.poses.size(); k += 3) {
+    sim::RenderCaptureFrame(renderer, lap, k, 1, frame);
+    FilteredFrame filtered;
+    filter.Apply(frame.cloud, filtered);
+    auto payload = EncodePayload(filtered.cloud, EncodeOptions{});
+    if (!payload.ok()) continue;
+    out.push_back(EncodedFrame{std::string(payload->begin(), payload->end()),
+                               static_cast<std::uint32_t>(filtered.cloud.size()), filtered.stats.plane,
+                               filtered.stats.plane_found});
+  }
+  return out;
+}
+
+struct StepResult {
+  int sessions = 0;
+  double offered = 0, achieved = 0;
+  std::vector<double> server_ms, rtt_ms;
+  int errors = 0;
+};
+
+// One robot: a writer paced at `fps` and a reader timing each answer.
+void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFrame>& frames, int id, double fps,
+                Clock::time_point end, StepResult& result, std::mutex& mu) {
+  grpc::ClientContext context;
+  auto stream = stub.Stream(&context);
+  v1::StreamRequest start;
+  start.mutable_start()->set_robot_id("load-" + std::to_string(id));
+  start.mutable_start()->set_entropy_threshold(0.02);
+  v1::StreamResponse response;
+  if (!stream->Write(start) || !stream->Read(&response) || !response.has_accepted()) {
+    std::lock_guard<std::mutex> lock(mu);
+    ++result.errors;
+    return;
+  }
+  std::mutex sent_mu;
+  std::map<std::uint64_t, Clock::time_point> sent_at;
+  std::vector<double> server_ms, rtt_ms;
+  int errors = 0;
+  std::thread reader([&] {
+    v1::StreamResponse r;
+    while (stream->Read(&r)) {
+      if (!r.has_result()) continue;
+      const auto now = Clock::now();
+      std::lock_guard<std::mutex> lock(sent_mu);
+      const auto it = sent_at.find(r.result().sequence());
+      if (it == sent_at.end()) continue;
+      if (r.result().has_error()) ++errors;
+      server_ms.push_back(r.result().timings().total_us() / 1000.0);
+      rtt_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+      sent_at.erase(it);
+    }
+  });
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps));
+  // Robots do not start in lockstep.
+  auto next = Clock::now() + period * (id % 17) / 17;
+  for (std::uint64_t seq = 1; next < end; ++seq, next += period) {
+    std::this_thread::sleep_until(next);
+    const EncodedFrame& f = frames[(seq + static_cast<std::uint64_t>(id)) % frames.size()];
+    v1::StreamRequest request;
+    v1::Frame* m = request.mutable_frame();
+    m->set_sequence(seq);
+    m->set_codec(v1::CODEC_VOXEL);
+    m->set_payload(f.payload);
+    m->set_point_count(f.points);
+    if (f.has_plane) {
+      m->mutable_support_plane()->set_a(f.plane[0]);
+      m->mutable_support_plane()->set_b(f.plane[1]);
+      m->mutable_support_plane()->set_c(f.plane[2]);
+      m->mutable_support_plane()->set_d(f.plane[3]);
+    }
+    {
+      std::lock_guard<std::mutex> lock(sent_mu);
+      sent_at[seq] = Clock::now();
+    }
+    if (!stream->Write(request)) break;
+  }
+  // Answers still due come within a second or count as not achieved.
+  const auto drain_until = Clock::now() + std::chrono::seconds(1);
+  while (Clock::now() < drain_until) {
+    {
+      std::lock_guard<std::mutex> lock(sent_mu);
+      if (sent_at.empty()) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stream->WritesDone();
+  context.TryCancel();
+  reader.join();
+  std::lock_guard<std::mutex> lock(mu);
+  result.server_ms.insert(result.server_ms.end(), server_ms.begin(), server_ms.end());
+  result.rtt_ms.insert(result.rtt_ms.end(), rtt_ms.begin(), rtt_ms.end());
+  result.errors += errors;
+}
+
+StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& frames, int sessions, const Args& a) {
+  auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
+  auto stub = v1::ClassifierService::NewStub(channel);
+  StepResult result;
+  result.sessions = sessions;
+  result.offered = sessions * a.fps;
+  std::mutex mu;
+  const auto start = Clock::now();
+  const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.seconds));
+  std::vector<std::thread> robots;
+  for (int s = 0; s < sessions; ++s) {
+    robots.emplace_back([&, s] { RunSession(*stub, frames, s, a.fps, end, result, mu); });
+  }
+  for (auto& t : robots) t.join();
+  result.achieved = static_cast<double>(result.server_ms.size()) / a.seconds;
+  return result;
+}
+
+std::vector<int> ParseList(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream in(s);
+  for (std::string p; std::getline(in, p, ',');) out.push_back(std::atoi(p.c_str()));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    const char* v = nullptr;
+    if (f == "--target" && (v = next())) {
+      a.target = v;
+    } else if (f == "--sessions" && (v = next())) {
+      a.sessions = ParseList(v);
+    } else if (f == "--fps" && (v = next())) {
+      a.fps = std::atof(v);
+    } else if (f == "--seconds" && (v = next())) {
+      a.seconds = std::atof(v);
+    } else if (f == "--budget-ms" && (v = next())) {
+      a.budget_ms = std::atof(v);
+    } else {
+      std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
+                   "                     [--budget-ms 50]\n"
+                   "N sessions at F frames/s each (simulated set A frames, voxel-encoded) per step; prints\n"
+                   "achieved frames/s and p50/p99 server latency (arrival to result) and round trip, and\n"
+                   "the knee: the largest step within the p99 budget that keeps up with the offered load.\n";
+      return f == "--help" ? 0 : 2;
+    }
+  }
+  if (a.target.empty() || a.fps <= 0 || a.seconds <= 0 || a.sessions.empty()) {
+    std::cerr << "pointcull-load: --target is required (see --help)\n";
+    return 2;
+  }
+  const std::vector<EncodedFrame> frames = RobotFrames();
+  std::printf("pointcull-load: %zu distinct frames (set A, %u..%u points), %.1f frames/s per session, %.0f s a step\n",
+              frames.size(), frames.front().points, frames.back().points, a.fps, a.seconds);
+  std::printf("%8s %10s %10s %12s %12s %10s %10s %7s\n", "sessions", "offered/s", "achieved/s", "server_p50", "server_p99",
+              "rtt_p50", "rtt_p99", "errors");
+  double knee = 0;
+  int knee_sessions = 0;
+  for (const int n : a.sessions) {
+    const StepResult r = RunStep(a.target, frames, n, a);
+    const double p99 = pointcull::bench::Percentile(r.server_ms, 0.99);
+    std::printf("%8d %10.1f %10.1f %10.2fms %10.2fms %8.2fms %8.2fms %7d\n", n, r.offered, r.achieved,
+                pointcull::bench::Percentile(r.server_ms, 0.5), p99, pointcull::bench::Percentile(r.rtt_ms, 0.5),
+                pointcull::bench::Percentile(r.rtt_ms, 0.99), r.errors);
+    std::fflush(stdout);
+    const bool keeps_up = r.achieved >= 0.95 * r.offered && p99 <= a.budget_ms && r.errors == 0;
+    if (keeps_up) {
+      knee = r.achieved;
+      knee_sessions = n;
+    } else {
+      break;
+    }
+  }
+  std::printf("knee: %.1f frames/s (%d sessions) with p99 <= %.0f ms\n", knee, knee_sessions, a.budget_ms);
+  return 0;
+}
