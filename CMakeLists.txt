@@ -16,6 +16,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
+option(POINTCULL_FUZZ "Build only the SDK and its libFuzzer targets, with ASan and UBSan (clang)" OFF)
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
 
@@ -24,6 +25,19 @@ include(PointCullDependencies)
 include(GNUInstallDirs)
 # Installed programs find the project's shared libraries relative to themselves.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+if(POINTCULL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POINTCULL_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++")
+  endif()
+  # Everything in this build is instrumented: the decoders' own code is what is fuzzed.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(protos)
+  add_subdirectory(client_sdk)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(protos)
 add_subdirectory(client_sdk)

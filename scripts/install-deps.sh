@@ -11,7 +11,7 @@ build_packages=(
   build-essential cmake ninja-build ccache pkg-config git ca-certificates
   protobuf-compiler protobuf-compiler-grpc libprotobuf-dev libgrpc++-dev
   libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev
-  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose
+  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
 )
 runtime_packages=(
   libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7

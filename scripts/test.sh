@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh Debian 12 machine: installs the packages, builds, runs ctest.
 # Real-data tests use ../shared/data or $POINTCULL_DATA_DIR; without the data they are skipped and
-# listed at the end. POINTCULL_REQUIRE_DATA=1 (CI) makes missing data a failure.
+# listed at the end. POINTCULL_REQUIRE_DATA=1 (CI) makes missing data a failure. Then every fuzz
+# target runs for POINTCULL_FUZZ_SECONDS (default 15).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -26,6 +27,12 @@ trap 'rm -f "$log"' EXIT
 status=0
 (cd "$build_dir" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 600) \
   | tee "$log" || status=$?
+# The decoders that face the network, fuzzed for a bounded time (libFuzzer + ASan + UBSan;
+# POINTCULL_FUZZ_SECONDS per target, 0 skips; long runs: scripts/fuzz.sh 3600).
+fuzz_seconds=${POINTCULL_FUZZ_SECONDS:-15}
+if [[ "$fuzz_seconds" != "0" ]]; then
+  scripts/fuzz.sh "$fuzz_seconds" || status=1
+fi
 if grep -q "Skipped" "$log"; then
   echo "################################################################################"
   echo "# test.sh: SKIPPED tests (missing real data or prerequisites):"

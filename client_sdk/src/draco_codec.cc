@@ -1,6 +1,7 @@
 // Draco body: one byte with the colour bits kept, then a Draco point cloud stream with a float32
 // POSITION attribute (quantized by Draco) and a uint8 COLOR attribute pre-shifted to that many bits
 // (Draco only quantizes float attributes, and colour dominates the bits of a filtered frame).
+#include <cstring>
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/point_cloud/point_cloud_builder.h>
@@ -99,6 +100,34 @@ Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
   return Status();
 }
 
+namespace {
+
+// Draco sizes its attribute buffers from the point count in its own stream, unchecked: a 30-byte
+// body declaring 84 million points made it allocate 2.4 GB (found by fuzz_draco). Before Draco
+// sees a byte: its header must be a point cloud (bitstream 2.x, sequential or kd-tree, no
+// metadata), and the point count it declares must be the payload header's, which the limits and
+// the expansion ratio have already bounded.
+Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t points) {
+  // "DRACO", version major, minor, encoder type, method, flags (u16), then the int32 point count.
+  constexpr std::size_t kHeader = 11;
+  if (stream.size() < kHeader + 4) return Status(ErrorCode::kTruncated, "draco stream shorter than its header");
+  if (std::memcmp(stream.data(), "DRACO", 5) != 0) return Status(ErrorCode::kCorrupt, "draco stream lacks its magic");
+  const std::uint8_t major = stream[5], type = stream[7], method = stream[8];
+  const std::uint16_t flags = static_cast<std::uint16_t>(stream[9] | (stream[10] << 8));
+  if (major != 2 || type != 0 /* POINT_CLOUD */ || method > 1 || flags != 0) {
+    return Status(ErrorCode::kCorrupt, "draco stream is not a plain point cloud of bitstream 2.x");
+  }
+  std::int32_t declared = 0;
+  std::memcpy(&declared, stream.data() + kHeader, sizeof(declared));  // little endian on the wire
+  if (declared < 0 || static_cast<std::uint32_t>(declared) != points) {
+    return Status(ErrorCode::kPointCountMismatch, "draco stream declares " + std::to_string(declared) +
+                                                      " points, header " + std::to_string(points));
+  }
+  return Status();
+}
+
+}  // namespace
+
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                        PointCloud& out) {
   if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
@@ -108,6 +137,7 @@ Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& 
                                            " colour bits (1..8)");
   }
   const int shift = 8 - color_bits;
+  if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(body.data() + 1), body.size() - 1);
   draco::Decoder decoder;

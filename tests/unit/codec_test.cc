@@ -216,3 +216,29 @@ TEST(CodecRealDataTest, RealFramesRoundTripThroughDraco) {
 
 }  // namespace
 }  // namespace pointcull
+
+namespace pointcull {
+namespace {
+
+// Found by fuzz_draco: Draco sizes its buffers from the point count in its own stream, so a few
+// bytes declaring 84 million points made it allocate 2.4 GB. The count is now checked against the
+// payload header's before Draco runs.
+TEST(CodecTest, ADracoStreamDeclaringMorePointsThanTheHeaderIsRefusedBeforeDecoding) {
+  PointCloud one;
+  one.points.push_back(PointXYZRGB{0.1F, 0.2F, 1.5F, 10, 20, 30, 255});
+  auto payload = EncodePayload(one, EncodeOptions{.codec = Codec::kDraco});
+  ASSERT_TRUE(payload.ok());
+  // Body: colour bits (1 byte), then Draco's 11-byte header, then its int32 point count.
+  const std::size_t count_at = kPayloadHeaderBytes + 1 + 11;
+  ASSERT_EQ((*payload)[count_at], 1);
+  const std::int32_t huge = 0x05050505;
+  std::memcpy(payload->data() + count_at, &huge, sizeof(huge));
+  ResealChecksum(*payload);
+  auto decoded = DecodePayload(*payload, DecodeLimits{});
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_EQ(decoded.status().code(), ErrorCode::kPointCountMismatch) << decoded.status().message();
+  EXPECT_NE(decoded.status().message().find("84215045"), std::string::npos) << decoded.status().message();
+}
+
+}  // namespace
+}  // namespace pointcull

@@ -1,0 +1,16 @@
+// libFuzzer: the payload header parser on arbitrary bytes (what reaches the server first).
+#include <cstddef>
+#include <cstdint>
+
+#include "pointcull/payload_header.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const pointcull::DecodeLimits limits;
+  auto header = pointcull::ParsePayloadHeader({data, size}, limits);
+  if (header.ok()) {
+    // A header that passes must describe exactly the bytes present.
+    if (pointcull::kPayloadHeaderBytes + header->body_bytes != size) __builtin_trap();
+    (void)pointcull::DecodePayload({data, size}, limits);  // the CRC stops almost all of them
+  }
+  return 0;
+}
