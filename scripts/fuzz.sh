@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the SDK's decoders with clang, libFuzzer, AddressSanitizer and UBSan into build-fuzz/ and
 # runs every fuzz target for SECONDS (default 20) from the committed seed corpus
-# (tests/fuzz/corpus/<target>). A crash, a hang (> 10 s an input) or an allocation over 2 GB fails.
+# (tests/fuzz/corpus/<target>). A crash, a hang (> 10 s an input) or one allocation over 2 GB
+# fails (the process may grow to 4 GB: ASan keeps freed memory in quarantine over long runs).
 #   scripts/fuzz.sh [SECONDS] [TARGET ...]
 # Long runs: scripts/fuzz.sh 3600 voxel   (findings land in build-fuzz/findings/)
 set -euo pipefail
@@ -22,7 +23,7 @@ for t in "${targets[@]}"; do
   # libFuzzer writes new inputs into the first corpus directory: a scratch copy, not the repository.
   cp -r "$seeds"/. "$work"/ 2>/dev/null || true
   log="$build_dir/findings/$t.log"
-  if "$build_dir/tests/fuzz/fuzz_$t" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if "$build_dir/tests/fuzz/fuzz_$t" "$work" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 -artifact_prefix="$build_dir/findings/$t-" >"$log" 2>&1; then
     # The parent's final stats come last (PCL's decoder runs in forked children, which print theirs).
     runs=$(grep -o "stat::number_of_executed_units: *[0-9]*" "$log" | tail -1 | grep -o "[0-9]*$" || echo "?")
