@@ -27,6 +27,11 @@ struct ServerConfig {
   std::uint32_t max_message_bytes = 16u << 20;
   std::uint32_t max_points_per_frame = 500000;
   std::uint32_t max_in_flight_frames = 8;
+  /// Sessions a replica holds at once, and sessions one robot id may hold on it; beyond either a
+  /// new stream ends with RESOURCE_EXHAUSTED (a robot that reconnects in a loop cannot crowd out
+  /// the others).
+  std::uint32_t max_sessions = 10000;
+  std::uint32_t max_sessions_per_robot = 4;
   std::uint32_t max_expansion_ratio = 256;
   /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.
   std::vector<Codec> codecs = {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree};

@@ -31,4 +31,31 @@ bool SessionRegistry::WaitEmpty(std::chrono::steady_clock::time_point deadline) 
   return empty_.wait_until(lock, deadline, [&] { return streams_.empty(); });
 }
 
+bool SessionRegistry::Admit(const std::string& robot_id, std::uint32_t max_sessions, std::uint32_t max_per_robot,
+                            std::string& why) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (sessions_ >= max_sessions) {
+    why = "this replica holds its maximum of " + std::to_string(max_sessions) + " sessions; try another";
+    return false;
+  }
+  std::uint32_t& mine = per_robot_[robot_id];
+  if (mine >= max_per_robot) {
+    why = "robot " + robot_id + " already has " + std::to_string(mine) + " open session(s) here (limit " +
+          std::to_string(max_per_robot) + ")";
+    if (mine == 0) per_robot_.erase(robot_id);
+    return false;
+  }
+  ++mine;
+  ++sessions_;
+  return true;
+}
+
+void SessionRegistry::Release(const std::string& robot_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = per_robot_.find(robot_id);
+  if (it == per_robot_.end()) return;
+  if (--it->second == 0) per_robot_.erase(it);
+  --sessions_;
+}
+
 }  // namespace pointcull::service

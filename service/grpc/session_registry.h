@@ -11,8 +11,11 @@
 
 #include <condition_variable>
 #include <chrono>
+#include <cstdint>
 #include <mutex>
+#include <map>
 #include <set>
+#include <string>
 
 namespace pointcull::service {
 
@@ -38,11 +41,19 @@ class SessionRegistry {
   /// Waits until no stream is open or `deadline` passes; true when none is open.
   bool WaitEmpty(std::chrono::steady_clock::time_point deadline);
 
+  /// Admits a session of `robot_id` when the replica holds fewer than `max_sessions` and the robot
+  /// fewer than `max_per_robot`; every admitted session is released once. The reason when not.
+  bool Admit(const std::string& robot_id, std::uint32_t max_sessions, std::uint32_t max_per_robot,
+             std::string& why);
+  void Release(const std::string& robot_id);
+
  private:
   mutable std::mutex mu_;
   std::condition_variable empty_;
   std::set<Drainable*> streams_;
   bool draining_ = false;
+  std::uint32_t sessions_ = 0;
+  std::map<std::string, std::uint32_t> per_robot_;
 };
 
 }  // namespace pointcull::service

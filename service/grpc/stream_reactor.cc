@@ -98,6 +98,15 @@ void StreamReactor::HandleRequestLocked() {
         FailLocked(session.status());
         return;
       }
+      if (context_.sessions != nullptr) {
+        std::string why;
+        if (!context_.sessions->Admit(request->start().robot_id(), context_.config.max_sessions,
+                                      context_.config.max_sessions_per_robot, why)) {
+          FailLocked(absl::ResourceExhaustedError(why));
+          return;
+        }
+        admitted_robot_ = request->start().robot_id();
+      }
       started_ = true;
       threshold_ = session->accepted.entropy_threshold();
       vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
@@ -382,7 +391,10 @@ void StreamReactor::OnCancel() {
 }
 
 void StreamReactor::OnDone() {
-  if (context_.sessions != nullptr) context_.sessions->Remove(this);
+  if (context_.sessions != nullptr) {
+    if (admitted_robot_) context_.sessions->Release(*admitted_robot_);
+    context_.sessions->Remove(this);
+  }
   bool delete_now = false;
   {
     std::lock_guard<std::mutex> lock(mu_);

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "service/core/frame_pipeline.h"
@@ -93,6 +94,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool session_counted_ = false;
   bool draining_ = false;
   bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
+  std::optional<std::string> admitted_robot_;  // counted in the registry's session limits
 };
 
 }  // namespace pointcull::service

@@ -413,3 +413,50 @@ TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
 
 }  // namespace
 }  // namespace pointcull::testing
+
+namespace pointcull::testing {
+namespace {
+
+TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessionFreesItsPlace) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_sessions_per_robot = 1;
+  config.max_sessions = 2;
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream a(*stub);
+  ASSERT_TRUE(a.Start("robot-a"));
+  {
+    TestStream again(*stub);
+    EXPECT_FALSE(again.Start("robot-a"));
+    const grpc::Status s = again.Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("robot-a already has 1"), std::string::npos) << s.error_message();
+  }
+  TestStream b(*stub);
+  ASSERT_TRUE(b.Start("robot-b"));
+  {
+    TestStream c(*stub);
+    EXPECT_FALSE(c.Start("robot-c"));
+    const grpc::Status s = c.Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("maximum of 2 sessions"), std::string::npos) << s.error_message();
+  }
+  // The refused streams did not take a place, and an ended session gives its place back.
+  EXPECT_TRUE(a.Finish().ok());
+  bool admitted = false;
+  for (int i = 0; i < 100 && !admitted; ++i) {
+    TestStream c(*stub);
+    admitted = c.Start("robot-c");
+    if (admitted) {
+      EXPECT_TRUE(c.Finish().ok());
+    } else {
+      c.Finish();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  EXPECT_TRUE(admitted);
+  EXPECT_TRUE(b.Finish().ok());
+}
+
+}  // namespace
+}  // namespace pointcull::testing
