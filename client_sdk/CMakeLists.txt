@@ -12,6 +12,7 @@ add_library(pointcull_client_sdk SHARED
   src/rans_coder.cc
   src/voxel_codec.cc
   src/pcl_octree_codec.cc
+  src/contained_decode.cc
   src/pcd_io.cc
   src/scene_entropy.cc
   src/plane_fit.cc

@@ -93,7 +93,7 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   try {
     switch (header->codec) {
       case Codec::kRaw: status = detail::DecodeRawBody(body, *header, cloud); break;
-      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, cloud); break;
+      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, limits, cloud); break;
       case Codec::kVoxel: status = detail::DecodeVoxelBody(body, *header, cloud); break;
       case Codec::kPclOctree:
         status = detail::DecodePclOctreeBody(body, *header, limits, cloud);

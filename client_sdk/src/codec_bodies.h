@@ -22,7 +22,7 @@ Status DecodeRawBody(std::span<const std::uint8_t> body, const PayloadHeader& he
 Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       PointCloud& out);
+                       const DecodeLimits& limits, PointCloud& out);
 
 Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);

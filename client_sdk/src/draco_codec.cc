@@ -12,6 +12,7 @@
 #include <string>
 
 #include "codec_bodies.h"
+#include "contained_decode.h"
 
 namespace pointcull::detail {
 namespace {
@@ -128,16 +129,12 @@ Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t poin
 
 }  // namespace
 
-Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       PointCloud& out) {
-  if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
+namespace {
+
+// Draco itself, in the contained child.
+Status DecodeDracoStream(std::span<const std::uint8_t> body, const PayloadHeader& header, PointCloud& out) {
   const int color_bits = body[0];
-  if (color_bits < 1 || color_bits > 8) {
-    return Status(ErrorCode::kCorrupt, "draco body declares " + std::to_string(color_bits) +
-                                           " colour bits (1..8)");
-  }
   const int shift = 8 - color_bits;
-  if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(body.data() + 1), body.size() - 1);
   draco::Decoder decoder;
@@ -189,6 +186,22 @@ Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& 
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;
   return Status();
+}
+
+}  // namespace
+
+Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
+                       const DecodeLimits& limits, PointCloud& out) {
+  if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
+  const int color_bits = body[0];
+  if (color_bits < 1 || color_bits > 8) {
+    return Status(ErrorCode::kCorrupt, "draco body declares " + std::to_string(color_bits) +
+                                           " colour bits (1..8)");
+  }
+  if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
+  // Past the header checks Draco still trusts its stream (see contained_decode.h): it runs contained.
+  return DecodeContained("draco", header.point_count, ContainmentLimits{limits.draco_timeout_ms, limits.draco_memory_mb},
+                         [&](PointCloud& cloud) { return DecodeDracoStream(body, header, cloud); }, out);
 }
 
 }  // namespace pointcull::detail

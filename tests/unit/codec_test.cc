@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -238,6 +240,54 @@ TEST(CodecTest, ADracoStreamDeclaringMorePointsThanTheHeaderIsRefusedBeforeDecod
   ASSERT_FALSE(decoded.ok());
   EXPECT_EQ(decoded.status().code(), ErrorCode::kPointCountMismatch) << decoded.status().message();
   EXPECT_NE(decoded.status().message().find("84215045"), std::string::npos) << decoded.status().message();
+}
+
+}  // namespace
+}  // namespace pointcull
+
+namespace pointcull {
+namespace {
+
+// Found by fuzz_draco: 160 bytes that keep Draco's kd-tree decoder (1.5.5) busy for 9 s, declaring
+// one point to the payload header and billions to the kd-tree stream inside. Draco now decodes in
+// a contained child with a deadline: the frame is corrupt after the deadline, not a stalled worker.
+TEST(CodecTest, ADracoStreamThatWouldKeepTheDecoderBusyIsCutAtTheDeadline) {
+  const std::vector<std::uint8_t> body = {
+    0x08, 0x44, 0x52, 0x41, 0x43, 0x4f, 0x02, 0x03, 0x00, 0x01, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00,
+    0x01, 0x02, 0x00, 0x01, 0x03, 0x7a, 0x00, 0x02, 0x03, 0x09, 0x01, 0x00, 0x03, 0x01, 0x00, 0x00,
+    0x00, 0x01, 0x00, 0xfd, 0xff, 0x00, 0x01, 0x00, 0x08, 0x00, 0x00, 0x00, 0x2b, 0x00, 0x64, 0x00,
+    0x00, 0x00, 0x00, 0xd9, 0x04, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x04, 0x00, 0x00, 0x00,
+    0x00, 0x01, 0x27, 0x04, 0x3e, 0x85, 0x85, 0x4f, 0x02, 0x03, 0x00, 0x01, 0x00, 0x00, 0x01, 0x00,
+    0x00, 0x00, 0x01, 0x02, 0x00, 0x01, 0x03, 0x7a, 0x00, 0x02, 0x03, 0x09, 0x01, 0x00, 0x03, 0x01,
+    0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x01, 0x00, 0x08, 0x00, 0x00, 0x00, 0x2b, 0x00,
+    0x64, 0x00, 0x00, 0x00, 0x00, 0xd9, 0x04, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x04, 0x85,
+    0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x85, 0x9d, 0x3f, 0x00,
+    0x31, 0x30, 0x37, 0x31, 0x38, 0x34, 0x34, 0x31, 0xd3, 0x80, 0x38, 0x0b,
+  };
+  PayloadHeader header;
+  header.codec = Codec::kDraco;
+  header.point_count = 1;
+  header.body_bytes = static_cast<std::uint32_t>(body.size());
+  header.body_crc32 = Crc32(body);
+  std::vector<std::uint8_t> payload(kPayloadHeaderBytes);
+  WritePayloadHeader(header, payload);
+  payload.insert(payload.end(), body.begin(), body.end());
+  DecodeLimits limits;
+  limits.draco_timeout_ms = 200;
+  const auto start = std::chrono::steady_clock::now();
+  auto decoded = DecodePayload(payload, limits);
+  const auto took = std::chrono::steady_clock::now() - start;
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_EQ(decoded.status().code(), ErrorCode::kCorrupt) << decoded.status().message();
+  EXPECT_NE(decoded.status().message().find("did not finish within 200 ms"), std::string::npos)
+      << decoded.status().message();
+  EXPECT_LT(took, std::chrono::seconds(2));
+  // A good Draco frame still decodes through the containment.
+  auto good = EncodePayload(RandomCloud(500, 3), EncodeOptions{.codec = Codec::kDraco});
+  ASSERT_TRUE(good.ok());
+  auto back = DecodePayload(*good, DecodeLimits{});
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->size(), 500U);
 }
 
 }  // namespace

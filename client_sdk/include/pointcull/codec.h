@@ -75,6 +75,11 @@ struct DecodeLimits {
   /// above the parent's size); a child that overruns either is killed and the frame is corrupt.
   std::uint32_t pcl_octree_timeout_ms = 2000;
   std::uint32_t pcl_octree_memory_mb = 512;
+  /// Draco's kd-tree decoder does as much work as its stream asks (160 crafted bytes: 9 s of CPU),
+  /// so past the header checks it too runs contained, with these limits. A fork per frame costs a
+  /// few milliseconds: prefer the voxel codec, which decodes in-process.
+  std::uint32_t draco_timeout_ms = 250;
+  std::uint32_t draco_memory_mb = 512;
 };
 
 /// Encodes `cloud` as header + body. Non-finite points are an error (kNonFinitePoint): filter
