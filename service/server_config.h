@@ -17,6 +17,9 @@ struct ServerConfig {
   std::string listen_address = "0.0.0.0:50051";
   /// Prometheus /metrics endpoint; empty disables it.
   std::string metrics_listen = "0.0.0.0:9464";
+  /// TLS on the gRPC port: PEM files of the server's certificate chain and key (both or neither).
+  /// With tls_client_ca_file too, mutual TLS: robots must present a certificate that CA signed.
+  std::string tls_cert_file, tls_key_file, tls_client_ca_file;
   /// Classifier model file; empty uses the built-in default model.
   std::string model_path;
   /// Shown to clients and operators; defaults to the host name.
