@@ -94,6 +94,8 @@ const std::vector<Option>& Options() {
       {"tls-key", "POINTCULL_TLS_KEY", "PEM private key of --tls-cert", String(&ServerConfig::tls_key_file)},
       {"tls-client-ca", "POINTCULL_TLS_CLIENT_CA", "PEM CA: robots must present a certificate it signed (mutual TLS)",
        String(&ServerConfig::tls_client_ca_file)},
+      {"max-frame-rate", "POINTCULL_MAX_FRAME_RATE", "frames per second one session may send (0 = no limit)",
+       Double(&ServerConfig::max_frames_per_second, "max-frame-rate")},
       {"max-sessions", "POINTCULL_MAX_SESSIONS", "sessions this replica holds at once",
        Unsigned<std::uint32_t>(&ServerConfig::max_sessions, "max-sessions", 1)},
       {"max-sessions-per-robot", "POINTCULL_MAX_SESSIONS_PER_ROBOT", "sessions one robot id may hold here",

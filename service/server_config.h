@@ -34,6 +34,10 @@ struct ServerConfig {
   /// new stream ends with RESOURCE_EXHAUSTED (a robot that reconnects in a loop cannot crowd out
   /// the others).
   std::uint32_t max_sessions = 10000;
+  /// Frames per second one session may send (a burst of as many is allowed); frames beyond it are
+  /// answered with FRAME_ERROR_RATE_LIMITED unprocessed, so a flooding robot cannot take the
+  /// workers from the others. 0 = no limit.
+  double max_frames_per_second = 60;
   std::uint32_t max_sessions_per_robot = 4;
   std::uint32_t max_expansion_ratio = 256;
   /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.

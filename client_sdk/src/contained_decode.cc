@@ -143,7 +143,7 @@ Status DecodeContained(const std::string& name, std::uint32_t max_points, const 
   }
   const std::uint32_t n = u32(8 + length);
   if (code != 0) {
-    const bool known = code <= static_cast<std::uint32_t>(ErrorCode::kInternal);
+    const bool known = code <= static_cast<std::uint32_t>(ErrorCode::kRateLimited);
     return Status(known ? static_cast<ErrorCode>(code) : ErrorCode::kCorrupt,
                   std::string(reinterpret_cast<const char*>(received.data() + 8), length));
   }

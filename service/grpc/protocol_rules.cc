@@ -84,6 +84,7 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   out.threshold_changed = threshold != start.entropy_threshold();
 
   v1::ServerLimits* limits = a.mutable_limits();
+  limits->set_max_frames_per_second(config.max_frames_per_second);
   limits->set_max_message_bytes(config.max_message_bytes);
   limits->set_max_points_per_frame(config.max_points_per_frame);
   limits->set_max_in_flight_frames(config.max_in_flight_frames);

@@ -24,6 +24,7 @@ v1::FrameErrorCode ToFrameErrorCode(ErrorCode code) {
     case ErrorCode::kInvalidArgument: return v1::FRAME_ERROR_INVALID_ARGUMENT;
     case ErrorCode::kIo:
     case ErrorCode::kInternal: return v1::FRAME_ERROR_INTERNAL;
+    case ErrorCode::kRateLimited: return v1::FRAME_ERROR_RATE_LIMITED;
   }
   return v1::FRAME_ERROR_INTERNAL;
 }

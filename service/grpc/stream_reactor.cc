@@ -145,7 +145,17 @@ void StreamReactor::HandleRequestLocked() {
                                         f.raw_bytes());
         context_.metrics->InFlight(1);
       }
-      pending_.push_back(PendingFrame{std::move(request), std::chrono::steady_clock::now()});
+      const auto now = std::chrono::steady_clock::now();
+      bool limited = false;
+      if (const double rate = context_.config.max_frames_per_second; rate > 0) {
+        const double burst = std::max(1.0, rate);
+        tokens_ = tokens_ < 0 ? burst
+                              : std::min(burst, tokens_ + rate * std::chrono::duration<double>(now - tokens_at_).count());
+        tokens_at_ = now;
+        limited = tokens_ < 1;
+        if (!limited) tokens_ -= 1;
+      }
+      pending_.push_back(PendingFrame{std::move(request), now, limited});
       SubmitNextLocked();
       return;
     }
@@ -196,6 +206,14 @@ void StreamReactor::SubmitNextLocked() {
       input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};
     }
     FrameOutcome outcome;
+    if (frame->rate_limited) {
+      outcome.sequence = f.sequence();
+      outcome.error = Status(ErrorCode::kRateLimited,
+                             "over this session's limit of " + std::to_string(context_.config.max_frames_per_second) +
+                                 " frames/s: not processed");
+      OnProcessed(std::move(outcome), frame->arrived, started);
+      return;
+    }
     try {
       outcome = processor->Process(input, vision);
     } catch (const std::exception& e) {

@@ -46,6 +46,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   struct PendingFrame {
     std::unique_ptr<v1::StreamRequest> request;
     std::chrono::steady_clock::time_point arrived;
+    bool rate_limited = false;  // answered in its turn with FRAME_ERROR_RATE_LIMITED, unprocessed
   };
   // A gRPC operation decided under the lock. Operations are started after the lock is released,
   // by one thread at a time and in the order decided, so a Finish can never overtake a read or a
@@ -94,7 +95,10 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool session_counted_ = false;
   bool draining_ = false;
   bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
-  std::optional<std::string> admitted_robot_;  // counted in the registry's session limits
+  std::optional<std::string> admitted_robot_;
+  // Token bucket of the frame-rate limit: `tokens_` frames may come now, refilled at the limit.
+  double tokens_ = -1;  // < 0: not started
+  std::chrono::steady_clock::time_point tokens_at_{};  // counted in the registry's session limits
 };
 
 }  // namespace pointcull::service

@@ -460,3 +460,46 @@ TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessi
 
 }  // namespace
 }  // namespace pointcull::testing
+
+namespace pointcull::testing {
+namespace {
+
+// A session over its frame rate gets per-frame errors, in order, for the frames over the limit;
+// the session goes on and, once the rate is respected again, frames are processed.
+TEST(FrameRateLimitTest, FramesOverTheSessionsRateAreAnsweredRateLimitedInOrder) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_frames_per_second = 5;
+  TestServer server(config);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-flooding"));
+  const PointCloud cloud = SmallCloud();
+  const auto points = static_cast<std::uint32_t>(cloud.size());
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kRaw);
+  for (std::uint64_t k = 1; k <= 12; ++k) ASSERT_TRUE(stream.SendFrame(k, Codec::kRaw, payload, points));
+  int ok = 0, limited = 0;
+  for (std::uint64_t k = 1; k <= 12; ++k) {
+    v1::FrameResult r;
+    ASSERT_TRUE(stream.ReadResult(&r));
+    EXPECT_EQ(r.sequence(), k) << "results stay in frame order";
+    if (!r.has_error()) {
+      ++ok;
+      EXPECT_LE(k, 6U) << "a burst of 5 (plus what refilled meanwhile) is processed, then the limit holds";
+    } else {
+      EXPECT_EQ(r.error().code(), v1::FRAME_ERROR_RATE_LIMITED) << r.error().message();
+      EXPECT_NE(r.error().message().find("frames/s"), std::string::npos);
+      ++limited;
+    }
+  }
+  EXPECT_GE(ok, 5);
+  EXPECT_GE(limited, 6);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  ASSERT_TRUE(stream.SendFrame(13, Codec::kRaw, payload, points));
+  v1::FrameResult after;
+  ASSERT_TRUE(stream.ReadResult(&after));
+  EXPECT_FALSE(after.has_error()) << after.error().message();
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+}  // namespace
+}  // namespace pointcull::testing

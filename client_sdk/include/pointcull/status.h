@@ -26,6 +26,7 @@ enum class ErrorCode {
   kSizeLimit,           ///< Declared sizes out of bounds (decompression bomb guard).
   kIo,                  ///< A file could not be read or written.
   kInternal,            ///< A bug or an exception from a dependency.
+  kRateLimited,         ///< More frames per second than the session may send.
 };
 
 /// Stable, lower-case name of a code, e.g. "truncated".
