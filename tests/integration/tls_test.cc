@@ -14,6 +14,7 @@
 #include "pointcull/session.h"
 #include "tests/support/child_process.h"
 #include "tests/support/test_server.h"
+#include "tools/health/health_check.h"
 
 namespace pointcull::testing {
 namespace {
@@ -116,6 +117,13 @@ TEST_F(TlsTest, MutualTlsRequiresARobotCertificateFromTheConfiguredCa) {
   EXPECT_TRUE(connected);
   EXPECT_FALSE((*session)->session_id().empty());
   (*session)->Stop();
+}
+
+TEST_F(TlsTest, TheHealthProbeSpeaksTlsWhenTold) {
+  TestServer server(Config(true));
+  EXPECT_EQ(health::CheckHealth(server.address(), ""), health::Serving::kUnreachable) << "plaintext probe";
+  EXPECT_EQ(health::CheckHealth(server.address(), "", health::ProbeTls{Pem("ca.pem"), Pem("robot.pem"), Pem("robot.key")}),
+            health::Serving::kServing);
 }
 
 TEST_F(TlsTest, ACertificateWithoutItsKeyIsRefusedAtStart) {

@@ -10,8 +10,21 @@ namespace pointcull::health {
 
 Serving CheckHealth(const std::string& address, const std::string& service,
                     std::chrono::milliseconds timeout) {
+  return CheckHealth(address, service, ProbeTls{}, timeout);
+}
+
+Serving CheckHealth(const std::string& address, const std::string& service, const ProbeTls& tls,
+                    std::chrono::milliseconds timeout) {
   if (service.size() > 127) return Serving::kUnknown;  // one-byte varint length below
-  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!tls.root_certs.empty()) {
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = tls.root_certs;
+    o.pem_cert_chain = tls.cert_chain;
+    o.pem_private_key = tls.private_key;
+    credentials = grpc::SslCredentials(o);
+  }
+  auto channel = grpc::CreateChannel(address, credentials);
   grpc::GenericStub stub(channel);
   // HealthCheckRequest { string service = 1; }
   std::string request;
