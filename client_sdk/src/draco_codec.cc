@@ -1,7 +1,6 @@
 // Draco body: one byte with the colour bits kept, then a Draco point cloud stream with a float32
 // POSITION attribute (quantized by Draco) and a uint8 COLOR attribute pre-shifted to that many bits
 // (Draco only quantizes float attributes, and colour dominates the bits of a filtered frame).
-#include <cstring>
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/point_cloud/point_cloud_builder.h>
@@ -9,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "codec_bodies.h"
@@ -126,10 +126,6 @@ Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t poin
   }
   return Status();
 }
-
-}  // namespace
-
-namespace {
 
 // Draco itself, in the contained child.
 Status DecodeDracoStream(std::span<const std::uint8_t> body, const PayloadHeader& header, PointCloud& out) {

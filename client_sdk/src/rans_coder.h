@@ -1,7 +1,7 @@
 #ifndef POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
 #define POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
 
-// A static-model range asymmetric numeral system (rANS) coder with byte-wise renormalisation.
+// A static-model range asymmetric numeral system (rANS) coder with 16-bit renormalisation.
 //
 // Why not the adaptive binary range coder the voxel codec started with: it spends one adaptive
 // binary decision per bit of every symbol (8 for an octree mask, 4 per colour channel), ~20 a point,

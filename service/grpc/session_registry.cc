@@ -21,11 +21,6 @@ void SessionRegistry::Drain() {
   for (Drainable* s : streams_) s->BeginDrain();
 }
 
-bool SessionRegistry::draining() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return draining_;
-}
-
 bool SessionRegistry::WaitEmpty(std::chrono::steady_clock::time_point deadline) {
   std::unique_lock<std::mutex> lock(mu_);
   return empty_.wait_until(lock, deadline, [&] { return streams_.empty(); });

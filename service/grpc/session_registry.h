@@ -9,11 +9,11 @@
 // the frames it holds, read no more, and end with UNAVAILABLE ("reconnect elsewhere"): the SDK
 // reconnects through the balancer to another replica and resumes with its threshold.
 
-#include <condition_variable>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
-#include <mutex>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
 
@@ -37,7 +37,6 @@ class SessionRegistry {
   void Remove(Drainable* stream);
   /// Tells every open stream to drain, and every later one.
   void Drain();
-  bool draining() const;
   /// Waits until no stream is open or `deadline` passes; true when none is open.
   bool WaitEmpty(std::chrono::steady_clock::time_point deadline);
 
@@ -48,7 +47,7 @@ class SessionRegistry {
   void Release(const std::string& robot_id);
 
  private:
-  mutable std::mutex mu_;
+  std::mutex mu_;
   std::condition_variable empty_;
   std::set<Drainable*> streams_;
   bool draining_ = false;

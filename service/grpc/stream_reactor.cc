@@ -1,6 +1,7 @@
 #include "service/grpc/stream_reactor.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
 #include <string>
 #include <thread>
@@ -47,7 +48,7 @@ void StreamReactor::BeginDrain() {
       std::lock_guard<std::mutex> lock(mu_);
       drain_kick_pending_ = false;
       if (done_) {
-        delete_now = !processing_;
+        delete_now = DeletableLocked();
       } else {
         AdvanceLocked(actions);
         run = ClaimOpsLocked(actions);
@@ -208,9 +209,10 @@ void StreamReactor::SubmitNextLocked() {
     FrameOutcome outcome;
     if (frame->rate_limited) {
       outcome.sequence = f.sequence();
+      char limit[32];
+      std::snprintf(limit, sizeof limit, "%g", context_.config.max_frames_per_second);
       outcome.error = Status(ErrorCode::kRateLimited,
-                             "over this session's limit of " + std::to_string(context_.config.max_frames_per_second) +
-                                 " frames/s: not processed");
+                             std::string("over this session's limit of ") + limit + " frames/s: not processed");
       OnProcessed(std::move(outcome), frame->arrived, started);
       return;
     }
@@ -239,7 +241,7 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
                                        context_.labels);
     }
     if (done_) {
-      delete_now = !drain_kick_pending_;
+      delete_now = DeletableLocked();
     } else {
       if (!finish_status_) {
         v1::StreamResponse response;
@@ -423,7 +425,7 @@ void StreamReactor::OnDone() {
                                      : code == grpc::StatusCode::CANCELLED ? "cancelled"
                                                                            : "error");
     }
-    delete_now = !processing_ && !drain_kick_pending_;
+    delete_now = DeletableLocked();
   }
   if (delete_now) delete this;
 }

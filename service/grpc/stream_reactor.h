@@ -71,6 +71,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool HeldFramesBelowLimitLocked() const;
   // Abandons frames not yet processed (the stream is ending), keeping the in-flight gauge right.
   void ClearPendingLocked();
+  // gRPC is done with the stream and no pool task (a frame, a drain kick) still holds `this`.
+  bool DeletableLocked() const { return done_ && !processing_ && !drain_kick_pending_; }
 
   const ServiceContext& context_;
   std::mutex mu_;
@@ -95,10 +97,10 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool session_counted_ = false;
   bool draining_ = false;
   bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
-  std::optional<std::string> admitted_robot_;
+  std::optional<std::string> admitted_robot_;  // counted in the registry's session limits
   // Token bucket of the frame-rate limit: `tokens_` frames may come now, refilled at the limit.
   double tokens_ = -1;  // < 0: not started
-  std::chrono::steady_clock::time_point tokens_at_{};  // counted in the registry's session limits
+  std::chrono::steady_clock::time_point tokens_at_{};
 };
 
 }  // namespace pointcull::service

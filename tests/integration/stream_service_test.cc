@@ -376,11 +376,6 @@ TEST_F(StreamServiceTest, ClientCancellingMidStreamLeavesTheServerServing) {
   EXPECT_TRUE(after.Finish().ok());
 }
 
-}  // namespace
-}  // namespace pointcull::testing
-
-namespace pointcull::testing {
-namespace {
 
 // SIGTERM's drain: frames a session holds are answered, then the stream ends with UNAVAILABLE
 // telling the robot to reconnect elsewhere; nothing is cut while the grace lasts.
@@ -411,11 +406,6 @@ TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   EXPECT_NE(status.error_message().find("draining"), std::string::npos) << status.error_message();
 }
 
-}  // namespace
-}  // namespace pointcull::testing
-
-namespace pointcull::testing {
-namespace {
 
 TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessionFreesItsPlace) {
   service::ServerConfig config = TestServer::DefaultConfig();
@@ -458,11 +448,6 @@ TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessi
   EXPECT_TRUE(b.Finish().ok());
 }
 
-}  // namespace
-}  // namespace pointcull::testing
-
-namespace pointcull::testing {
-namespace {
 
 // A session over its frame rate gets per-frame errors, in order, for the frames over the limit;
 // the session goes on and, once the rate is respected again, frames are processed.

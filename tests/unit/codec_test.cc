@@ -216,11 +216,6 @@ TEST(CodecRealDataTest, RealFramesRoundTripThroughDraco) {
   }
 }
 
-}  // namespace
-}  // namespace pointcull
-
-namespace pointcull {
-namespace {
 
 // Found by fuzz_draco: Draco sizes its buffers from the point count in its own stream, so a few
 // bytes declaring 84 million points made it allocate 2.4 GB. The count is now checked against the
@@ -242,11 +237,6 @@ TEST(CodecTest, ADracoStreamDeclaringMorePointsThanTheHeaderIsRefusedBeforeDecod
   EXPECT_NE(decoded.status().message().find("84215045"), std::string::npos) << decoded.status().message();
 }
 
-}  // namespace
-}  // namespace pointcull
-
-namespace pointcull {
-namespace {
 
 // Found by fuzz_draco: 160 bytes that keep Draco's kd-tree decoder (1.5.5) busy for 9 s, declaring
 // one point to the payload header and billions to the kd-tree stream inside. Draco now decodes in
