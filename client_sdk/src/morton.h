@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "uninitialized_vector.h"
+
 namespace pointcull::detail {
 
 inline constexpr int kMortonMaxDepth = 21;  // 3 * 21 = 63 bits
@@ -35,6 +37,14 @@ inline std::uint64_t SpreadByTable(std::uint32_t v) {
   return std::uint64_t{kSpreadByte[v & 0xFF]} | (std::uint64_t{kSpreadByte[(v >> 8) & 0xFF]} << 24) |
          (std::uint64_t{kSpreadByte[(v >> 16) & 0x1F]} << 48);
 }
+// MortonSpread of every 10-bit value: one lookup per coordinate for grids up to 1024 voxels a side
+// (10 m at 1 cm, beyond any depth sensor's range), a 4 kB table that stays in L1.
+inline constexpr int kSmallMortonBits = 10;
+inline constexpr auto kSpreadSmall = [] {
+  std::array<std::uint32_t, 1U << kSmallMortonBits> t{};
+  for (std::uint32_t v = 0; v < t.size(); ++v) t[v] = static_cast<std::uint32_t>(MortonSpread(v));
+  return t;
+}();
 }  // namespace morton_internal
 
 inline std::uint64_t MortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
@@ -42,26 +52,42 @@ inline std::uint64_t MortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t 
   return SpreadByTable(x) | (SpreadByTable(y) << 1) | (SpreadByTable(z) << 2);
 }
 
+/// MortonCode for coordinates below 2^kSmallMortonBits (the caller guarantees it).
+inline std::uint64_t SmallMortonCode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  using morton_internal::kSpreadSmall;
+  return std::uint64_t{kSpreadSmall[x]} | (std::uint64_t{kSpreadSmall[y]} << 1) |
+         (std::uint64_t{kSpreadSmall[z]} << 2);
+}
+inline constexpr int kSmallMortonDepth = morton_internal::kSmallMortonBits;
+
 /// Sorts 64-bit keys by their bits [low, low + bits), stably: an LSD radix sort in digits of up
 /// to 11 bits, or 15 for large arrays (fewer passes outweigh the bigger histogram there). On the
 /// 30-bit codes of a 33k-point filtered frame that is 2 linear passes where std::sort on
-/// (code, index) pairs took 2 ms.
-inline void SortBitRange(std::vector<std::uint64_t>& keys, int low, int bits) {
+/// (code, index) pairs took 2 ms. `scratch` is working space (reused across calls by the caller);
+/// on return it holds garbage.
+struct RadixScratch {
+  UninitializedVector<std::uint64_t> keys;
+  UninitializedVector<std::uint32_t> offsets;
+};
+
+inline void SortBitRange(UninitializedVector<std::uint64_t>& keys, int low, int bits, RadixScratch& work) {
   const int max_digit_bits = keys.size() >= 8192 ? 15 : 11;
   const int passes = (bits + max_digit_bits - 1) / max_digit_bits;
   if (passes == 0) return;
   const int digit_bits = (bits + passes - 1) / passes;
   const std::size_t buckets = std::size_t{1} << digit_bits;
-  std::vector<std::uint64_t> scratch(keys.size());
-  std::vector<std::uint32_t> offsets(buckets);
+  UninitializedVector<std::uint64_t>& scratch = work.keys;
+  scratch.resize(keys.size());
+  work.offsets.resize(buckets);
+  std::uint32_t* const offsets = work.offsets.data();
   for (int pass = 0; pass < passes; ++pass) {
     const int shift = low + pass * digit_bits;
-    std::fill(offsets.begin(), offsets.end(), 0U);
+    std::fill_n(offsets, buckets, 0U);
     for (const std::uint64_t k : keys) ++offsets[(k >> shift) & (buckets - 1)];
     std::uint32_t at = 0;
-    for (std::uint32_t& o : offsets) {
-      const std::uint32_t c = o;
-      o = at;
+    for (std::size_t b = 0; b < buckets; ++b) {
+      const std::uint32_t c = offsets[b];
+      offsets[b] = at;
       at += c;
     }
     for (const std::uint64_t k : keys) scratch[offsets[(k >> shift) & (buckets - 1)]++] = k;

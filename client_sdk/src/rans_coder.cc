@@ -69,7 +69,7 @@ void RansModel::BuildStarts() {
     while ((1U << k) < f) ++k;
     const std::uint64_t numerator = std::uint64_t{1} << (31 + k);
     encode_[i] = EncodeEntry{static_cast<std::uint32_t>((numerator + f - 1) / f),
-                             ((kRansLow >> kRansScaleBits) << kRansWordBits) * f, static_cast<std::uint16_t>(f),
+                             ((kRansLow >> kRansScaleBits) << kRansWordBits) * f, static_cast<std::uint16_t>(kRansScale - f),
                              static_cast<std::uint16_t>(start_[i]), static_cast<std::uint32_t>(31 + k)};
   }
 }
@@ -135,7 +135,6 @@ bool RansModel::ParseTable(std::span<const std::uint8_t> in, std::size_t& pos) {
   empty_ = sum == 0;
   BuildStarts();
   if (!empty_) {
-    slot_symbol_.resize(kRansScale);
     for (int sym = 0; sym < alphabet_; ++sym) {
       const auto i = static_cast<std::size_t>(sym);
       std::fill_n(slot_symbol_.begin() + start_[i], freq_[i], static_cast<std::uint8_t>(sym));
@@ -167,7 +166,7 @@ void RansEncoder::Finish(std::span<const RansModel> models, std::vector<std::uin
   // in decoding.
   // Emission is branch free: a word is always written below the cursor, the cursor moves only
   // when it was due.
-  std::vector<std::uint8_t> buffer(2 * size_ + 4 * kRansStates + 8);
+  UninitializedVector<std::uint8_t> buffer(2 * size_ + 4 * kRansStates + 8);
   std::uint8_t* const end = buffer.data() + buffer.size();
   std::uint8_t* at = end;
   auto code = [&](std::uint32_t& state, std::uint16_t entry) {
@@ -178,7 +177,8 @@ void RansEncoder::Finish(std::span<const RansModel> models, std::vector<std::uin
     at -= shed ? 2 : 0;
     state = shed ? state >> kRansWordBits : state;
     const auto q = static_cast<std::uint32_t>((std::uint64_t{state} * e.reciprocal) >> e.shift);
-    state = (q << kRansScaleBits) + (state - q * e.freq) + e.start;
+    // (q << scale bits) + (state - q * freq) + start, with one multiply and no shift.
+    state = state + e.start + q * e.complement;
   };
   // kRansStates symbols an iteration, one per state; a fixed-size local array the compiler keeps
   // in registers.

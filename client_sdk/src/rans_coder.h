@@ -20,6 +20,8 @@
 #include <span>
 #include <vector>
 
+#include "uninitialized_vector.h"
+
 namespace pointcull::detail {
 
 inline constexpr int kRansScaleBits = 12;
@@ -66,7 +68,7 @@ class RansModel {
   struct EncodeEntry {
     std::uint32_t reciprocal;  // floor(x / freq) == (x * reciprocal) >> shift for x < 2^31
     std::uint32_t limit;       // states at or above it shed a word before coding the symbol
-    std::uint16_t freq;
+    std::uint16_t complement;  // kRansScale - freq: the step is state + start + q * complement
     std::uint16_t start;
     std::uint32_t shift;
   };
@@ -88,7 +90,9 @@ class RansModel {
   std::array<std::uint16_t, 256> freq_{};
   std::array<std::uint16_t, 256> start_{};
   std::array<EncodeEntry, 256> encode_{};
-  std::vector<std::uint8_t> slot_symbol_;
+  // Inline rather than a vector: a decode step finds its symbol at a fixed offset from the model,
+  // one dependent load fewer than through the vector's pointer.
+  std::array<std::uint8_t, kRansScale> slot_symbol_{};
 };
 
 /// Collects (model index, symbol) pairs in coding order, then writes them as one rANS stream.
@@ -100,6 +104,20 @@ class RansEncoder {
     pending_[size_++] = static_cast<std::uint16_t>((model << 8) | symbol);
   }
 
+  /// For hot loops: adds through a cursor that lives in the loop's frame (through the members,
+  /// every byte the loop stores elsewhere, which may alias them, forced a reload). Release()
+  /// records what was added; use the encoder again only after it.
+  class Appender {
+   public:
+    explicit Appender(RansEncoder& e) : e_(e), at_(e.pending_.data() + e.size_) {}
+    void Add(std::uint32_t model, std::uint32_t symbol) { *at_++ = static_cast<std::uint16_t>((model << 8) | symbol); }
+    void Release() { e_.size_ = static_cast<std::size_t>(at_ - e_.pending_.data()); }
+
+   private:
+    RansEncoder& e_;
+    std::uint16_t* at_;
+  };
+
   /// Adds every symbol added so far to its model's counts. Four interleaved histograms: runs of one
   /// symbol (a flat colour patch) would otherwise chain every increment through one memory word.
   void CountInto(std::span<RansModel> models) const;
@@ -110,7 +128,7 @@ class RansEncoder {
   void Finish(std::span<const RansModel> models, std::vector<std::uint8_t>& out);
 
  private:
-  std::vector<std::uint16_t> pending_;  // model << 8 | symbol: 2 bytes a symbol, not a pointer
+  UninitializedVector<std::uint16_t> pending_;  // model << 8 | symbol: 2 bytes a symbol, not a pointer
   std::size_t size_ = 0;
 };
 
@@ -137,23 +155,40 @@ class RansDecoder {
   /// Decodes one symbol of `model`. A hostile stream can make the result garbage, never unsafe:
   /// callers check failed() before trusting the decoded data as a whole.
   [[gnu::always_inline]] std::uint32_t Decode(const RansModel& model) {
-    if (model.empty()) {
-      bad_state_ = true;
-      return 0;
-    }
     std::uint32_t& state = state_[turn_];
     turn_ = (turn_ + 1) % kRansStates;
-    const std::uint32_t slot = state & (kRansScale - 1);
-    const std::uint32_t s = model.SymbolAt(slot);
-    state = model.freq(s) * (state >> kRansScaleBits) + slot - model.start(s);
-    // After a step the state is >= 2^3, so one word always restores it to >= kRansLow = 2^15.
-    const bool refill = state < kRansLow;
-    const std::uint8_t* const word = data_ + std::min(pos_, last_word_);
-    const std::uint32_t bits = std::uint32_t{word[0]} | (std::uint32_t{word[1]} << 8);
-    state = refill ? (state << kRansWordBits) | bits : state;
-    pos_ += refill ? 2 : 0;
-    return s;
+    return Step(state, pos_, bad_state_, model);
   }
+
+  /// For hot loops that decode symbols two at a time (the first on the state whose turn it is, the
+  /// second on the other; kRansStates == 2): the states and the read position live in the Pairs
+  /// object, a local the loop's own stores cannot alias, so they stay in registers. Through the
+  /// decoder's members every step reloaded them (a store to a decoded uint32/uint64 output may
+  /// alias a state or the position), which made decoding office1's colours 40 % slower.
+  /// Release() hands them back; use the decoder again only after it.
+  class Pairs {
+   public:
+    explicit Pairs(RansDecoder& d)
+        : d_(d), first_(d.state_[d.turn_]), second_(d.state_[(d.turn_ + 1) % kRansStates]), pos_(d.pos_) {}
+    [[gnu::always_inline]] std::uint32_t First(const RansModel& m) { return d_.Step(first_, pos_, bad_, m); }
+    [[gnu::always_inline]] std::uint32_t Second(const RansModel& m) { return d_.Step(second_, pos_, bad_, m); }
+    /// `decoded` symbols were decoded through this object (First and Second in turn, so an odd
+    /// count ended on First): the decoder's next turn follows from it.
+    void Release(std::size_t decoded) {
+      d_.state_[d_.turn_] = first_;
+      d_.state_[(d_.turn_ + 1) % kRansStates] = second_;
+      d_.turn_ = (d_.turn_ + decoded) % kRansStates;
+      d_.pos_ = pos_;
+      d_.bad_state_ = d_.bad_state_ || bad_;
+    }
+
+   private:
+    RansDecoder& d_;
+    std::uint32_t first_, second_;
+    std::size_t pos_;
+    bool bad_ = false;
+  };
+  static_assert(kRansStates == 2, "Pairs takes turns over exactly two states");
 
   bool failed() const { return bad_state_ || pos_ > size_; }
   /// True when the stream ended exactly where the encoder's did: every byte read and both states
@@ -164,6 +199,24 @@ class RansDecoder {
   }
 
  private:
+  [[gnu::always_inline]] std::uint32_t Step(std::uint32_t& state, std::size_t& pos, bool& bad,
+                                            const RansModel& model) const {
+    if (model.empty()) {
+      bad = true;
+      return 0;
+    }
+    const std::uint32_t slot = state & (kRansScale - 1);
+    const std::uint32_t s = model.SymbolAt(slot);
+    state = model.freq(s) * (state >> kRansScaleBits) + slot - model.start(s);
+    // After a step the state is >= 2^3, so one word always restores it to >= kRansLow = 2^15.
+    const bool refill = state < kRansLow;
+    const std::uint8_t* const word = data_ + std::min(pos, last_word_);
+    const std::uint32_t bits = std::uint32_t{word[0]} | (std::uint32_t{word[1]} << 8);
+    state = refill ? (state << kRansWordBits) | bits : state;
+    pos += refill ? 2 : 0;
+    return s;
+  }
+
   static constexpr std::array<std::uint8_t, 2> kNoBytes{};  // what a stream under a word reads
   const std::uint8_t* data_;
   std::size_t size_;

@@ -19,12 +19,14 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 
 #include "codec_bodies.h"
 #include "morton.h"
 #include "rans_coder.h"
+#include "uninitialized_vector.h"
 
 namespace pointcull::detail {
 namespace {
@@ -100,51 +102,6 @@ std::size_t OffsetBytes(std::size_t points, int offset_bits) {
   return (points * 3 * static_cast<std::size_t>(offset_bits) + 7) / 8;
 }
 
-class BitWriter {
- public:
-  explicit BitWriter(std::vector<std::uint8_t>& out) : out_(out) {}
-  void Put(std::uint32_t value, int bits) {
-    acc_ |= std::uint64_t{value} << filled_;
-    filled_ += bits;
-    while (filled_ >= 8) {
-      out_.push_back(static_cast<std::uint8_t>(acc_));
-      acc_ >>= 8;
-      filled_ -= 8;
-    }
-  }
-  void Flush() {
-    if (filled_ > 0) out_.push_back(static_cast<std::uint8_t>(acc_));
-    acc_ = 0;
-    filled_ = 0;
-  }
-
- private:
-  std::vector<std::uint8_t>& out_;
-  std::uint64_t acc_ = 0;
-  int filled_ = 0;
-};
-
-// Reads what BitWriter wrote; the caller has checked the span holds every bit it will ask for.
-class BitReader {
- public:
-  explicit BitReader(const std::uint8_t* in) : in_(in) {}
-  std::uint32_t Get(int bits) {
-    while (filled_ < bits) {
-      acc_ |= std::uint64_t{*in_++} << filled_;
-      filled_ += 8;
-    }
-    const auto v = static_cast<std::uint32_t>(acc_ & ((std::uint64_t{1} << bits) - 1));
-    acc_ >>= bits;
-    filled_ -= bits;
-    return v;
-  }
-
- private:
-  const std::uint8_t* in_;
-  std::uint64_t acc_ = 0;
-  int filled_ = 0;
-};
-
 // The colour residual model of one point, shared by both directions.
 struct ColourSymbols {
   std::uint32_t green, red, blue;
@@ -159,6 +116,237 @@ ColourSymbols ColourResidual(const std::array<std::uint32_t, 3>& rgb,
   return ColourSymbols{green, (rgb[0] - previous[0] - green) & mask,
                        (rgb[2] - previous[2] - green) & mask, green == 0 ? 0U : 1U};
 }
+
+
+// The decoder's octree: nodes breadth first, each held as its three coordinates packed 21 bits
+// apart (a child doubles them and adds its octant's bits), so no Morton decoding is needed per
+// voxel. Every node has a child and every voxel a point, so no level can hold more nodes than the
+// declared points: that bounds the work a hostile stream causes.
+constexpr int kField = 21;
+constexpr std::uint64_t kFieldMask = (std::uint64_t{1} << kField) - 1;
+constexpr std::array<std::uint64_t, 8> kOctant = [] {
+  std::array<std::uint64_t, 8> t{};
+  for (std::uint64_t c = 0; c < 8; ++c) {
+    t[c] = (c & 1) | (((c >> 1) & 1) << kField) | (((c >> 2) & 1) << (2 * kField));
+  }
+  return t;
+}();
+// Per mask, its children's octant offsets: all eight are written and the cursor moves by the
+// mask's population, so expanding a node has no data-dependent branch.
+constexpr auto kExpansion = [] {
+  std::array<std::array<std::uint64_t, 8>, 256> t{};
+  for (std::uint32_t mask = 0; mask < 256; ++mask) {
+    std::size_t k = 0;
+    for (std::uint32_t c = 0; c < 8; ++c) {
+      if ((mask >> c) & 1U) t[mask][k++] = kOctant[c];
+    }
+  }
+  return t;
+}();
+constexpr auto kPopulation = [] {
+  std::array<std::uint8_t, 256> t{};
+  for (std::uint32_t mask = 0; mask < 256; ++mask) t[mask] = static_cast<std::uint8_t>(std::popcount(mask));
+  return t;
+}();
+
+// The decoding stages are functions of their own (kept out of line): inside one large function
+// the compiler spilled the rANS states of the hot loops, costing 10-20 % of each.
+[[gnu::noinline]] Status DecodeOctree(RansDecoder& rans, const Models& models, int depth, std::size_t n,
+                                      UninitializedVector<std::uint64_t>& voxels) {
+  UninitializedVector<std::uint64_t> nodes(1, 0), children(n + 8);
+  nodes.reserve(n + 8);
+  const char* damage = nullptr;
+  for (int level = depth - 1; level >= 0; --level) {
+    const RansModel& model = models.all[Models::MaskModel(level)];
+    std::size_t count = 0;
+    auto expand = [&](std::uint64_t node, std::uint32_t mask) {
+      if (mask == 0) {
+        damage = "voxel octree has an empty node";
+        return false;
+      }
+      const std::uint64_t doubled = node << 1;
+      std::uint64_t* const to = children.data() + count;
+      for (std::size_t k = 0; k < 8; ++k) to[k] = doubled | kExpansion[mask][k];
+      count += kPopulation[mask];
+      if (count > n) damage = "voxel octree holds more voxels than the header's points";
+      return count <= n;
+    };
+    // Nodes two at a time, one per rANS state (see RansDecoder::Pairs).
+    RansDecoder::Pairs pairs(rans);
+    const std::size_t nodes_here = nodes.size();
+    std::size_t j = 0;
+    for (; j + 1 < nodes_here; j += 2) {
+      const std::uint32_t first = pairs.First(model), second = pairs.Second(model);
+      if (!expand(nodes[j], first) || !expand(nodes[j + 1], second)) return Status(ErrorCode::kCorrupt, damage);
+    }
+    if (j < nodes_here && !expand(nodes[j], pairs.First(model))) return Status(ErrorCode::kCorrupt, damage);
+    pairs.Release(nodes_here);
+    nodes.swap(children);
+    nodes.resize(count);
+    children.resize(n + 8);
+    if (rans.failed()) return Status(ErrorCode::kTruncated, "voxel octree stream ends early");
+  }
+  voxels = std::move(nodes);
+  return Status();
+}
+
+// Colours into 32-bit words (quantized r | g << 8 | b << 16): byte stores into the points would
+// alias everything and make the compiler reload the models' tables after each one.
+[[gnu::noinline]] void DecodeColours(RansDecoder& rans, const Models& models, int color_bits,
+                                     UninitializedVector<std::uint32_t>& colours) {
+  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
+  const RansModel* const models_of = models.all.data();
+  const bool joint_colour = color_bits <= kMaxJointColourBits;
+  std::size_t green_was_moving = 0;
+  std::uint32_t red = 0, green = 0, blue = 0;
+  auto decode_colours = [&](auto&& decode_green, auto&& decode_red_blue) {
+    for (std::uint32_t& packed : colours) {
+      const std::uint32_t green_step = decode_green(models_of[kGreenModels + green_was_moving]);
+      const std::size_t green_moved = green_step == 0 ? 0 : 1;
+      green_was_moving = green_moved;
+      std::uint32_t red_step, blue_step;
+      if (joint_colour) {
+        const std::uint32_t pair = decode_red_blue(models_of[kRedModels + green_moved]);
+        red_step = pair >> color_bits;
+        blue_step = pair & colour_mask;
+      } else {
+        red_step = decode_red_blue(models_of[kRedModels + green_moved]);
+        blue_step = decode_red_blue(models_of[kBlueModels + green_moved]);
+      }
+      red = (red + green_step + red_step) & colour_mask;
+      green = (green + green_step) & colour_mask;
+      blue = (blue + green_step + blue_step) & colour_mask;
+      packed = red | (green << 8) | (blue << 16);
+    }
+  };
+  if (joint_colour) {  // two symbols a point: green on one state, red-blue on the other
+    RansDecoder::Pairs pairs(rans);
+    decode_colours([&](const RansModel& m) { return pairs.First(m); },
+                   [&](const RansModel& m) { return pairs.Second(m); });
+    pairs.Release(2 * colours.size());
+  } else {
+    auto decode = [&](const RansModel& m) { return rans.Decode(m); };
+    decode_colours(decode, decode);
+  }
+}
+
+struct PointLayout {
+  std::array<double, 3> origin_m;  // the grid's corner
+  double voxel;
+  int offset_bits, color_bits;
+};
+
+// Points from voxels, offsets and colours. Coordinates are origin + (fine + 0.5) * step, where fine
+// is the voxel's cell in offset steps with the point's offset in its low bits: integer work first,
+// one conversion per axis.
+[[gnu::noinline]] void EmitPoints(const PointLayout& layout, const UninitializedVector<std::uint64_t>& voxels,
+                                  const std::vector<std::uint32_t>& per_voxel,
+                                  const UninitializedVector<std::uint32_t>& colours,
+                                  std::span<const std::uint8_t> offset_data, PointCloud& out) {
+  const int offset_bits = layout.offset_bits;
+  const std::uint32_t axis_mask = (1U << offset_bits) - 1U;
+  const double step = layout.voxel / (1 << offset_bits);
+  const double base[3] = {layout.origin_m[0] + 0.5 * step, layout.origin_m[1] + 0.5 * step,
+                          layout.origin_m[2] + 0.5 * step};
+  // Offsets are read by position (point i's bits start at bit i * 3 * offset_bits) from a copy with
+  // a word of slack, so a read is one unaligned load and no refill branch.
+  const int point_offset_bits = 3 * offset_bits;
+  std::vector<std::uint8_t> offsets(offset_data.size() + sizeof(std::uint64_t), 0);
+  std::copy(offset_data.begin(), offset_data.end(), offsets.begin());
+  const std::uint64_t point_offset_mask = (std::uint64_t{1} << point_offset_bits) - 1;
+  std::array<std::uint32_t, 256> expanded{};
+  for (std::uint32_t q = 0; q < (1U << layout.color_bits); ++q) expanded[q] = ExpandColour(q, layout.color_bits);
+  static_assert(offsetof(PointXYZRGB, r) == 12 && offsetof(PointXYZRGB, a) == 15,
+                "the colour is stored as one little-endian rgba word");
+  const std::size_t n = colours.size();
+  out.points.resize(n);
+  PointXYZRGB* const to = out.points.data();
+  auto emit = [&](std::size_t i, std::uint64_t cell) {
+    const std::size_t bit = i * static_cast<std::size_t>(point_offset_bits);
+    std::uint64_t word;
+    std::memcpy(&word, offsets.data() + bit / 8, sizeof(word));
+    const auto q = static_cast<std::uint32_t>((word >> (bit % 8)) & point_offset_mask);
+    const auto fine = [&](int axis) {
+      const auto c = static_cast<std::uint32_t>((cell >> (axis * kField)) & kFieldMask);
+      return static_cast<std::int32_t>((c << offset_bits) | ((q >> (axis * offset_bits)) & axis_mask));
+    };
+    const std::uint32_t c = colours[i];
+    const std::uint32_t rgba = expanded[c & 0xFF] | (expanded[(c >> 8) & 0xFF] << 8) |
+                               (expanded[c >> 16] << 16) | 0xFF000000U;
+    PointXYZRGB point;
+    point.x = static_cast<float>(base[0] + fine(0) * step);
+    point.y = static_cast<float>(base[1] + fine(1) * step);
+    point.z = static_cast<float>(base[2] + fine(2) * step);
+    std::memcpy(&point.r, &rgba, sizeof(rgba));
+    to[i] = point;
+  };
+  if (per_voxel.empty()) {
+    for (std::size_t i = 0; i < n; ++i) emit(i, voxels[i]);
+  } else {
+    std::size_t i = 0;
+    for (std::size_t v = 0; v < voxels.size(); ++v) {
+      for (std::uint32_t k = 0; k < per_voxel[v]; ++k) emit(i++, voxels[v]);
+    }
+  }
+}
+
+
+// The per-point pass of the encoder, in Morton order: colour residual symbols into `rans`, each
+// point's offset bits into `offset_bytes` (LSB first). `payloads` is empty when the payload is the
+// key's low bits, else the key's low bits index it. Out of line and with its outputs written
+// through locals (see RansEncoder::Appender): byte stores alias everything.
+[[gnu::noinline]] void CodePoints(const UninitializedVector<std::uint64_t>& keys, const UninitializedVector<std::uint64_t>& payloads,
+                                  int low_bits, int offset_bits, int color_bits, RansEncoder& rans,
+                                  UninitializedVector<std::uint64_t>& words, std::vector<std::uint8_t>& offset_bytes) {
+  static_assert(std::endian::native == std::endian::little, "offset words are stored as bytes");
+  const std::uint64_t low_mask = (std::uint64_t{1} << low_bits) - 1;
+  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
+  const bool joint_colour = color_bits <= kMaxJointColourBits;
+  const int point_bits = 3 * offset_bits;
+  const std::uint64_t offset_mask = (std::uint64_t{1} << point_bits) - 1;
+  words.assign((keys.size() * static_cast<std::size_t>(point_bits) + 63) / 64 + 1, 0);
+  std::uint64_t* word = words.data();
+  std::uint64_t acc = 0;
+  int filled = 0;
+  RansEncoder::Appender symbols(rans);
+  std::array<std::uint32_t, 3> previous{0, 0, 0};
+  std::uint32_t green_was_moving = 0;
+  for (const std::uint64_t k : keys) {
+    const std::uint64_t payload = payloads.empty() ? k & low_mask : payloads[k & low_mask];
+    const std::uint64_t colour_word = payload >> point_bits;
+    const std::array<std::uint32_t, 3> rgb{
+        static_cast<std::uint32_t>(colour_word & colour_mask),
+        static_cast<std::uint32_t>((colour_word >> color_bits) & colour_mask),
+        static_cast<std::uint32_t>(colour_word >> (2 * color_bits))};
+    const ColourSymbols c = ColourResidual(rgb, previous, colour_mask);
+    symbols.Add(kGreenModels + green_was_moving, c.green);
+    if (joint_colour) {
+      symbols.Add(kRedModels + c.green_moved, (c.red << color_bits) | c.blue);
+    } else {
+      symbols.Add(kRedModels + c.green_moved, c.red);
+      symbols.Add(kBlueModels + c.green_moved, c.blue);
+    }
+    green_was_moving = static_cast<std::uint32_t>(c.green_moved);
+    previous = rgb;
+    if (point_bits > 0) {
+      const std::uint64_t bits = payload & offset_mask;
+      acc |= bits << filled;
+      filled += point_bits;
+      if (filled >= 64) {
+        *word++ = acc;
+        filled -= 64;
+        acc = filled > 0 ? bits >> (point_bits - filled) : 0;
+      }
+    }
+  }
+  symbols.Release();
+  *word = acc;
+  const std::size_t bytes = OffsetBytes(keys.size(), offset_bits);
+  offset_bytes.resize(bytes);
+  std::memcpy(offset_bytes.data(), words.data(), bytes);
+}
+
+
 
 }  // namespace
 
@@ -232,8 +420,9 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
 
   // One pass: voxel, payload, sort key.
   const int steps = 1 << offset_bits;
-  std::vector<std::uint64_t> keys(n);
-  std::vector<std::uint64_t> payloads(payload_in_key ? 0 : n);
+  UninitializedVector<std::uint64_t> keys(n);
+  UninitializedVector<std::uint64_t> payloads(payload_in_key ? 0 : n);
+  auto make_keys = [&](auto morton_code) {
   for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = cloud.points[i];
     // Non-negative by construction (lo is the floor of the minimum), so truncation is floor.
@@ -252,7 +441,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
     payload |= (std::uint64_t{p.r} >> colour_shift) << at;
     payload |= (std::uint64_t{p.g} >> colour_shift) << (at + color_bits);
     payload |= (std::uint64_t{p.b} >> colour_shift) << (at + 2 * color_bits);
-    const std::uint64_t code = MortonCode(cell[0], cell[1], cell[2]) << low_bits;
+    const std::uint64_t code = morton_code(cell[0], cell[1], cell[2]) << low_bits;
     if (payload_in_key) {
       keys[i] = code | payload;
     } else {
@@ -260,8 +449,16 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
       payloads[i] = payload;
     }
   }
-  SortBitRange(keys, low_bits, 3 * depth);
-  const std::uint64_t low_mask = (std::uint64_t{1} << low_bits) - 1;
+  };
+  // A sensor's frame spans under 2^10 voxels a side at any useful voxel size: one table lookup per
+  // coordinate instead of three.
+  if (depth <= kSmallMortonDepth) {
+    make_keys([](std::uint32_t x, std::uint32_t y, std::uint32_t z) { return SmallMortonCode(x, y, z); });
+  } else {
+    make_keys([](std::uint32_t x, std::uint32_t y, std::uint32_t z) { return MortonCode(x, y, z); });
+  }
+  RadixScratch sort_work;
+  SortBitRange(keys, low_bits, 3 * depth, sort_work);
   std::vector<std::uint64_t> voxels;
   std::vector<std::uint32_t> per_voxel;
   voxels.reserve(n);
@@ -283,7 +480,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   std::vector<std::vector<std::uint8_t>> masks(static_cast<std::size_t>(depth));
   std::size_t node_count = 0;
   {
-    std::vector<std::uint64_t> children = voxels, parents(voxels.size());
+    UninitializedVector<std::uint64_t> children(voxels.begin(), voxels.end()), parents(voxels.size());
     for (int level = 0; level < depth; ++level) {
       auto& level_masks = masks[static_cast<std::size_t>(level)];
       level_masks.assign(children.size(), 0);
@@ -311,34 +508,9 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
     const std::uint32_t model = Models::MaskModel(level);
     for (const std::uint8_t m : masks[static_cast<std::size_t>(level)]) code(model, m);
   }
-  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
-  const bool joint_colour = color_bits <= kMaxJointColourBits;
-  std::array<std::uint32_t, 3> previous{0, 0, 0};
   std::vector<std::uint8_t> offset_bytes;
-  offset_bytes.reserve(OffsetBytes(n, offset_bits));
-  BitWriter offset_writer(offset_bytes);
-  const std::uint64_t offset_mask = (std::uint64_t{1} << (3 * offset_bits)) - 1;
-  std::uint32_t green_was_moving = 0;
-  for (const std::uint64_t k : keys) {
-    const std::uint64_t payload = payload_in_key ? k & low_mask : payloads[k & low_mask];
-    const std::uint64_t colour_word = payload >> (3 * offset_bits);
-    const std::array<std::uint32_t, 3> rgb{
-        static_cast<std::uint32_t>(colour_word & colour_mask),
-        static_cast<std::uint32_t>((colour_word >> color_bits) & colour_mask),
-        static_cast<std::uint32_t>(colour_word >> (2 * color_bits))};
-    const ColourSymbols c = ColourResidual(rgb, previous, colour_mask);
-    code(kGreenModels + green_was_moving, c.green);
-    if (joint_colour) {
-      code(kRedModels + c.green_moved, (c.red << color_bits) | c.blue);
-    } else {
-      code(kRedModels + c.green_moved, c.red);
-      code(kBlueModels + c.green_moved, c.blue);
-    }
-    green_was_moving = static_cast<std::uint32_t>(c.green_moved);
-    previous = rgb;
-    if (offset_bits > 0) offset_writer.Put(static_cast<std::uint32_t>(payload & offset_mask), 3 * offset_bits);
-  }
-  offset_writer.Flush();
+  UninitializedVector<std::uint64_t> offset_words;
+  CodePoints(keys, payloads, low_bits, offset_bits, color_bits, rans, offset_words, offset_bytes);
 
   rans.CountInto(models.all);
   for (RansModel& m : models.all) {
@@ -434,54 +606,8 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
   RansDecoder rans(body.subspan(pos, stream_bytes));
   const std::uint8_t* offset_data = p + pos + stream_bytes;
 
-  // The octree, breadth first, each node held as its three coordinates packed 21 bits apart (a
-  // child doubles them and adds its octant's bits), so no Morton decoding is needed per voxel.
-  // Every node has a child and every voxel a point, so no level can hold more nodes than the
-  // declared points: that bounds the work a hostile stream causes.
-  constexpr int kField = 21;
-  constexpr std::uint64_t kFieldMask = (std::uint64_t{1} << kField) - 1;
-  static constexpr std::array<std::uint64_t, 8> kOctant = [] {
-    std::array<std::uint64_t, 8> t{};
-    for (std::uint64_t c = 0; c < 8; ++c) {
-      t[c] = (c & 1) | (((c >> 1) & 1) << kField) | (((c >> 2) & 1) << (2 * kField));
-    }
-    return t;
-  }();
-  // Per mask, its children's octant offsets: all eight are written and the cursor moves by the
-  // mask's population, so expanding a node has no data-dependent branch.
-  static constexpr auto kExpansion = [] {
-    std::array<std::array<std::uint64_t, 8>, 256> t{};
-    for (std::uint32_t mask = 0; mask < 256; ++mask) {
-      std::size_t k = 0;
-      for (std::uint32_t c = 0; c < 8; ++c) {
-        if ((mask >> c) & 1U) t[mask][k++] = kOctant[c];
-      }
-    }
-    return t;
-  }();
-  static constexpr auto kPopulation = [] {
-    std::array<std::uint8_t, 256> t{};
-    for (std::uint32_t mask = 0; mask < 256; ++mask) t[mask] = static_cast<std::uint8_t>(std::popcount(mask));
-    return t;
-  }();
-  std::vector<std::uint64_t> nodes{0}, children(n + 8);
-  nodes.reserve(n + 8);
-  for (int level = depth - 1; level >= 0; --level) {
-    const RansModel& model = models.all[Models::MaskModel(level)];
-    std::size_t count = 0;
-    for (const std::uint64_t node : nodes) {
-      const std::uint32_t mask = rans.Decode(model);
-      if (mask == 0) return Status(ErrorCode::kCorrupt, "voxel octree has an empty node");
-      const std::uint64_t doubled = node << 1;
-      std::uint64_t* const to = children.data() + count;
-      for (std::size_t k = 0; k < 8; ++k) to[k] = doubled | kExpansion[mask][k];
-      count += kPopulation[mask];
-      if (count > n) return Status(ErrorCode::kCorrupt, "voxel octree holds more voxels than the header's points");
-    }
-    nodes.assign(children.begin(), children.begin() + static_cast<std::ptrdiff_t>(count));
-    if (rans.failed()) return Status(ErrorCode::kTruncated, "voxel octree stream ends early");
-  }
-  const std::vector<std::uint64_t>& voxels = nodes;
+  UninitializedVector<std::uint64_t> voxels;
+  if (Status s = DecodeOctree(rans, models, depth, n, voxels); !s.ok()) return s;
   if (voxels.size() + extra_points != n) {
     return Status(ErrorCode::kPointCountMismatch,
                   "voxel stream holds " + std::to_string(voxels.size() + extra_points) +
@@ -495,63 +621,14 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
     per_voxel.assign(voxels.size(), 1);
     for (const auto& [v, extra] : extras) per_voxel[v] += static_cast<std::uint32_t>(extra);
   }
-
-  // Colours first, into 32-bit words: byte stores into the points would alias everything and make
-  // the compiler reload the models' tables after each one.
-  const std::uint32_t colour_mask = (1U << color_bits) - 1U;
-  const RansModel* const models_of = models.all.data();
-  std::size_t green_was_moving = 0;
-  const bool joint_colour = color_bits <= kMaxJointColourBits;
-  std::vector<std::uint32_t> colours(n);
-  std::uint32_t red = 0, green = 0, blue = 0;
-  for (std::uint32_t& packed : colours) {
-    const std::uint32_t green_step = rans.Decode(models_of[kGreenModels + green_was_moving]);
-    const std::size_t green_moved = green_step == 0 ? 0 : 1;
-    green_was_moving = green_moved;
-    std::uint32_t red_step, blue_step;
-    if (joint_colour) {
-      const std::uint32_t pair = rans.Decode(models_of[kRedModels + green_moved]);
-      red_step = pair >> color_bits;
-      blue_step = pair & colour_mask;
-    } else {
-      red_step = rans.Decode(models_of[kRedModels + green_moved]);
-      blue_step = rans.Decode(models_of[kBlueModels + green_moved]);
-    }
-    red = (red + green_step + red_step) & colour_mask;
-    green = (green + green_step) & colour_mask;
-    blue = (blue + green_step + blue_step) & colour_mask;
-    packed = red | (green << 8) | (blue << 16);
-  }
+  UninitializedVector<std::uint32_t> colours(n);
+  DecodeColours(rans, models, color_bits, colours);
   if (!rans.FinishedCleanly()) {
     return Status(rans.failed() ? ErrorCode::kTruncated : ErrorCode::kCorrupt,
                   "voxel rANS stream does not end where its symbols do");
   }
-
-  const std::uint32_t axis_mask = (1U << offset_bits) - 1U;
-  const double step = voxel / (1 << offset_bits);
-  // Coordinates are cell * voxel + (q + 0.5) * step; fold the constant half-step and the origin in.
-  const double base[3] = {origin[0] * voxel + 0.5 * step, origin[1] * voxel + 0.5 * step,
-                          origin[2] * voxel + 0.5 * step};
-  BitReader offset_reader(offset_data);
-  out.points.resize(n);
-  PointXYZRGB* to = out.points.data();
-  const std::uint32_t* from = colours.data();
-  for (std::size_t v = 0; v < voxels.size(); ++v) {
-    const std::uint64_t cell = voxels[v];
-    const double corner[3] = {base[0] + static_cast<double>(cell & kFieldMask) * voxel,
-                              base[1] + static_cast<double>((cell >> kField) & kFieldMask) * voxel,
-                              base[2] + static_cast<double>(cell >> (2 * kField)) * voxel};
-    const std::uint32_t points_here = per_voxel.empty() ? 1 : per_voxel[v];
-    for (std::uint32_t k = 0; k < points_here; ++k) {
-      const std::uint32_t q = offset_bits > 0 ? offset_reader.Get(3 * offset_bits) : 0;
-      const std::uint32_t c = *from++;
-      *to++ = PointXYZRGB{static_cast<float>(corner[0] + (q & axis_mask) * step),
-                          static_cast<float>(corner[1] + ((q >> offset_bits) & axis_mask) * step),
-                          static_cast<float>(corner[2] + ((q >> (2 * offset_bits)) & axis_mask) * step),
-                          ExpandColour(c & 0xFF, color_bits), ExpandColour((c >> 8) & 0xFF, color_bits),
-                          ExpandColour(c >> 16, color_bits), 255};
-    }
-  }
+  const PointLayout layout{{origin[0] * voxel, origin[1] * voxel, origin[2] * voxel}, voxel, offset_bits, color_bits};
+  EmitPoints(layout, voxels, per_voxel, colours, std::span(offset_data, offset_bytes), out);
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;
   return Status();
