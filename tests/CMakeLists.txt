@@ -68,3 +68,13 @@ add_test(NAME SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk
 set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTIES
   LABELS integration TIMEOUT 300
   PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1.*captured 3, acknowledged 3, lost 0")
+
+# The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server
+# process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute
+# run is `scripts/soak.sh 600`.
+add_test(NAME SoakTest.TwentySessionsThirtySeconds
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30 20 5)
+set_tests_properties(SoakTest.TwentySessionsThirtySeconds PROPERTIES
+  LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+  ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3"
+  PASS_REGULAR_EXPRESSION "soak: clean")

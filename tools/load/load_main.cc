@@ -40,6 +40,7 @@ struct Args {
   double fps = 10;
   double seconds = 5;
   double budget_ms = 50;
+  bool strict = false;
 };
 
 struct EncodedFrame {
@@ -73,6 +74,7 @@ struct StepResult {
   double offered = 0, achieved = 0;
   std::vector<double> server_ms, rtt_ms;
   int errors = 0;
+  long sent = 0, unanswered = 0;  // frames written; of them, frames never answered
 };
 
 // One robot: a writer paced at `fps` and a reader timing each answer.
@@ -93,6 +95,7 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
   std::map<std::uint64_t, Clock::time_point> sent_at;
   std::vector<double> server_ms, rtt_ms;
   int errors = 0;
+  long sent = 0;
   std::thread reader([&] {
     v1::StreamResponse r;
     while (stream->Read(&r)) {
@@ -129,7 +132,12 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
       std::lock_guard<std::mutex> lock(sent_mu);
       sent_at[seq] = Clock::now();
     }
-    if (!stream->Write(request)) break;
+    if (!stream->Write(request)) {
+      std::lock_guard<std::mutex> lock(sent_mu);
+      sent_at.erase(seq);
+      break;
+    }
+    ++sent;
   }
   // Answers still due come within a second or count as not achieved.
   const auto drain_until = Clock::now() + std::chrono::seconds(1);
@@ -143,15 +151,16 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
   stream->WritesDone();
   context.TryCancel();
   reader.join();
+  const long unanswered = static_cast<long>(sent_at.size());
   std::lock_guard<std::mutex> lock(mu);
+  result.sent += sent;
+  result.unanswered += unanswered;
   result.server_ms.insert(result.server_ms.end(), server_ms.begin(), server_ms.end());
   result.rtt_ms.insert(result.rtt_ms.end(), rtt_ms.begin(), rtt_ms.end());
   result.errors += errors;
 }
 
 StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& frames, int sessions, const Args& a) {
-  auto channel = grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
-  auto stub = v1::ClassifierService::NewStub(channel);
   StepResult result;
   result.sessions = sessions;
   result.offered = sessions * a.fps;
@@ -160,7 +169,14 @@ StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& f
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.seconds));
   std::vector<std::thread> robots;
   for (int s = 0; s < sessions; ++s) {
-    robots.emplace_back([&, s] { RunSession(*stub, frames, s, a.fps, end, result, mu); });
+    robots.emplace_back([&, s] {
+      // A connection per robot, as in the field (gRPC would otherwise share one subchannel).
+      grpc::ChannelArguments args;
+      args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+      auto stub = v1::ClassifierService::NewStub(
+          grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+      RunSession(*stub, frames, s, a.fps, end, result, mu);
+    });
   }
   for (auto& t : robots) t.join();
   result.achieved = static_cast<double>(result.server_ms.size()) / a.seconds;
@@ -192,12 +208,15 @@ int main(int argc, char** argv) {
       a.seconds = std::atof(v);
     } else if (f == "--budget-ms" && (v = next())) {
       a.budget_ms = std::atof(v);
+    } else if (f == "--strict") {
+      a.strict = true;
     } else {
       std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
-                   "                     [--budget-ms 50]\n"
+                   "                     [--budget-ms 50] [--strict]\n"
                    "N sessions at F frames/s each (simulated set A frames, voxel-encoded) per step; prints\n"
                    "achieved frames/s and p50/p99 server latency (arrival to result) and round trip, and\n"
-                   "the knee: the largest step within the p99 budget that keeps up with the offered load.\n";
+                   "the knee: the largest step within the p99 budget that keeps up with the offered load.\n"
+                   "--strict: exit 1 when any step had an error or a frame left unanswered (soak runs).\n";
       return f == "--help" ? 0 : 2;
     }
   }
@@ -208,16 +227,18 @@ int main(int argc, char** argv) {
   const std::vector<EncodedFrame> frames = RobotFrames();
   std::printf("pointcull-load: %zu distinct frames (set A, %u..%u points), %.1f frames/s per session, %.0f s a step\n",
               frames.size(), frames.front().points, frames.back().points, a.fps, a.seconds);
-  std::printf("%8s %10s %10s %12s %12s %10s %10s %7s\n", "sessions", "offered/s", "achieved/s", "server_p50", "server_p99",
-              "rtt_p50", "rtt_p99", "errors");
+  std::printf("%8s %10s %10s %12s %12s %10s %10s %7s %8s %6s\n", "sessions", "offered/s", "achieved/s", "server_p50",
+              "server_p99", "rtt_p50", "rtt_p99", "errors", "sent", "lost");
+  bool clean = true;
   double knee = 0;
   int knee_sessions = 0;
   for (const int n : a.sessions) {
     const StepResult r = RunStep(a.target, frames, n, a);
     const double p99 = pointcull::bench::Percentile(r.server_ms, 0.99);
-    std::printf("%8d %10.1f %10.1f %10.2fms %10.2fms %8.2fms %8.2fms %7d\n", n, r.offered, r.achieved,
+    std::printf("%8d %10.1f %10.1f %10.2fms %10.2fms %8.2fms %8.2fms %7d %8ld %6ld\n", n, r.offered, r.achieved,
                 pointcull::bench::Percentile(r.server_ms, 0.5), p99, pointcull::bench::Percentile(r.rtt_ms, 0.5),
-                pointcull::bench::Percentile(r.rtt_ms, 0.99), r.errors);
+                pointcull::bench::Percentile(r.rtt_ms, 0.99), r.errors, r.sent, r.unanswered);
+    clean = clean && r.errors == 0 && r.unanswered == 0 && r.sent > 0;
     std::fflush(stdout);
     const bool keeps_up = r.achieved >= 0.95 * r.offered && p99 <= a.budget_ms && r.errors == 0;
     if (keeps_up) {
@@ -228,5 +249,5 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("knee: %.1f frames/s (%d sessions) with p99 <= %.0f ms\n", knee, knee_sessions, a.budget_ms);
-  return 0;
+  return a.strict && !clean ? 1 : 0;
 }
