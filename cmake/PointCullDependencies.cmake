@@ -3,6 +3,8 @@ find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+# Robot token digests and session-id MACs (libssl-dev, which gRPC already needs).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(draco CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)

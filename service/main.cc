@@ -14,6 +14,7 @@
 #include <prometheus/registry.h>
 
 #include "service/grpc/grpc_server.h"
+#include "service/grpc/robot_auth.h"
 #include "service/metrics/metrics_endpoint.h"
 #include "service/server_config.h"
 
@@ -32,6 +33,16 @@ int Run(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 2 && args[0] == "--hash-token") {
+    // The token comes on stdin, not argv, to stay out of shell history and `ps`.
+    std::string token;
+    if (!std::getline(std::cin, token) || token.empty()) {
+      std::cerr << "pointcull-server --hash-token ROBOT_ID: give the token on standard input\n";
+      return 2;
+    }
+    std::cout << pointcull::service::RobotAuthenticator::TokenFileLine(args[1], token) << "\n";
+    return 0;
+  }
   auto config = pointcull::service::ParseServerConfig(args, [](const char* n) { return std::getenv(n); });
   if (!config.ok()) {
     std::cerr << "pointcull-server: " << config.status().message() << "\n";

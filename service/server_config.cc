@@ -94,6 +94,12 @@ const std::vector<Option>& Options() {
       {"tls-key", "POINTCULL_TLS_KEY", "PEM private key of --tls-cert", String(&ServerConfig::tls_key_file)},
       {"tls-client-ca", "POINTCULL_TLS_CLIENT_CA", "PEM CA: robots must present a certificate it signed (mutual TLS)",
        String(&ServerConfig::tls_client_ca_file)},
+      {"auth-tokens", "POINTCULL_AUTH_TOKENS",
+       "file of '<robot_id> sha256:<digest>' lines: robots must send 'authorization: Bearer <token>'",
+       String(&ServerConfig::auth_tokens_file)},
+      {"session-key", "POINTCULL_SESSION_KEY",
+       "32+ hex digits, the same on every replica: binds session ids to their robot",
+       String(&ServerConfig::session_key)},
       {"max-frame-rate", "POINTCULL_MAX_FRAME_RATE", "frames per second one session may send (0 = no limit)",
        Double(&ServerConfig::max_frames_per_second, "max-frame-rate")},
       {"max-sessions", "POINTCULL_MAX_SESSIONS", "sessions this replica holds at once",
@@ -186,7 +192,8 @@ Result<ServerConfig> ParseServerConfig(const std::vector<std::string>& args, con
 std::string ServerUsage() {
   std::ostringstream out;
   out << "pointcull-server: the PointCull cloud classifier (gRPC pointcull.v1.ClassifierService)\n\n"
-         "usage: pointcull-server [--flag=value ...]\n\n"
+         "usage: pointcull-server [--flag=value ...]\n"
+         "       pointcull-server --hash-token ROBOT_ID < token   (prints its --auth-tokens line)\n\n"
          "Every flag can also be set by its environment variable; a flag wins.\n\n";
   for (const Option& o : Options()) {
     out << "  --" << o.flag << "  (" << o.env << ")\n      " << o.help << "\n";

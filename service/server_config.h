@@ -20,6 +20,10 @@ struct ServerConfig {
   /// TLS on the gRPC port: PEM files of the server's certificate chain and key (both or neither).
   /// With tls_client_ca_file too, mutual TLS: robots must present a certificate that CA signed.
   std::string tls_cert_file, tls_key_file, tls_client_ca_file;
+  /// Per-robot bearer tokens, stored as SHA-256 digests (see service/grpc/robot_auth.h); empty =
+  /// no token check. The session key (hex, the same on every replica) binds session ids to robots.
+  std::string auth_tokens_file;
+  std::string session_key;
   /// Classifier model file; empty uses the built-in default model.
   std::string model_path;
   /// Shown to clients and operators; defaults to the host name.

@@ -45,6 +45,7 @@ add_executable(pointcull_integration_tests
   integration/scale_test.cc
   integration/deploy_config_test.cc
   integration/tls_test.cc
+  integration/auth_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench

@@ -26,8 +26,11 @@ class ClassifierService final : public v1::ClassifierService::CallbackService {
   explicit ClassifierService(const ServiceContext& context) : context_(context) {}
 
   grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>* Stream(
-      grpc::CallbackServerContext* /*context*/) override {
-    return new StreamReactor(context_);
+      grpc::CallbackServerContext* context) override {
+    std::vector<std::string> authorization;
+    const auto values = context->client_metadata().equal_range("authorization");
+    for (auto it = values.first; it != values.second; ++it) authorization.emplace_back(it->second.data(), it->second.size());
+    return new StreamReactor(context_, std::move(authorization));
   }
 
  private:
@@ -77,6 +80,7 @@ struct GrpcServer::Impl {
   // Declaration order is destruction order in reverse: the server goes first, then the pool
   // (which drains tasks still holding reactors), then what they used.
   std::unique_ptr<SvmClassifier> classifier;
+  RobotAuthenticator auth;
   FramePipeline pipeline;
   FrameProcessor processor;
   ServiceContext context;
@@ -146,7 +150,22 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
                                                                     : config.model_path) +
                                          ": " + model.status().message());
   }
+  std::string tokens;
+  if (!config.auth_tokens_file.empty()) {
+    std::ifstream in(config.auth_tokens_file);
+    if (!in) return absl::FailedPreconditionError("cannot read the token file " + config.auth_tokens_file);
+    std::stringstream text;
+    text << in.rdbuf();
+    tokens = text.str();
+  }
+  auto auth = RobotAuthenticator::Create(tokens, config.session_key);
+  if (!auth.ok()) return absl::InvalidArgumentError(auth.status().message());
+  if (!config.auth_tokens_file.empty() && !auth->tokens_enabled()) {
+    return absl::InvalidArgumentError("the token file " + config.auth_tokens_file + " lists no robot");
+  }
   auto impl = std::make_unique<Impl>(config, std::move(model).value());
+  impl->auth = std::move(auth).value();
+  impl->context.auth = &impl->auth;
   impl->context.metrics = metrics;
   impl->context.labels = impl->classifier->labels();
   if (metrics != nullptr) metrics->SetModel(impl->classifier->model_id(), impl->classifier->version());

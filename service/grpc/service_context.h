@@ -9,6 +9,7 @@
 #include "service/core/frame_processor.h"
 #include "service/core/worker_pool.h"
 #include "service/metrics/server_metrics.h"
+#include "service/grpc/robot_auth.h"
 #include "service/grpc/session_registry.h"
 #include "service/server_config.h"
 
@@ -29,6 +30,8 @@ struct ServiceContext {
   WorkerPool* pool = nullptr;
   /// Every open stream, for draining.
   SessionRegistry* sessions = nullptr;
+  /// Tokens and session ownership; null in unit tests that build a context by hand (no checks).
+  const RobotAuthenticator* auth = nullptr;
 };
 
 }  // namespace pointcull::service

@@ -23,11 +23,28 @@ void SetVec3(v1::Vec3* v, const std::array<float, 3>& a) {
 
 }  // namespace
 
-StreamReactor::StreamReactor(const ServiceContext& context)
-    : context_(context), request_(std::make_unique<v1::StreamRequest>()) {
+StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::string> authorization)
+    : context_(context), request_(std::make_unique<v1::StreamRequest>()), authorization_(std::move(authorization)) {
   reading_ = true;
   StartRead(request_.get());
   if (context_.sessions != nullptr) context_.sessions->Add(this);
+}
+
+absl::StatusOr<AcceptedSession> StreamReactor::Authorize(const v1::SessionStart& start, AcceptedSession session) const {
+  const RobotAuthenticator& auth = *context_.auth;
+  std::optional<std::string> robot;
+  if (absl::Status s = auth.Authenticate(authorization_, robot); !s.ok()) return s;
+  if (absl::Status s = auth.CheckRobot(robot, start.robot_id()); !s.ok()) return s;
+  if (session.accepted.resumed()) {
+    // The same answer for an id of another robot and an id never issued: nothing to learn.
+    if (!auth.SessionBelongsTo(start.session_id(), start.robot_id())) {
+      return absl::PermissionDeniedError("session " + start.session_id() + " was not issued to robot '" +
+                                         start.robot_id() + "'");
+    }
+  } else {
+    session.accepted.set_session_id(auth.IssueSessionId(start.robot_id()));
+  }
+  return session;
 }
 
 void StreamReactor::BeginDrain() {
@@ -95,6 +112,7 @@ void StreamReactor::HandleRequestLocked() {
       } catch (const std::exception& e) {
         session = absl::InternalError(std::string("session start failed: ") + e.what());
       }
+      if (session.ok() && context_.auth != nullptr) session = Authorize(request->start(), *std::move(session));
       if (!session.ok()) {
         FailLocked(session.status());
         return;

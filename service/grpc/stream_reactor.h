@@ -2,6 +2,7 @@
 #define POINTCULL_SERVICE_GRPC_STREAM_REACTOR_H_
 
 #include <absl/status/status.h>
+#include <absl/status/statusor.h>
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "service/core/frame_pipeline.h"
 #include "service/core/frame_processor.h"
+#include "service/grpc/protocol_rules.h"
 #include "service/grpc/service_context.h"
 
 namespace pointcull::service {
@@ -31,7 +33,8 @@ namespace pointcull::service {
 class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>,
                             public Drainable {
  public:
-  explicit StreamReactor(const ServiceContext& context);
+  /// `authorization`: the stream's "authorization" metadata values (its bearer token).
+  StreamReactor(const ServiceContext& context, std::vector<std::string> authorization);
 
   /// The replica is stopping: read nothing more, answer the frames held, then end the stream with
   /// UNAVAILABLE so the robot reconnects to another replica (session_registry.h).
@@ -43,6 +46,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   void OnDone() override;
 
  private:
+  // Token, robot and session ownership checks of a SessionStart; issues a new session's id.
+  absl::StatusOr<AcceptedSession> Authorize(const v1::SessionStart& start, AcceptedSession session) const;
   struct PendingFrame {
     std::unique_ptr<v1::StreamRequest> request;
     std::chrono::steady_clock::time_point arrived;
@@ -97,6 +102,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool session_counted_ = false;
   bool draining_ = false;
   bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
+  std::vector<std::string> authorization_;
   std::optional<std::string> admitted_robot_;  // counted in the registry's session limits
   // Token bucket of the frame-rate limit: `tokens_` frames may come now, refilled at the limit.
   double tokens_ = -1;  // < 0: not started

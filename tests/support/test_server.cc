@@ -58,8 +58,9 @@ std::unique_ptr<v1::ClassifierService::Stub> TestServer::NewStub() const {
       grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args));
 }
 
-TestStream::TestStream(v1::ClassifierService::Stub& stub) {
+TestStream::TestStream(v1::ClassifierService::Stub& stub, const std::string& bearer_token) {
   context_.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  if (!bearer_token.empty()) context_.AddMetadata("authorization", "Bearer " + bearer_token);
   stream_ = stub.Stream(&context_);
 }
 

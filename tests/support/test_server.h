@@ -40,7 +40,8 @@ class TestServer {
 /// One client stream with blocking helpers.
 class TestStream {
  public:
-  explicit TestStream(v1::ClassifierService::Stub& stub);
+  /// `bearer_token`, when set, goes out as "authorization: Bearer <token>".
+  explicit TestStream(v1::ClassifierService::Stub& stub, const std::string& bearer_token = "");
   ~TestStream();
 
   bool Write(const v1::StreamRequest& request) { return stream_->Write(request); }
