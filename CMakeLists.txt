@@ -17,6 +17,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
 option(POINTCULL_FUZZ "Build only the SDK and its libFuzzer targets, with ASan and UBSan (clang)" OFF)
+option(POINTCULL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitized.sh)" OFF)
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
 
@@ -37,6 +38,13 @@ if(POINTCULL_FUZZ)
   add_subdirectory(client_sdk)
   add_subdirectory(tests/fuzz)
   return()
+endif()
+
+if(POINTCULL_SANITIZE)
+  # Our code is instrumented; the Debian libraries (PCL, gRPC, Draco) are not, so ASan sees our
+  # accesses into their memory but not their own bugs.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_subdirectory(protos)

@@ -2,7 +2,7 @@
 # Soak: one pointcull-server, SESSIONS robots at FPS frames/s each for SECONDS (pointcull-load
 # --strict: no error, every frame answered), the server's resident memory and open file
 # descriptors sampled every INTERVAL seconds. Fails when, after the first WARMUP seconds, RSS grows
-# by 5 % or more over its post-warm-up baseline, or the descriptor count ends above its baseline.
+# by 5 % or more over its post-warm-up baseline, or the descriptor count rises above its baseline.
 #   scripts/soak.sh [SECONDS=600] [SESSIONS=20] [FPS=5]
 # Env: POINTCULL_BUILD_DIR (default build), SOAK_INTERVAL (10), SOAK_WARMUP (60, capped at a fifth
 # of the run), SOAK_RSS_LIMIT_PERCENT (5).
@@ -39,7 +39,7 @@ load_pid=$!
 echo "soak: $sessions sessions x $fps frames/s for $seconds s against 127.0.0.1:$port (warm-up $warmup s)"
 printf '%8s %10s %6s\n' "t_s" "rss_kB" "fds"
 start=$(date +%s)
-base_rss="" base_fds="" max_rss=0 last_fds=0
+base_rss="" base_fds="" max_rss=0 max_fds=0
 while kill -0 "$load_pid" 2>/dev/null; do
   sleep "$interval"
   kill -0 "$server_pid" 2>/dev/null || { echo "soak: the server died"; cat "$work/server.log"; exit 1; }
@@ -49,7 +49,7 @@ while kill -0 "$load_pid" 2>/dev/null; do
   if ((t >= warmup)); then
     [[ -z "$base_rss" ]] && base_rss=$r base_fds=$f
     ((r > max_rss)) && max_rss=$r
-    last_fds=$f
+    ((f > max_fds)) && max_fds=$f
   fi
 done
 load_status=0
@@ -59,10 +59,10 @@ status=0
 if ((load_status != 0)); then echo "soak: FAILED: errors or unanswered frames (pointcull-load --strict)"; status=1; fi
 if [[ -z "$base_rss" ]]; then echo "soak: FAILED: no sample after the warm-up"; exit 1; fi
 growth=$(awk -v a="$base_rss" -v b="$max_rss" 'BEGIN {printf "%.2f", 100 * (b - a) / a}')
-echo "soak: RSS after warm-up $base_rss kB, peak $max_rss kB (+$growth %); fds $base_fds -> $last_fds"
+echo "soak: RSS after warm-up $base_rss kB, peak $max_rss kB (+$growth %); fds after warm-up $base_fds, peak $max_fds"
 if awk -v g="$growth" -v l="$limit" 'BEGIN {exit !(g >= l)}'; then
   echo "soak: FAILED: RSS grew $growth % (limit $limit %)"; status=1
 fi
-if ((last_fds > base_fds)); then echo "soak: FAILED: file descriptors grew $base_fds -> $last_fds"; status=1; fi
+if ((max_fds > base_fds)); then echo "soak: FAILED: file descriptors grew $base_fds -> $max_fds"; status=1; fi
 ((status == 0)) && echo "soak: clean"
 exit $status

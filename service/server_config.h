@@ -52,6 +52,11 @@ struct ServerConfig {
   /// service, client-side round_robin) spread onto new replicas over time. 0 = never.
   double max_connection_age_seconds = 1800.0;
   double max_connection_age_grace_seconds = 300.0;
+  /// The server pings each connection after this long without traffic and drops it when the ping
+  /// is not answered within the timeout: a robot that vanished without closing its TCP connection
+  /// (power loss, Wi-Fi gone) frees its session and its slot in the per-robot limit.
+  double keepalive_time_seconds = 20.0;
+  double keepalive_timeout_seconds = 10.0;
   /// Testing aid: every frame waits this long before processing (emulates a slow link or server).
   std::uint32_t debug_frame_delay_ms = 0;
   /// Algorithm 2: start value for new sessions, step per cluster, ceiling.

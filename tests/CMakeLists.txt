@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
-  support/child_process.cc support/http_client.cc)
+  support/child_process.cc support/http_client.cc support/tcp_proxy.cc)
 target_include_directories(pointcull_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(pointcull_test_support PRIVATE
   POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}")
@@ -46,6 +46,7 @@ add_executable(pointcull_integration_tests
   integration/deploy_config_test.cc
   integration/tls_test.cc
   integration/auth_test.cc
+  integration/fault_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench

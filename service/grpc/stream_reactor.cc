@@ -198,7 +198,11 @@ void StreamReactor::ClearPendingLocked() {
 }
 
 bool StreamReactor::HeldFramesBelowLimitLocked() const {
-  return pending_.size() + (processing_ ? 1U : 0U) < context_.config.max_in_flight_frames;
+  // Answers the robot has not taken count too: a robot that sends but stops reading would
+  // otherwise have the replica read (and answer into memory) everything it sends. A frame makes
+  // at most two responses (its result and a threshold update).
+  return pending_.size() + (processing_ ? 1U : 0U) < context_.config.max_in_flight_frames &&
+         writes_.size() < 2 * static_cast<std::size_t>(context_.config.max_in_flight_frames);
 }
 
 void StreamReactor::SubmitNextLocked() {

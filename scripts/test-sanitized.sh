@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (gcc) into
+# build-asan/: every test, any ASan report or UBSan finding fails it. The CI job variant
+# `.ci/run-sanitizers` runs this. Fuzzing is not repeated here (scripts/fuzz.sh already runs the
+# decoders under both sanitizers).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+export POINTCULL_BUILD_DIR=${POINTCULL_BUILD_DIR:-build-asan}
+scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOINTCULL_SANITIZE=ON
+export POINTCULL_DATA_DIR=${POINTCULL_DATA_DIR:-$(pwd)/../shared/data}
+# Leak checking stays on: a test process that ends with unfreed memory of ours fails. gRPC's and
+# protobuf's process-lifetime singletons are the known exceptions (suppressions file).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$(pwd)/tests/sanitizer/lsan.supp:print_suppressions=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+(cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200)
