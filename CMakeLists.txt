@@ -36,6 +36,7 @@ if(POINTCULL_FUZZ)
   add_link_options(-fsanitize=address,undefined)
   add_subdirectory(protos)
   add_subdirectory(client_sdk)
+  add_subdirectory(service)  # its libraries: the stream handler has a target too
   add_subdirectory(tests/fuzz)
   return()
 endif()
@@ -45,6 +46,9 @@ if(POINTCULL_SANITIZE)
   # accesses into their memory but not their own bugs.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting glibc's 16-byte malloc alignment and frees with its own
+  # header; PCL's uninstrumented code allocates without one. Keep both sides on glibc's rule.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 add_subdirectory(protos)

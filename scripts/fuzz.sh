@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-20}
 shift || true
 targets=("$@")
-if ((${#targets[@]} == 0)); then targets=(payload_header voxel raw draco pcl_octree); fi
+if ((${#targets[@]} == 0)); then targets=(payload_header voxel raw draco pcl_octree stream); fi
 build_dir=${POINTCULL_FUZZ_BUILD_DIR:-build-fuzz}
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPOINTCULL_FUZZ=ON >/dev/null

@@ -50,6 +50,10 @@ target_link_libraries(pointcull_service_metrics
   PUBLIC pointcull::service_core prometheus-cpp::core
   PRIVATE pointcull_warnings prometheus-cpp::pull)
 
+if(POINTCULL_FUZZ)
+  return()  # the fuzz build needs the libraries only
+endif()
+
 add_executable(pointcull-server main.cc)
 target_link_libraries(pointcull-server PRIVATE pointcull::service_grpc pointcull::service_metrics
   pointcull_warnings)

@@ -23,3 +23,8 @@ foreach(codec voxel raw draco pcl_octree)
   target_link_libraries(fuzz_${codec} PRIVATE pointcull::client_sdk)
   target_link_options(fuzz_${codec} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+
+# The stream handler's message sequence, against an in-process server on loopback.
+add_executable(fuzz_stream stream_fuzz.cc)
+target_link_libraries(fuzz_stream PRIVATE pointcull::service_grpc)
+target_link_options(fuzz_stream PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -50,7 +50,7 @@ TEST_F(StreamServiceTest, SessionIsAcceptedWithLimitsPolicyAndAnInitialThreshold
   v1::StreamResponse response;
   ASSERT_TRUE(stream.Read(&response));
   ASSERT_TRUE(response.has_accepted());
-  const auto& accepted = response.accepted();
+  const v1::SessionAccepted accepted = response.accepted();  // a copy: `response` is read into again
   EXPECT_EQ(accepted.session_id().size(), 32U);
   EXPECT_EQ(accepted.replica_id(), "test-replica");
   EXPECT_GT(accepted.limits().max_message_bytes(), 0U);

@@ -41,6 +41,7 @@ struct Args {
   double seconds = 5;
   double budget_ms = 50;
   bool strict = false;
+  int flooders = 0;  // extra robots sending as fast as their stream takes frames
 };
 
 struct EncodedFrame {
@@ -78,12 +79,12 @@ struct StepResult {
 };
 
 // One robot: a writer paced at `fps` and a reader timing each answer.
-void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFrame>& frames, int id, double fps,
-                Clock::time_point end, StepResult& result, std::mutex& mu) {
+void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFrame>& frames, const std::string& robot,
+                int id, double fps, Clock::time_point end, StepResult& result, std::mutex& mu) {
   grpc::ClientContext context;
   auto stream = stub.Stream(&context);
   v1::StreamRequest start;
-  start.mutable_start()->set_robot_id("load-" + std::to_string(id));
+  start.mutable_start()->set_robot_id(robot);
   start.mutable_start()->set_entropy_threshold(0.02);
   v1::StreamResponse response;
   if (!stream->Write(start) || !stream->Read(&response) || !response.has_accepted()) {
@@ -110,10 +111,12 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
       sent_at.erase(it);
     }
   });
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps));
+  const auto period = fps > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps))
+                              : Clock::duration::zero();  // 0: as fast as the stream takes them
   // Robots do not start in lockstep.
   auto next = Clock::now() + period * (id % 17) / 17;
-  for (std::uint64_t seq = 1; next < end; ++seq, next += period) {
+  const bool paced = period > Clock::duration::zero();
+  for (std::uint64_t seq = 1; (paced ? next : Clock::now()) < end; ++seq, next += period) {
     std::this_thread::sleep_until(next);
     const EncodedFrame& f = frames[(seq + static_cast<std::uint64_t>(id)) % frames.size()];
     v1::StreamRequest request;
@@ -160,7 +163,8 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
   result.errors += errors;
 }
 
-StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& frames, int sessions, const Args& a) {
+StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& frames, int sessions, const Args& a,
+                   StepResult& flood) {
   StepResult result;
   result.sessions = sessions;
   result.offered = sessions * a.fps;
@@ -168,16 +172,18 @@ StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& f
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.seconds));
   std::vector<std::thread> robots;
-  for (int s = 0; s < sessions; ++s) {
-    robots.emplace_back([&, s] {
+  auto robot = [&](const std::string& name, int s, double fps, StepResult& into) {
+    robots.emplace_back([&, name, s, fps] {
       // A connection per robot, as in the field (gRPC would otherwise share one subchannel).
       grpc::ChannelArguments args;
       args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
       auto stub = v1::ClassifierService::NewStub(
           grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
-      RunSession(*stub, frames, s, a.fps, end, result, mu);
+      RunSession(*stub, frames, name, s, fps, end, into, mu);
     });
-  }
+  };
+  for (int s = 0; s < sessions; ++s) robot("load-" + std::to_string(s), s, a.fps, result);
+  for (int f = 0; f < a.flooders; ++f) robot("flood-" + std::to_string(f), f, 0, flood);
   for (auto& t : robots) t.join();
   result.achieved = static_cast<double>(result.server_ms.size()) / a.seconds;
   return result;
@@ -208,14 +214,18 @@ int main(int argc, char** argv) {
       a.seconds = std::atof(v);
     } else if (f == "--budget-ms" && (v = next())) {
       a.budget_ms = std::atof(v);
+    } else if (f == "--flooders" && (v = next())) {
+      a.flooders = std::max(0, std::atoi(v));
     } else if (f == "--strict") {
       a.strict = true;
     } else {
       std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
-                   "                     [--budget-ms 50] [--strict]\n"
+                   "                     [--budget-ms 50] [--flooders K] [--strict]\n"
                    "N sessions at F frames/s each (simulated set A frames, voxel-encoded) per step; prints\n"
                    "achieved frames/s and p50/p99 server latency (arrival to result) and round trip, and\n"
                    "the knee: the largest step within the p99 budget that keeps up with the offered load.\n"
+                   "--flooders K: K more robots send as fast as their streams take frames (isolation:\n"
+                   "  the table's latencies stay the paced robots'; a flood line follows each row).\n"
                    "--strict: exit 1 when any step had an error or a frame left unanswered (soak runs).\n";
       return f == "--help" ? 0 : 2;
     }
@@ -233,12 +243,18 @@ int main(int argc, char** argv) {
   double knee = 0;
   int knee_sessions = 0;
   for (const int n : a.sessions) {
-    const StepResult r = RunStep(a.target, frames, n, a);
+    StepResult flood;
+    const StepResult r = RunStep(a.target, frames, n, a, flood);
     const double p99 = pointcull::bench::Percentile(r.server_ms, 0.99);
     std::printf("%8d %10.1f %10.1f %10.2fms %10.2fms %8.2fms %8.2fms %7d %8ld %6ld\n", n, r.offered, r.achieved,
                 pointcull::bench::Percentile(r.server_ms, 0.5), p99, pointcull::bench::Percentile(r.rtt_ms, 0.5),
                 pointcull::bench::Percentile(r.rtt_ms, 0.99), r.errors, r.sent, r.unanswered);
     clean = clean && r.errors == 0 && r.unanswered == 0 && r.sent > 0;
+    if (a.flooders > 0) {
+      std::printf("   flood: %d robots sent %ld frames (%.0f/s), %zu answered, %d refused (rate limit or error)\n",
+                  a.flooders, flood.sent, static_cast<double>(flood.sent) / a.seconds, flood.server_ms.size(),
+                  flood.errors);
+    }
     std::fflush(stdout);
     const bool keeps_up = r.achieved >= 0.95 * r.offered && p99 <= a.budget_ms && r.errors == 0;
     if (keeps_up) {

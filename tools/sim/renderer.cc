@@ -262,8 +262,10 @@ void Renderer::Render(const Scene& scene, const CameraPose& pose, std::uint64_t 
           best.object = 0;
           const float px = C[0] + t * d[0], pz = C[2] + t * d[2];
           // 10 cm floor tiles of slightly varying shade: texture the descriptor can see.
-          const auto tile = static_cast<std::uint32_t>(static_cast<int>(std::floor(px * 10)) * 73856093 ^
-                                                       static_cast<int>(std::floor(pz * 10)) * 19349663);
+          // Unsigned: the products wrap by design (UBSan: signed overflow); the same bits as before.
+          const std::uint32_t tile =
+              static_cast<std::uint32_t>(static_cast<int>(std::floor(px * 10))) * 73856093U ^
+              static_cast<std::uint32_t>(static_cast<int>(std::floor(pz * 10))) * 19349663U;
           const float shade = static_cast<float>(tile % 17) - 8.0F;
           best.colour = {scene.floor_colour[0] + shade, scene.floor_colour[1] + shade,
                          scene.floor_colour[2] + shade};
