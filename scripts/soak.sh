@@ -4,13 +4,13 @@
 # descriptors sampled every INTERVAL seconds. Fails when, after the first WARMUP seconds, RSS grows
 # by 5 % or more over its post-warm-up baseline, or the descriptor count rises above its baseline.
 #   scripts/soak.sh [SECONDS=600] [SESSIONS=20] [FPS=5]
-# Env: POINTCULL_BUILD_DIR (default build), SOAK_INTERVAL (10), SOAK_WARMUP (60, capped at a fifth
+# Env: POINTCULL_BUILD_DIR (default build), SOAK_FPS (when FPS is not given), SOAK_INTERVAL (10), SOAK_WARMUP (60, capped at a fifth
 # of the run), SOAK_RSS_LIMIT_PERCENT (5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-600}
 sessions=${2:-20}
-fps=${3:-5}
+fps=${3:-${SOAK_FPS:-5}}
 build_dir=${POINTCULL_BUILD_DIR:-build}
 interval=${SOAK_INTERVAL:-10}
 warmup=${SOAK_WARMUP:-60}

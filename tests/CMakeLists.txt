@@ -61,12 +61,21 @@ add_dependencies(pointcull_integration_tests pointcull-server pointcull-health)
 gtest_discover_tests(pointcull_integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS integration TIMEOUT 300)
 
+# A sanitized server is ~10x slower: its soak offers a fifth of the load.
+if(POINTCULL_SANITIZE)
+  set(_soak_fps 1)
+  set(_sanitize_flags "-fsanitize=address,undefined")
+else()
+  set(_soak_fps 5)
+  set(_sanitize_flags "")
+endif()
+
 # The example robot program builds against the installed SDK (find_package(PointCull)).
 # It streams a synthetic frame the simulator writes, so it needs no outside data.
 add_executable(pointcull_write_test_frame support/write_test_frame_main.cc)
 target_link_libraries(pointcull_write_test_frame PRIVATE pointcull::sim pointcull_warnings)
 add_test(NAME SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk
-  COMMAND bash -c "$<TARGET_FILE:pointcull_write_test_frame> $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd && ${CMAKE_CURRENT_SOURCE_DIR}/integration/sdk_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd")
+  COMMAND bash -c "$<TARGET_FILE:pointcull_write_test_frame> $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd && ${CMAKE_CURRENT_SOURCE_DIR}/integration/sdk_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:pointcull_write_test_frame>/sdk_example_frame.pcd '${_sanitize_flags}'")
 set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTIES
   LABELS integration TIMEOUT 300
   PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1.*captured 3, acknowledged 3, lost 0")
@@ -75,8 +84,8 @@ set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTI
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute
 # run is `scripts/soak.sh 600`.
 add_test(NAME SoakTest.TwentySessionsThirtySeconds
-  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30 20 5)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30 20)
 set_tests_properties(SoakTest.TwentySessionsThirtySeconds PROPERTIES
   LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
-  ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3"
+  ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3;SOAK_FPS=${_soak_fps}"
   PASS_REGULAR_EXPRESSION "soak: clean")

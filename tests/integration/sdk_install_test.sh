@@ -2,14 +2,16 @@
 # Installs the SDK from the build tree into a scratch prefix, builds client_sdk/examples against
 # the installed package (find_package(PointCull)), runs the example on a frame offline, then
 # streams the frame through the SDK session to an installed pointcull-server.
-#   sdk_install_test.sh BUILD_DIR SOURCE_DIR FRAME.pcd
+#   sdk_install_test.sh BUILD_DIR SOURCE_DIR FRAME.pcd [EXTRA_FLAGS]
+# EXTRA_FLAGS: compile and link flags for the example (the sanitized build's SDK needs its runtime).
 set -euo pipefail
-build_dir=$1 source_dir=$2 frame=$3
+build_dir=$1 source_dir=$2 frame=$3 extra_flags=${4:-}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 cmake --install "$build_dir" --prefix "$scratch/prefix" >/dev/null
 cmake -S "$source_dir/client_sdk/examples/robot_stream" -B "$scratch/build" -G Ninja \
-  -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" >/dev/null
 cmake --build "$scratch/build" >/dev/null
 # The example must not have picked up the build tree: it links the installed library.
 libs=$(ldd "$scratch/build/robot_cull")  # not piped into grep -q: SIGPIPE would fail the pipeline
