@@ -22,4 +22,11 @@ export SOAK_RSS_LIMIT_PERCENT=1000
 # sanitized replicas on two cores some robots lost frames in its failovers (no sanitizer report;
 # overload is the likely cause, not yet proven). Its code (drain, resume, session registry) runs
 # sanitized in DrainTest and SessionTest.
-(cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E '^ScaleTest\.')
+# Two stream tests push Draco and PCL frames through the multi-threaded server, which decodes them
+# in forked children: under ASan a child now and then inherits the sanitizer allocator's lock from
+# another thread and waits on it forever (seen: the child's stack in __sanitizer::FutexWait), so
+# its frame times out. glibc's malloc, in the normal build, is fork-safe; the contained decoders
+# are fuzzed under ASan single-threaded (scripts/fuzz.sh), where this cannot happen.
+excluded='^(ScaleTest\..*|StreamServiceTest\.(RealFramesAreDecodedAndAnsweredInOrder|PipelinedFramesAllGetResultsInSequenceOrder))$'
+echo "test-sanitized.sh: not run under the sanitizers (reasons above in this script): $excluded"
+(cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E "$excluded")

@@ -82,8 +82,15 @@ Status DecodeContained(const std::string& name, std::uint32_t max_points, const 
     return Status(ErrorCode::kInternal, "fork failed");
   }
   if (pid == 0) {
-    close(fds[0]);
-    RunChild(max_points, memory_limit, limits.timeout_ms, decode, fds[1]);
+    // The child keeps only its pipe: a copy of every other descriptor (another decode's pipe forked
+    // at the same moment by another worker, the server's sockets) would hold those open until it
+    // exits, and delay the other decode's end-of-reply past its deadline.
+    int out = fds[1];
+    if (out != 3) {
+      out = dup2(fds[1], 3) == 3 ? 3 : fds[1];
+    }
+    if (out == 3) close_range(4, ~0U, 0);
+    RunChild(max_points, memory_limit, limits.timeout_ms, decode, out);
   }
   close(fds[1]);
 

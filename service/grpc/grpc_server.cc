@@ -49,6 +49,8 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   o.limits.max_points = config.max_points_per_frame;
   o.limits.max_payload_bytes = config.max_message_bytes;
   o.limits.max_expansion_ratio = config.max_expansion_ratio;
+  o.limits.draco_timeout_ms = config.draco_timeout_ms;
+  o.limits.pcl_octree_timeout_ms = config.pcl_octree_timeout_ms;
   o.codecs = config.codecs;
   return o;
 }

@@ -104,7 +104,7 @@ TEST_F(StreamServiceTest, PipelinedFramesAllGetResultsInSequenceOrder) {
     v1::FrameResult result;
     ASSERT_TRUE(stream.ReadResult(&result)) << i;
     EXPECT_EQ(result.sequence(), static_cast<std::uint64_t>(i) * 3);
-    EXPECT_EQ(result.decoded_point_count(), sizes[static_cast<std::size_t>(i) - 1]);
+    EXPECT_EQ(result.decoded_point_count(), sizes[static_cast<std::size_t>(i) - 1]) << result.error().message();
   }
   EXPECT_TRUE(stream.Finish().ok());
 }

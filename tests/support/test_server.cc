@@ -33,6 +33,11 @@ service::ServerConfig TestServer::DefaultConfig() {
   c.worker_threads = 2;
   c.shutdown_grace_seconds = 1.0;
   c.replica_id = "test-replica";
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitized build decodes ~10x slower, in the contained children too.
+  c.draco_timeout_ms *= 10;
+  c.pcl_octree_timeout_ms *= 10;
+#endif
   return c;
 }
 
