@@ -23,6 +23,9 @@ struct ServerConfig {
   /// Per-robot bearer tokens, stored as SHA-256 digests (see service/grpc/robot_auth.h); empty =
   /// no token check. The session key (hex, the same on every replica) binds session ids to robots.
   std::string auth_tokens_file;
+  /// The same lines given directly (e.g. from a Kubernetes Secret in the environment), separated
+  /// by ';' or newlines; added to the file's.
+  std::string auth_tokens_inline;
   std::string session_key;
   /// Classifier model file; empty uses the built-in default model.
   std::string model_path;

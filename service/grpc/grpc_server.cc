@@ -161,10 +161,13 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
     text << in.rdbuf();
     tokens = text.str();
   }
+  std::string inline_tokens = config.auth_tokens_inline;
+  std::replace(inline_tokens.begin(), inline_tokens.end(), ';', '\n');
+  tokens += "\n" + inline_tokens;
   auto auth = RobotAuthenticator::Create(tokens, config.session_key);
   if (!auth.ok()) return absl::InvalidArgumentError(auth.status().message());
-  if (!config.auth_tokens_file.empty() && !auth->tokens_enabled()) {
-    return absl::InvalidArgumentError("the token file " + config.auth_tokens_file + " lists no robot");
+  if ((!config.auth_tokens_file.empty() || !config.auth_tokens_inline.empty()) && !auth->tokens_enabled()) {
+    return absl::InvalidArgumentError("--auth-tokens / --auth-tokens-inline list no robot");
   }
   auto impl = std::make_unique<Impl>(config, std::move(model).value());
   impl->auth = std::move(auth).value();

@@ -128,6 +128,23 @@ TEST(AuthConfigTest, TokensNeedASessionKeyAndAWellFormedFile) {
   EXPECT_FALSE(off->SessionBelongsTo(id, "robot-b"));
 }
 
+TEST(AuthConfigTest, TokensCanComeFromTheEnvironmentInline) {
+  service::ServerConfig c = TestServer::DefaultConfig();
+  c.auth_tokens_inline = service::RobotAuthenticator::TokenFileLine("robot-x", "tx") + ";" +
+                         service::RobotAuthenticator::TokenFileLine("robot-y", "ty");
+  c.session_key = kSessionKey;
+  TestServer server(c);
+  auto stub = server.NewStub();
+  for (const auto& [robot, token] : {std::pair{"robot-x", "tx"}, std::pair{"robot-y", "ty"}}) {
+    TestStream s(*stub, token);
+    EXPECT_TRUE(s.Start(robot)) << robot;
+    s.Finish();
+  }
+  TestStream none(*stub);
+  EXPECT_FALSE(none.Start("robot-x"));
+  EXPECT_EQ(none.Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+}
+
 TEST(AuthConfigTest, TheServerRefusesToStartWithATokenFileButNoKey) {
   const std::string tokens = TempPath("pointcull-tokens-nokey");
   std::ofstream(tokens) << service::RobotAuthenticator::TokenFileLine("robot-a", "s") << "\n";
