@@ -5,7 +5,7 @@
 # by 5 % or more over its post-warm-up baseline, or the descriptor count rises above its baseline.
 #   scripts/soak.sh [SECONDS=600] [SESSIONS=20] [FPS=5]
 # Env: POINTCULL_BUILD_DIR (default build), SOAK_FPS (when FPS is not given), SOAK_INTERVAL (10), SOAK_WARMUP (60, capped at a fifth
-# of the run), SOAK_RSS_LIMIT_PERCENT (5).
+# of the run), SOAK_RSS_LIMIT_PERCENT (5), SOAK_DRAIN_SECONDS (5: how long the last answers may take).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-600}
@@ -34,7 +34,7 @@ rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status"; }
 fds() { find "/proc/$server_pid/fd" -mindepth 1 -maxdepth 1 | wc -l; }
 
 "$build_dir/tools/pointcull-load" --target "127.0.0.1:$port" --sessions "$sessions" --fps "$fps" \
-  --seconds "$seconds" --strict >"$work/load.log" 2>&1 &
+  --seconds "$seconds" --drain-seconds "${SOAK_DRAIN_SECONDS:-5}" --strict >"$work/load.log" 2>&1 &
 load_pid=$!
 echo "soak: $sessions sessions x $fps frames/s for $seconds s against 127.0.0.1:$port (warm-up $warmup s)"
 printf '%8s %10s %6s\n' "t_s" "rss_kB" "fds"

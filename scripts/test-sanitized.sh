@@ -18,6 +18,8 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 # so the soak's growth check means nothing here; it runs in the optimized build. The soak still
 # runs (sanitizers watch a server under sustained load), at a fifth of the load.
 export SOAK_RSS_LIMIT_PERCENT=1000
+# Sanitized answers take up to a few seconds at the tail: every frame must still be answered.
+export SOAK_DRAIN_SECONDS=30
 # ScaleTest offers three replicas behind nginx a fixed load sized for optimized builds; with three
 # sanitized replicas on two cores some robots lost frames in its failovers (no sanitizer report;
 # overload is the likely cause, not yet proven). Its code (drain, resume, session registry) runs

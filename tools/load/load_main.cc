@@ -41,7 +41,8 @@ struct Args {
   double seconds = 5;
   double budget_ms = 50;
   bool strict = false;
-  int flooders = 0;  // extra robots sending as fast as their stream takes frames
+  int flooders = 0;
+  double drain_seconds = 1;  // how long answers still due may take after the last frame  // extra robots sending as fast as their stream takes frames
 };
 
 struct EncodedFrame {
@@ -80,7 +81,7 @@ struct StepResult {
 
 // One robot: a writer paced at `fps` and a reader timing each answer.
 void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFrame>& frames, const std::string& robot,
-                int id, double fps, Clock::time_point end, StepResult& result, std::mutex& mu) {
+                int id, double fps, Clock::time_point end, double drain_seconds, StepResult& result, std::mutex& mu) {
   grpc::ClientContext context;
   auto stream = stub.Stream(&context);
   v1::StreamRequest start;
@@ -142,8 +143,9 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
     }
     ++sent;
   }
-  // Answers still due come within a second or count as not achieved.
-  const auto drain_until = Clock::now() + std::chrono::seconds(1);
+  // Answers still due come within the drain time or count as unanswered.
+  const auto drain_until =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(drain_seconds));
   while (Clock::now() < drain_until) {
     {
       std::lock_guard<std::mutex> lock(sent_mu);
@@ -179,7 +181,7 @@ StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& f
       args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
       auto stub = v1::ClassifierService::NewStub(
           grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
-      RunSession(*stub, frames, name, s, fps, end, into, mu);
+      RunSession(*stub, frames, name, s, fps, end, a.drain_seconds, into, mu);
     });
   };
   for (int s = 0; s < sessions; ++s) robot("load-" + std::to_string(s), s, a.fps, result);
@@ -216,11 +218,13 @@ int main(int argc, char** argv) {
       a.budget_ms = std::atof(v);
     } else if (f == "--flooders" && (v = next())) {
       a.flooders = std::max(0, std::atoi(v));
+    } else if (f == "--drain-seconds" && (v = next())) {
+      a.drain_seconds = std::max(0.0, std::atof(v));
     } else if (f == "--strict") {
       a.strict = true;
     } else {
       std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
-                   "                     [--budget-ms 50] [--flooders K] [--strict]\n"
+                   "                     [--budget-ms 50] [--flooders K] [--drain-seconds 1] [--strict]\n"
                    "N sessions at F frames/s each (simulated set A frames, voxel-encoded) per step; prints\n"
                    "achieved frames/s and p50/p99 server latency (arrival to result) and round trip, and\n"
                    "the knee: the largest step within the p99 budget that keeps up with the offered load.\n"
