@@ -423,32 +423,32 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   UninitializedVector<std::uint64_t> keys(n);
   UninitializedVector<std::uint64_t> payloads(payload_in_key ? 0 : n);
   auto make_keys = [&](auto morton_code) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const PointXYZRGB& p = cloud.points[i];
-    // Non-negative by construction (lo is the floor of the minimum), so truncation is floor.
-    const double c[3] = {p.x * inverse - lo[0], p.y * inverse - lo[1], p.z * inverse - lo[2]};
-    std::uint32_t cell[3];
-    std::uint64_t payload = 0;
-    for (std::size_t a = 0; a < 3; ++a) {
-      // In units of the offset step: the high bits are the voxel, the low bits the offset.
-      // Through a signed conversion: one instruction, where double to unsigned 64-bit takes a
-      // compare and two paths on x86. The value is below 2^25 (depth <= 21, offset bits <= 4).
-      const auto fine = static_cast<std::uint64_t>(static_cast<std::int32_t>(c[a] * steps));
-      cell[a] = static_cast<std::uint32_t>(fine >> offset_bits);
-      payload |= (fine & static_cast<std::uint64_t>(steps - 1)) << (a * static_cast<std::size_t>(offset_bits));
+    for (std::size_t i = 0; i < n; ++i) {
+      const PointXYZRGB& p = cloud.points[i];
+      // Non-negative by construction (lo is the floor of the minimum), so truncation is floor.
+      const double c[3] = {p.x * inverse - lo[0], p.y * inverse - lo[1], p.z * inverse - lo[2]};
+      std::uint32_t cell[3];
+      std::uint64_t payload = 0;
+      for (std::size_t a = 0; a < 3; ++a) {
+        // In units of the offset step: the high bits are the voxel, the low bits the offset.
+        // Through a signed conversion: one instruction, where double to unsigned 64-bit takes a
+        // compare and two paths on x86. The value is below 2^25 (depth <= 21, offset bits <= 4).
+        const auto fine = static_cast<std::uint64_t>(static_cast<std::int32_t>(c[a] * steps));
+        cell[a] = static_cast<std::uint32_t>(fine >> offset_bits);
+        payload |= (fine & static_cast<std::uint64_t>(steps - 1)) << (a * static_cast<std::size_t>(offset_bits));
+      }
+      const int at = 3 * offset_bits;
+      payload |= (std::uint64_t{p.r} >> colour_shift) << at;
+      payload |= (std::uint64_t{p.g} >> colour_shift) << (at + color_bits);
+      payload |= (std::uint64_t{p.b} >> colour_shift) << (at + 2 * color_bits);
+      const std::uint64_t code = morton_code(cell[0], cell[1], cell[2]) << low_bits;
+      if (payload_in_key) {
+        keys[i] = code | payload;
+      } else {
+        keys[i] = code | i;
+        payloads[i] = payload;
+      }
     }
-    const int at = 3 * offset_bits;
-    payload |= (std::uint64_t{p.r} >> colour_shift) << at;
-    payload |= (std::uint64_t{p.g} >> colour_shift) << (at + color_bits);
-    payload |= (std::uint64_t{p.b} >> colour_shift) << (at + 2 * color_bits);
-    const std::uint64_t code = morton_code(cell[0], cell[1], cell[2]) << low_bits;
-    if (payload_in_key) {
-      keys[i] = code | payload;
-    } else {
-      keys[i] = code | i;
-      payloads[i] = payload;
-    }
-  }
   };
   // A sensor's frame spans under 2^10 voxels a side at any useful voxel size: one table lookup per
   // coordinate instead of three.
