@@ -8,8 +8,11 @@
 #include <fuzzer/FuzzedDataProvider.h>
 #include <grpcpp/grpcpp.h>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -27,6 +30,9 @@ namespace v1 = pointcull::v1;
 
 struct Fixture {
   Fixture() {
+    // Fuzzed strings are often not UTF-8: protobuf logs each one (and the server refuses the
+    // message); the log would be most of the run's time.
+    google::protobuf::SetLogHandler([](google::protobuf::LogLevel, const char*, int, const std::string&) {});
     pointcull::service::ServerConfig c;
     c.listen_address = "127.0.0.1:0";
     c.metrics_listen.clear();
@@ -56,7 +62,13 @@ struct Fixture {
 };
 
 Fixture& F() {
-  static Fixture* fixture = new Fixture();  // lives until exit: the server outlives every input
+  static Fixture* fixture = [] {
+    auto* f = new Fixture();  // the server outlives every input...
+    // ...and stops before the runtime libraries' own teardown (OpenMP asserted that no thread of
+    // its pool was still running when the workers outlived main).
+    std::atexit([] { F().server.reset(); });
+    return f;
+  }();
   return *fixture;
 }
 
@@ -126,6 +138,10 @@ bool Expected(grpc::StatusCode code) {
 }
 
 }  // namespace
+
+// OpenSSL (session-id MACs) keeps lazily allocated global and per-thread state that it does not
+// free before LeakSanitizer's exit check, once the server's threads are gone; not ours to free.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libcrypto.so\n"; }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   FuzzedDataProvider in(data, size);
