@@ -63,23 +63,16 @@ inline constexpr int kSmallMortonDepth = morton_internal::kSmallMortonBits;
 /// Sorts 64-bit keys by their bits [low, low + bits), stably: an LSD radix sort in digits of up
 /// to 11 bits, or 15 for large arrays (fewer passes outweigh the bigger histogram there). On the
 /// 30-bit codes of a 33k-point filtered frame that is 2 linear passes where std::sort on
-/// (code, index) pairs took 2 ms. `scratch` is working space (reused across calls by the caller);
-/// on return it holds garbage.
-struct RadixScratch {
-  UninitializedVector<std::uint64_t> keys;
-  UninitializedVector<std::uint32_t> offsets;
-};
-
-inline void SortBitRange(UninitializedVector<std::uint64_t>& keys, int low, int bits, RadixScratch& work) {
+/// (code, index) pairs took 2 ms.
+inline void SortBitRange(UninitializedVector<std::uint64_t>& keys, int low, int bits) {
   const int max_digit_bits = keys.size() >= 8192 ? 15 : 11;
   const int passes = (bits + max_digit_bits - 1) / max_digit_bits;
   if (passes == 0) return;
   const int digit_bits = (bits + passes - 1) / passes;
   const std::size_t buckets = std::size_t{1} << digit_bits;
-  UninitializedVector<std::uint64_t>& scratch = work.keys;
-  scratch.resize(keys.size());
-  work.offsets.resize(buckets);
-  std::uint32_t* const offsets = work.offsets.data();
+  UninitializedVector<std::uint64_t> scratch(keys.size());
+  UninitializedVector<std::uint32_t> offset_table(buckets);
+  std::uint32_t* const offsets = offset_table.data();
   for (int pass = 0; pass < passes; ++pass) {
     const int shift = low + pass * digit_bits;
     std::fill_n(offsets, buckets, 0U);

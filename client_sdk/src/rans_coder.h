@@ -98,15 +98,12 @@ class RansModel {
 /// Collects (model index, symbol) pairs in coding order, then writes them as one rANS stream.
 class RansEncoder {
  public:
-  /// Room for `capacity` symbols; Add beyond it is a programming error.
+  /// Room for `capacity` symbols; adding beyond it is a programming error.
   explicit RansEncoder(std::size_t capacity) : pending_(capacity) {}
-  void Add(std::uint32_t model, std::uint32_t symbol) {
-    pending_[size_++] = static_cast<std::uint16_t>((model << 8) | symbol);
-  }
 
-  /// For hot loops: adds through a cursor that lives in the loop's frame (through the members,
-  /// every byte the loop stores elsewhere, which may alias them, forced a reload). Release()
-  /// records what was added; use the encoder again only after it.
+  /// Adds (model, symbol) pairs through a cursor that lives in the caller's frame (through the
+  /// members, every byte a hot loop stores elsewhere, which may alias them, forced a reload).
+  /// Release() records what was added; use the encoder again only after it.
   class Appender {
    public:
     explicit Appender(RansEncoder& e) : e_(e), at_(e.pending_.data() + e.size_) {}

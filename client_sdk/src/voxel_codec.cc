@@ -117,7 +117,6 @@ ColourSymbols ColourResidual(const std::array<std::uint32_t, 3>& rgb,
                        (rgb[2] - previous[2] - green) & mask, green == 0 ? 0U : 1U};
 }
 
-
 // The decoder's octree: nodes breadth first, each held as its three coordinates packed 21 bits
 // apart (a child doubles them and adds its octant's bits), so no Morton decoding is needed per
 // voxel. Every node has a child and every voxel a point, so no level can hold more nodes than the
@@ -290,14 +289,14 @@ struct PointLayout {
   }
 }
 
-
 // The per-point pass of the encoder, in Morton order: colour residual symbols into `rans`, each
-// point's offset bits into `offset_bytes` (LSB first). `payloads` is empty when the payload is the
+// point's offset bits into `words` (LSB first: on a little-endian host the words' first
+// OffsetBytes() bytes are the body's offset section). `payloads` is empty when the payload is the
 // key's low bits, else the key's low bits index it. Out of line and with its outputs written
 // through locals (see RansEncoder::Appender): byte stores alias everything.
 [[gnu::noinline]] void CodePoints(const UninitializedVector<std::uint64_t>& keys, const UninitializedVector<std::uint64_t>& payloads,
                                   int low_bits, int offset_bits, int color_bits, RansEncoder& rans,
-                                  UninitializedVector<std::uint64_t>& words, std::vector<std::uint8_t>& offset_bytes) {
+                                  UninitializedVector<std::uint64_t>& words) {
   static_assert(std::endian::native == std::endian::little, "offset words are stored as bytes");
   const std::uint64_t low_mask = (std::uint64_t{1} << low_bits) - 1;
   const std::uint32_t colour_mask = (1U << color_bits) - 1U;
@@ -341,12 +340,7 @@ struct PointLayout {
   }
   symbols.Release();
   *word = acc;
-  const std::size_t bytes = OffsetBytes(keys.size(), offset_bits);
-  offset_bytes.resize(bytes);
-  std::memcpy(offset_bytes.data(), words.data(), bytes);
 }
-
-
 
 }  // namespace
 
@@ -457,8 +451,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   } else {
     make_keys([](std::uint32_t x, std::uint32_t y, std::uint32_t z) { return MortonCode(x, y, z); });
   }
-  RadixScratch sort_work;
-  SortBitRange(keys, low_bits, 3 * depth, sort_work);
+  SortBitRange(keys, low_bits, 3 * depth);
   std::vector<std::uint64_t> voxels;
   std::vector<std::uint32_t> per_voxel;
   voxels.reserve(n);
@@ -503,14 +496,16 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
 
   Models models(color_bits);
   RansEncoder rans(node_count + 3 * n);
-  auto code = [&](std::uint32_t model, std::uint32_t symbol) { rans.Add(model, symbol); };
-  for (int level = depth - 1; level >= 0; --level) {
-    const std::uint32_t model = Models::MaskModel(level);
-    for (const std::uint8_t m : masks[static_cast<std::size_t>(level)]) code(model, m);
+  {
+    RansEncoder::Appender symbols(rans);
+    for (int level = depth - 1; level >= 0; --level) {
+      const std::uint32_t model = Models::MaskModel(level);
+      for (const std::uint8_t m : masks[static_cast<std::size_t>(level)]) symbols.Add(model, m);
+    }
+    symbols.Release();
   }
-  std::vector<std::uint8_t> offset_bytes;
   UninitializedVector<std::uint64_t> offset_words;
-  CodePoints(keys, payloads, low_bits, offset_bits, color_bits, rans, offset_words, offset_bytes);
+  CodePoints(keys, payloads, low_bits, offset_bits, color_bits, rans, offset_words);
 
   rans.CountInto(models.all);
   for (RansModel& m : models.all) {
@@ -535,7 +530,8 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   rans.Finish(models.all, out);
   const auto stream_bytes = static_cast<std::uint32_t>(out.size() - length_at - 4);
   for (std::size_t i = 0; i < 4; ++i) out[length_at + i] = static_cast<std::uint8_t>(stream_bytes >> (8 * i));
-  out.insert(out.end(), offset_bytes.begin(), offset_bytes.end());
+  const auto* offset_bytes = reinterpret_cast<const std::uint8_t*>(offset_words.data());
+  out.insert(out.end(), offset_bytes, offset_bytes + OffsetBytes(n, offset_bits));
   return Status();
 }
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -75,6 +76,9 @@ struct GrpcServer::Impl {
     for (const std::string& l : classifier->labels()) context.model.add_labels(l);
     context.policy = ThresholdPolicyConfig{config.threshold_delta, config.threshold_initial,
                                            config.threshold_max};
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", config.max_frames_per_second);
+    context.rate_limited_message = std::string("over this session's limit of ") + limit + " frames/s: not processed";
     context.processor = &processor;
     context.pool = &pool;
     context.sessions = &sessions;
@@ -104,16 +108,43 @@ GrpcServer::~GrpcServer() {
 
 namespace {
 
-absl::StatusOr<std::string> ReadPem(const std::string& path, const char* what) {
+absl::StatusOr<std::string> ReadWholeFile(const std::string& path, const char* what) {
   std::ifstream in(path);
   if (!in) return absl::FailedPreconditionError(std::string("cannot read ") + what + " " + path);
   std::stringstream s;
   s << in.rdbuf();
-  if (s.str().find("-----BEGIN") == std::string::npos) {
-    return absl::FailedPreconditionError(std::string(what) + " " + path + " is not PEM");
-  }
   return s.str();
 }
+
+absl::StatusOr<std::string> ReadPem(const std::string& path, const char* what) {
+  auto text = ReadWholeFile(path, what);
+  if (text.ok() && text->find("-----BEGIN") == std::string::npos) {
+    return absl::FailedPreconditionError(std::string(what) + " " + path + " is not PEM");
+  }
+  return text;
+}
+
+// Robot tokens from --auth-tokens (a file) and --auth-tokens-inline (';'-separated lines).
+absl::StatusOr<RobotAuthenticator> LoadAuthenticator(const ServerConfig& config) {
+  std::string tokens;
+  if (!config.auth_tokens_file.empty()) {
+    auto file = ReadWholeFile(config.auth_tokens_file, "the token file");
+    if (!file.ok()) return file.status();
+    tokens = *file;
+  }
+  std::string inline_tokens = config.auth_tokens_inline;
+  std::replace(inline_tokens.begin(), inline_tokens.end(), ';', '\n');
+  tokens += "\n" + inline_tokens;
+  auto auth = RobotAuthenticator::Create(tokens, config.session_key);
+  if (!auth.ok()) return absl::InvalidArgumentError(auth.status().message());
+  if ((!config.auth_tokens_file.empty() || !config.auth_tokens_inline.empty()) && !auth->tokens_enabled()) {
+    return absl::InvalidArgumentError("--auth-tokens / --auth-tokens-inline list no robot");
+  }
+  return std::move(auth).value();
+}
+
+// A duration flag as a gRPC millisecond channel argument (an int).
+int ChannelMillis(double seconds) { return static_cast<int>(std::clamp(seconds * 1000.0, 1.0, 2e9)); }
 
 // Plaintext, TLS, or mutual TLS (robots' certificates required and verified against the CA).
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const ServerConfig& config) {
@@ -153,22 +184,8 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
                                                                     : config.model_path) +
                                          ": " + model.status().message());
   }
-  std::string tokens;
-  if (!config.auth_tokens_file.empty()) {
-    std::ifstream in(config.auth_tokens_file);
-    if (!in) return absl::FailedPreconditionError("cannot read the token file " + config.auth_tokens_file);
-    std::stringstream text;
-    text << in.rdbuf();
-    tokens = text.str();
-  }
-  std::string inline_tokens = config.auth_tokens_inline;
-  std::replace(inline_tokens.begin(), inline_tokens.end(), ';', '\n');
-  tokens += "\n" + inline_tokens;
-  auto auth = RobotAuthenticator::Create(tokens, config.session_key);
-  if (!auth.ok()) return absl::InvalidArgumentError(auth.status().message());
-  if ((!config.auth_tokens_file.empty() || !config.auth_tokens_inline.empty()) && !auth->tokens_enabled()) {
-    return absl::InvalidArgumentError("--auth-tokens / --auth-tokens-inline list no robot");
-  }
+  auto auth = LoadAuthenticator(config);
+  if (!auth.ok()) return auth.status();
   auto impl = std::make_unique<Impl>(config, std::move(model).value());
   impl->auth = std::move(auth).value();
   impl->context.auth = &impl->auth;
@@ -194,17 +211,14 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
   // And the server pings too: a half-open connection (the robot gone without a FIN) is found and
   // closed, which ends its stream and releases the session.
   if (config.keepalive_time_seconds > 0) {
-    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS,
-                               static_cast<int>(std::clamp(config.keepalive_time_seconds * 1000.0, 1.0, 2e9)));
-    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
-                               static_cast<int>(std::clamp(config.keepalive_timeout_seconds * 1000.0, 1.0, 2e9)));
+    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, ChannelMillis(config.keepalive_time_seconds));
+    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, ChannelMillis(config.keepalive_timeout_seconds));
   }
   builder.SetMaxSendMessageSize(16 << 20);
   if (config.max_connection_age_seconds > 0) {
-    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
-                               static_cast<int>(std::min(config.max_connection_age_seconds * 1000.0, 2e9)));
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, ChannelMillis(config.max_connection_age_seconds));
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
-                               static_cast<int>(std::min(config.max_connection_age_grace_seconds * 1000.0, 2e9)));
+                               ChannelMillis(config.max_connection_age_grace_seconds));
   }
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <random>
 
 #include "pointcull/version.h"
 
@@ -27,26 +26,11 @@ bool IsValidSessionId(const std::string& id) {
 
 }  // namespace
 
-
-std::string NewSessionId() {
-  thread_local std::mt19937_64 rng = [] {
-    std::random_device rd;
-    std::seed_seq seq{rd(), rd(), rd(), rd(), rd(), rd(), rd(), rd()};
-    return std::mt19937_64(seq);
-  }();
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string id(kSessionIdLength, '0');
-  for (std::size_t i = 0; i < kSessionIdLength; i += 16) {
-    std::uint64_t bits = rng();
-    for (std::size_t j = 0; j < 16; ++j, bits >>= 4) id[i + j] = kHex[bits & 0xFU];
-  }
-  return id;
-}
-
 absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
                                                    const ServerConfig& config,
                                                    const std::string& replica_id,
-                                                   const v1::ModelInfo& model) {
+                                                   const v1::ModelInfo& model,
+                                                   const RobotAuthenticator& ids) {
   if (!IsValidRobotId(start.robot_id())) {
     return absl::InvalidArgumentError(
         "SessionStart.robot_id must be 1-128 printable characters without spaces");
@@ -71,9 +55,15 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
     return absl::InvalidArgumentError("no codec in common: this server decodes " + names);
   }
 
+  // The same answer for an id of another robot and an id never issued: nothing to learn.
+  if (resume && !ids.SessionBelongsTo(start.session_id(), start.robot_id())) {
+    return absl::PermissionDeniedError("session " + start.session_id() + " was not issued to robot '" +
+                                       start.robot_id() + "'");
+  }
+
   AcceptedSession out;
   v1::SessionAccepted& a = out.accepted;
-  a.set_session_id(resume ? start.session_id() : NewSessionId());
+  a.set_session_id(resume ? start.session_id() : ids.IssueSessionId(start.robot_id()));
   a.set_resumed(resume);
   // A resumed session continues from the robot's echoed threshold: that is the state any
   // replica needs to take the session over. A new session starts from the deployment's value.

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pointcull/v1/classifier.pb.h"
+#include "service/grpc/robot_auth.h"
 #include "service/server_config.h"
 
 namespace pointcull::service {
@@ -23,21 +24,19 @@ struct AcceptedSession {
   double robot_threshold = 0.0;
 };
 
-/// Validates a SessionStart and builds the answer: a fresh session id, or the resumed one with the
-/// robot's echoed threshold clamped to the policy. Codes: INVALID_ARGUMENT for a missing or
-/// malformed robot id, session id or threshold, or no codec in common.
+/// Validates a SessionStart and builds the answer: a session id `ids` issues to the robot, or the
+/// resumed one with the robot's echoed threshold clamped to the policy. Codes: INVALID_ARGUMENT
+/// for a missing or malformed robot id, session id or threshold, or no codec in common;
+/// PERMISSION_DENIED for resuming a session `ids` did not issue to this robot.
 absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
                                                    const ServerConfig& config,
                                                    const std::string& replica_id,
-                                                   const v1::ModelInfo& model);
+                                                   const v1::ModelInfo& model,
+                                                   const RobotAuthenticator& ids);
 
 /// Checks a frame message against the stream's state before it is queued: INVALID_ARGUMENT for an
 /// unspecified or unknown codec or a sequence that does not increase.
 absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence);
-
-
-/// 32 lower-case hex characters from a CSPRNG-seeded generator.
-std::string NewSessionId();
 
 }  // namespace pointcull::service
 

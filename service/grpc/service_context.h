@@ -30,7 +30,10 @@ struct ServiceContext {
   WorkerPool* pool = nullptr;
   /// Every open stream, for draining.
   SessionRegistry* sessions = nullptr;
-  /// Tokens and session ownership; null in unit tests that build a context by hand (no checks).
+  /// The per-frame error of a frame over the session's rate (made once: a flooding robot gets it
+  /// thousands of times a second).
+  std::string rate_limited_message;
+  /// Robot tokens and session ids (always set: without tokens it still binds ids to robots).
   const RobotAuthenticator* auth = nullptr;
 };
 

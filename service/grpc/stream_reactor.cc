@@ -1,7 +1,6 @@
 #include "service/grpc/stream_reactor.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <exception>
 #include <string>
 #include <thread>
@@ -30,21 +29,10 @@ StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::str
   if (context_.sessions != nullptr) context_.sessions->Add(this);
 }
 
-absl::StatusOr<AcceptedSession> StreamReactor::Authorize(const v1::SessionStart& start, AcceptedSession session) const {
-  const RobotAuthenticator& auth = *context_.auth;
+absl::Status StreamReactor::Authenticate(const v1::SessionStart& start) const {
   std::optional<std::string> robot;
-  if (absl::Status s = auth.Authenticate(authorization_, robot); !s.ok()) return s;
-  if (absl::Status s = auth.CheckRobot(robot, start.robot_id()); !s.ok()) return s;
-  if (session.accepted.resumed()) {
-    // The same answer for an id of another robot and an id never issued: nothing to learn.
-    if (!auth.SessionBelongsTo(start.session_id(), start.robot_id())) {
-      return absl::PermissionDeniedError("session " + start.session_id() + " was not issued to robot '" +
-                                         start.robot_id() + "'");
-    }
-  } else {
-    session.accepted.set_session_id(auth.IssueSessionId(start.robot_id()));
-  }
-  return session;
+  if (absl::Status s = context_.auth->Authenticate(authorization_, robot); !s.ok()) return s;
+  return context_.auth->CheckRobot(robot, start.robot_id());
 }
 
 void StreamReactor::BeginDrain() {
@@ -71,11 +59,7 @@ void StreamReactor::BeginDrain() {
         run = ClaimOpsLocked(actions);
       }
     }
-    if (delete_now) {
-      delete this;
-      return;
-    }
-    if (run) RunOps();
+    Conclude(delete_now, run);
   });
 }
 
@@ -105,14 +89,18 @@ void StreamReactor::HandleRequestLocked() {
         FailLocked(absl::FailedPreconditionError("SessionStart sent twice on one stream"));
         return;
       }
+      // The token first: a stream that is not who it claims learns nothing about its request.
       absl::StatusOr<AcceptedSession> session;
-      try {
-        session = AcceptSessionStart(request->start(), context_.config, context_.replica_id,
-                                     context_.model);
-      } catch (const std::exception& e) {
-        session = absl::InternalError(std::string("session start failed: ") + e.what());
+      if (absl::Status token = Authenticate(request->start()); !token.ok()) {
+        session = token;
+      } else {
+        try {
+          session = AcceptSessionStart(request->start(), context_.config, context_.replica_id,
+                                       context_.model, *context_.auth);
+        } catch (const std::exception& e) {
+          session = absl::InternalError(std::string("session start failed: ") + e.what());
+        }
       }
-      if (session.ok() && context_.auth != nullptr) session = Authorize(request->start(), *std::move(session));
       if (!session.ok()) {
         FailLocked(session.status());
         return;
@@ -231,10 +219,7 @@ void StreamReactor::SubmitNextLocked() {
     FrameOutcome outcome;
     if (frame->rate_limited) {
       outcome.sequence = f.sequence();
-      char limit[32];
-      std::snprintf(limit, sizeof limit, "%g", context_.config.max_frames_per_second);
-      outcome.error = Status(ErrorCode::kRateLimited,
-                             std::string("over this session's limit of ") + limit + " frames/s: not processed");
+      outcome.error = Status(ErrorCode::kRateLimited, context_.rate_limited_message);
       OnProcessed(std::move(outcome), frame->arrived, started);
       return;
     }
@@ -316,11 +301,15 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
       run = ClaimOpsLocked(actions);
     }
   }
+  Conclude(delete_now, run);
+}
+
+void StreamReactor::Conclude(bool delete_now, bool run_ops) {
   if (delete_now) {
     delete this;
     return;
   }
-  if (run) RunOps();
+  if (run_ops) RunOps();
 }
 
 void StreamReactor::EnqueueLocked(v1::StreamResponse response) {

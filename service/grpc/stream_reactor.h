@@ -46,8 +46,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   void OnDone() override;
 
  private:
-  // Token, robot and session ownership checks of a SessionStart; issues a new session's id.
-  absl::StatusOr<AcceptedSession> Authorize(const v1::SessionStart& start, AcceptedSession session) const;
+  // The stream's token against the SessionStart's robot (session ownership is a protocol rule).
+  absl::Status Authenticate(const v1::SessionStart& start) const;
   struct PendingFrame {
     std::unique_ptr<v1::StreamRequest> request;
     std::chrono::steady_clock::time_point arrived;
@@ -76,6 +76,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool HeldFramesBelowLimitLocked() const;
   // Abandons frames not yet processed (the stream is ending), keeping the in-flight gauge right.
   void ClearPendingLocked();
+  // After a reaction, outside the lock: delete `this` when it was found deletable, else start the
+  // operations it claimed.
+  void Conclude(bool delete_now, bool run_ops);
   // gRPC is done with the stream and no pool task (a frame, a drain kick) still holds `this`.
   bool DeletableLocked() const { return done_ && !processing_ && !drain_kick_pending_; }
 

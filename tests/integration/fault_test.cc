@@ -88,21 +88,6 @@ void ExpectUntouched(Bystander& b, int frames) {
   EXPECT_LT(b.slowest_ms(), 1000.0) << "no bystander frame waited on the fault";
 }
 
-// The robot can open a session again: the server released the faulty one (max 1 per robot).
-bool RobotCanStartAgain(v1::ClassifierService::Stub& stub, const std::string& robot, std::chrono::seconds within) {
-  const auto until = Clock::now() + within;
-  while (Clock::now() < until) {
-    TestStream s(stub);
-    if (s.Start(robot)) {
-      s.Finish();
-      return true;
-    }
-    s.Finish();
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return false;
-}
-
 // A robot whose connection runs through `proxy` (no keepalive pings of its own), session started.
 struct ProxiedRobot {
   ProxiedRobot(const TcpProxy& proxy, const std::string& robot_id)
@@ -162,7 +147,7 @@ TEST(FaultTest, ARobotThatStopsReadingIsThrottledAndHurtsNoOne) {
   EXPECT_LT(trickle, 100) << after_bystander << " frames written, then " << trickle << " in a second";
   context.TryCancel();
   writer.join();
-  EXPECT_TRUE(RobotCanStartAgain(*stub, "staller", std::chrono::seconds(5)));
+  EXPECT_TRUE(AdmittedWithin(*stub, "staller", std::chrono::seconds(5)));
 }
 
 TEST(FaultTest, AConnectionResetInTheMiddleOfAFrameEndsOnlyThatSession) {
@@ -184,7 +169,7 @@ TEST(FaultTest, AConnectionResetInTheMiddleOfAFrameEndsOnlyThatSession) {
   robot.stream->Write(request);
   EXPECT_FALSE(robot.stream->Finish().ok());
   ExpectUntouched(bystander, 40);
-  EXPECT_TRUE(RobotCanStartAgain(*stub, "cut-robot", std::chrono::seconds(5)));
+  EXPECT_TRUE(AdmittedWithin(*stub, "cut-robot", std::chrono::seconds(5)));
 }
 
 TEST(FaultTest, AHalfOpenConnectionIsFoundByKeepaliveAndItsSessionReleased) {
@@ -204,7 +189,7 @@ TEST(FaultTest, AHalfOpenConnectionIsFoundByKeepaliveAndItsSessionReleased) {
   Bystander bystander(server.address(), 60);
   // ...until keepalive (1 s without traffic, 1 s for the ping's answer) drops the connection.
   const auto cut_at = Clock::now();
-  EXPECT_TRUE(RobotCanStartAgain(*stub, "vanished", std::chrono::seconds(10)));
+  EXPECT_TRUE(AdmittedWithin(*stub, "vanished", std::chrono::seconds(10)));
   const double freed_after_s = std::chrono::duration<double>(Clock::now() - cut_at).count();
   EXPECT_LT(freed_after_s, 8.0);
   ExpectUntouched(bystander, 60);

@@ -16,7 +16,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "pointcull/codec.h"
@@ -33,13 +32,6 @@ using google::protobuf::Struct;
 using google::protobuf::Value;
 
 constexpr const char* kPrometheus = "/usr/bin/prometheus";
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // One instant query; the parsed "data" object, or nullopt with the reason in `error`.
 std::optional<Struct> Query(int port, const std::string& promql, std::string& error, double at = 0) {

@@ -26,8 +26,6 @@ class ServerProcess : public ChildProcess {
   explicit ServerProcess(std::vector<std::string> args) : ChildProcess(POINTCULL_SERVER_BINARY, std::move(args)) {}
 };
 
-int WaitForPort(const std::string& port_file) { return WaitForPortFile(port_file); }
-
 int HealthStatus(const std::string& address, const std::string& service) {
   return static_cast<int>(health::CheckHealth(address, service));
 }
@@ -54,7 +52,7 @@ TEST(ServerProcessTest, ServesHealthAndStreamsThenStopsGracefullyOnSigterm) {
   const std::string port_file = TempPath("pointcull-port");
   ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file,
                    "--shutdown-grace=2"});
-  const int port = WaitForPort(port_file);
+  const int port = WaitForPortFile(port_file);
   ASSERT_GT(port, 0) << "server did not write its port";
   const std::string address = "127.0.0.1:" + std::to_string(port);
   EXPECT_EQ(HealthStatus(address, ""), 1);
@@ -76,7 +74,7 @@ TEST(ServerProcessTest, ServesHealthAndStreamsThenStopsGracefullyOnSigterm) {
 TEST(ServerProcessTest, HealthProbeToolAgreesWithTheServer) {
   const std::string port_file = TempPath("pointcull-port");
   ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file});
-  const int port = WaitForPort(port_file);
+  const int port = WaitForPortFile(port_file);
   ASSERT_GT(port, 0);
   const std::string probe = std::string(POINTCULL_HEALTH_BINARY) + " --target 127.0.0.1:" +
                             std::to_string(port) + " >/dev/null";
@@ -91,7 +89,7 @@ TEST(ServerProcessTest, SigtermWithAnOpenStreamEndsWithinTheGrace) {
   const std::string port_file = TempPath("pointcull-port");
   ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=", "--port-file=" + port_file,
                    "--shutdown-grace=1"});
-  const int port = WaitForPort(port_file);
+  const int port = WaitForPortFile(port_file);
   ASSERT_GT(port, 0);
   auto stub = v1::ClassifierService::NewStub(grpc::CreateChannel(
       "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));

@@ -433,18 +433,7 @@ TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessi
   }
   // The refused streams did not take a place, and an ended session gives its place back.
   EXPECT_TRUE(a.Finish().ok());
-  bool admitted = false;
-  for (int i = 0; i < 100 && !admitted; ++i) {
-    TestStream c(*stub);
-    admitted = c.Start("robot-c");
-    if (admitted) {
-      EXPECT_TRUE(c.Finish().ok());
-    } else {
-      c.Finish();
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
-  EXPECT_TRUE(admitted);
+  EXPECT_TRUE(AdmittedWithin(*stub, "robot-c", std::chrono::seconds(2)));
   EXPECT_TRUE(b.Finish().ok());
 }
 

@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "pointcull/session.h"
@@ -18,13 +17,6 @@
 
 namespace pointcull::testing {
 namespace {
-
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class TlsTest : public ::testing::Test {
  protected:
@@ -52,7 +44,7 @@ class TlsTest : public ::testing::Test {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
-  static std::string Pem(const std::string& name) { return Read(dir_ + "/" + name); }
+  static std::string Pem(const std::string& name) { return ReadFile(dir_ + "/" + name); }
 
   static service::ServerConfig Config(bool mutual) {
     service::ServerConfig c = TestServer::DefaultConfig();

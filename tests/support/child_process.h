@@ -33,6 +33,8 @@ class ChildProcess {
   int status_ = 0;
 };
 
+/// The whole content of a file ("" when it cannot be read): logs, configs, PEM files.
+std::string ReadFile(const std::string& path);
 /// A unique path in the temp directory (not created).
 std::string TempPath(const std::string& name);
 /// Waits until `path` holds a positive integer (a port file); 0 after `timeout`.

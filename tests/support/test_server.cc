@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace pointcull::testing {
 
@@ -123,6 +124,17 @@ bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
     p->set_d((*support_plane)[3]);
   }
   return stream_->Write(request);
+}
+
+bool AdmittedWithin(v1::ClassifierService::Stub& stub, const std::string& robot, std::chrono::milliseconds within) {
+  const auto until = std::chrono::steady_clock::now() + within;
+  do {
+    TestStream s(stub);
+    if (s.Start(robot)) return s.Finish().ok();
+    s.Finish();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  } while (std::chrono::steady_clock::now() < until);
+  return false;
 }
 
 }  // namespace pointcull::testing

@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,6 +64,10 @@ class TestStream {
   std::unique_ptr<grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>> stream_;
   bool finished_ = false;
 };
+
+/// Opens sessions for `robot` until one is admitted (and ends it) or `within` passes: true when one
+/// was admitted and its stream then ended OK. For waiting until a limit frees a robot's place.
+bool AdmittedWithin(v1::ClassifierService::Stub& stub, const std::string& robot, std::chrono::milliseconds within);
 
 }  // namespace pointcull::testing
 

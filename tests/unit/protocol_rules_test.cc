@@ -15,6 +15,12 @@ v1::ModelInfo Model(const std::string& id) {
   return m;
 }
 
+// Session ids with the built-in key, as a replica without robot tokens issues them.
+const RobotAuthenticator& Ids() {
+  static const RobotAuthenticator ids = *RobotAuthenticator::Create("", "");
+  return ids;
+}
+
 v1::SessionStart ValidStart() {
   v1::SessionStart s;
   s.set_robot_id("robot-7");
@@ -24,7 +30,7 @@ v1::SessionStart ValidStart() {
 
 TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
   ServerConfig config;
-  auto a = AcceptSessionStart(ValidStart(), config, "replica-a", Model("model-x"));
+  auto a = AcceptSessionStart(ValidStart(), config, "replica-a", Model("model-x"), Ids());
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_EQ(a->accepted.session_id().size(), 32U);
   EXPECT_FALSE(a->accepted.resumed());
@@ -40,9 +46,9 @@ TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
 TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
   ServerConfig config;
   v1::SessionStart s = ValidStart();
-  s.set_session_id("0123456789abcdef0123456789abcdef");
+  s.set_session_id(Ids().IssueSessionId(s.robot_id()));
   s.set_entropy_threshold(0.07);
-  auto a = AcceptSessionStart(s, config, "r", Model("m"));
+  auto a = AcceptSessionStart(s, config, "r", Model("m"), Ids());
   ASSERT_TRUE(a.ok());
   EXPECT_TRUE(a->accepted.resumed());
   EXPECT_EQ(a->accepted.session_id(), s.session_id());
@@ -50,15 +56,25 @@ TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {
   EXPECT_FALSE(a->threshold_changed);
 
   s.set_entropy_threshold(5.0);
-  auto clamped = AcceptSessionStart(s, config, "r", Model("m"));
+  auto clamped = AcceptSessionStart(s, config, "r", Model("m"), Ids());
   ASSERT_TRUE(clamped.ok());
   EXPECT_DOUBLE_EQ(clamped->accepted.entropy_threshold(), config.threshold_max);
+
+  // Another robot's session, or a well-formed id never issued, is not resumed.
+  v1::SessionStart other = s;
+  other.set_robot_id("robot-8");
+  auto stolen = AcceptSessionStart(other, config, "r", Model("m"), Ids());
+  ASSERT_FALSE(stolen.ok());
+  EXPECT_EQ(stolen.status().code(), absl::StatusCode::kPermissionDenied);
+  s.set_session_id("0123456789abcdef0123456789abcdef");
+  EXPECT_EQ(AcceptSessionStart(s, config, "r", Model("m"), Ids()).status().code(),
+            absl::StatusCode::kPermissionDenied);
 }
 
 TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
   ServerConfig config;
   auto expect_invalid = [&](v1::SessionStart s, const char* why) {
-    auto a = AcceptSessionStart(s, config, "r", Model("m"));
+    auto a = AcceptSessionStart(s, config, "r", Model("m"), Ids());
     ASSERT_FALSE(a.ok()) << why;
     EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument) << why;
   };
@@ -81,11 +97,11 @@ TEST(ProtocolRulesTest, MalformedStartsAreInvalidArgument) {
   s.add_supported_codecs(v1::CODEC_PCL_OCTREE);
   ServerConfig no_octree;
   no_octree.codecs = {Codec::kVoxel, Codec::kDraco};
-  auto refused = AcceptSessionStart(s, no_octree, "r", Model("m"));
+  auto refused = AcceptSessionStart(s, no_octree, "r", Model("m"), Ids());
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(refused.status().message().find("voxel, draco"), std::string::npos);
-  EXPECT_TRUE(AcceptSessionStart(s, config, "r", Model("m")).ok()) << "the default server decodes it";
+  EXPECT_TRUE(AcceptSessionStart(s, config, "r", Model("m"), Ids()).ok()) << "the default server decodes it";
 }
 
 TEST(ProtocolRulesTest, FrameRules) {
@@ -103,7 +119,7 @@ TEST(ProtocolRulesTest, FrameRules) {
 TEST(ProtocolRulesTest, SessionIdsAreHexAndDistinct) {
   std::set<std::string> ids;
   for (int i = 0; i < 1000; ++i) {
-    std::string id = NewSessionId();
+    std::string id = Ids().IssueSessionId("robot-7");
     ASSERT_EQ(id.find_first_not_of("0123456789abcdef"), std::string::npos);
     ids.insert(id);
   }

@@ -27,6 +27,18 @@ inline double Percentile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
 
+/// "a,b,,c" -> {"a", "b", "c"}: a comma-separated flag value.
+inline std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> parts;
+  std::string::size_type at = 0;
+  while (at <= s.size()) {
+    const auto comma = std::min(s.find(',', at), s.size());
+    if (comma > at) parts.push_back(s.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return parts;
+}
+
 inline double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }

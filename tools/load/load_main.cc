@@ -18,7 +18,6 @@
 #include <iostream>
 #include <map>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -193,8 +192,7 @@ StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& f
 
 std::vector<int> ParseList(const std::string& s) {
   std::vector<int> out;
-  std::stringstream in(s);
-  for (std::string p; std::getline(in, p, ',');) out.push_back(std::atoi(p.c_str()));
+  for (const std::string& p : pointcull::bench::SplitList(s)) out.push_back(std::atoi(p.c_str()));
   return out;
 }
 

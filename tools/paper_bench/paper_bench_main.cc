@@ -10,12 +10,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pointcull/pcd_io.h"
 #include "service/grpc/grpc_server.h"
+#include "tools/bench/bench_support.h"
 #include "tools/paper_bench/policy_run.h"
 #include "tools/paper_bench/table_report.h"
 #include "tools/sim/simulation.h"
@@ -52,15 +52,6 @@ void Usage() {
                "Deterministic for a seed: each frame is answered before the next is captured.\n";
 }
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> parts;
-  std::stringstream in(s);
-  for (std::string p; std::getline(in, p, ',');) {
-    if (!p.empty()) parts.push_back(p);
-  }
-  return parts;
-}
-
 bool Parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
@@ -70,7 +61,7 @@ bool Parse(int argc, char** argv, Args& a) {
       Usage();
       std::exit(0);
     } else if (f == "--sets" && (v = next())) {
-      a.sets = Split(v);
+      a.sets = bench::SplitList(v);
     } else if (f == "--seeds" && (v = next())) {
       a.seeds = std::atoi(v);
     } else if (f == "--frames-per-lap" && (v = next())) {
