@@ -13,6 +13,7 @@ add_library(pointcull_client_sdk SHARED
   src/voxel_codec.cc
   src/pcl_octree_codec.cc
   src/contained_decode.cc
+  src/decoder_process.cc
   src/pcd_io.cc
   src/scene_entropy.cc
   src/plane_fit.cc

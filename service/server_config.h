@@ -47,11 +47,14 @@ struct ServerConfig {
   double max_frames_per_second = 60;
   std::uint32_t max_sessions_per_robot = 4;
   std::uint32_t max_expansion_ratio = 256;
-  /// Deadlines of the contained Draco and PCL octree decoders (a forked child each): a frame over
+  /// Deadlines of the contained Draco and PCL octree decoders (helper processes): a frame over
   /// them is answered FRAME_ERROR_CORRUPT_PAYLOAD. Raise them on slow hardware.
   std::uint32_t draco_timeout_ms = 250;
   std::uint32_t pcl_octree_timeout_ms = 2000;
-  /// Codecs this replica decodes. PCL octree frames are decoded in a contained child process.
+  /// Idle decoder helper processes kept for reuse (each serves one stream only); 0 forks one per
+  /// frame. Set it near the number of sessions sending Draco or PCL octree frames at once.
+  std::uint32_t decoder_helpers = 64;
+  /// Codecs this replica decodes. Draco and PCL octree frames decode in helper processes.
   std::vector<Codec> codecs = {Codec::kVoxel, Codec::kDraco, Codec::kRaw, Codec::kPclOctree};
   double shutdown_grace_seconds = 10.0;
   /// Connections older than this get a GOAWAY (their streams then have max_connection_age_grace

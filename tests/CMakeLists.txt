@@ -13,6 +13,7 @@ target_link_libraries(pointcull_test_support PUBLIC GTest::gtest pointcull::serv
 add_executable(pointcull_unit_tests
   unit/payload_header_test.cc
   unit/codec_test.cc
+  unit/decoder_helper_test.cc
   unit/server_config_test.cc
   unit/protocol_rules_test.cc
   unit/worker_pool_test.cc

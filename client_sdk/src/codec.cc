@@ -5,6 +5,7 @@
 #include <string>
 
 #include "codec_bodies.h"
+#include "contained_decode.h"
 #include "pointcull/payload_header.h"
 
 namespace pointcull {
@@ -78,7 +79,8 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
   return out;
 }
 
-Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits) {
+Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
+                                 std::uint64_t isolation_key) {
   Result<PayloadHeader> header = ParsePayloadHeader(payload, limits);
   if (!header.ok()) return header.status();
   const std::span<const std::uint8_t> body = payload.subspan(kPayloadHeaderBytes);
@@ -93,10 +95,10 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   try {
     switch (header->codec) {
       case Codec::kRaw: status = detail::DecodeRawBody(body, *header, cloud); break;
-      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, limits, cloud); break;
+      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, limits, isolation_key, cloud); break;
       case Codec::kVoxel: status = detail::DecodeVoxelBody(body, *header, cloud); break;
       case Codec::kPclOctree:
-        status = detail::DecodePclOctreeBody(body, *header, limits, cloud);
+        status = detail::DecodePclOctreeBody(body, *header, limits, isolation_key, cloud);
         break;
       default:
         status = Status(ErrorCode::kCodecMismatch,
@@ -117,5 +119,7 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   }
   return cloud;
 }
+
+void RetireDecoderHelpers(std::uint64_t isolation_key) { detail::RetireHelpers(isolation_key); }
 
 }  // namespace pointcull

@@ -21,8 +21,9 @@ Status DecodeRawBody(std::span<const std::uint8_t> body, const PayloadHeader& he
 
 Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);
+// Draco and PCL octree decode in helper processes reused only within `isolation_key`.
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       const DecodeLimits& limits, PointCloud& out);
+                       const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out);
 
 Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);
@@ -32,7 +33,7 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
 Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
                            std::vector<std::uint8_t>& out);
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                           const DecodeLimits& limits, PointCloud& out);
+                           const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out);
 
 }  // namespace pointcull::detail
 

@@ -127,8 +127,8 @@ Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t poin
   return Status();
 }
 
-// Draco itself, in the contained child.
-Status DecodeDracoStream(std::span<const std::uint8_t> body, const PayloadHeader& header, PointCloud& out) {
+// Draco itself, in a helper process.
+Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
   const int color_bits = body[0];
   const int shift = 8 - color_bits;
   draco::DecoderBuffer buffer;
@@ -141,10 +141,10 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, const PayloadHeader
   }
   std::unique_ptr<draco::PointCloud> pc = std::move(decoded).value();
   if (!pc) return Status(ErrorCode::kCorrupt, "draco decoded no point cloud");
-  if (pc->num_points() != header.point_count) {
+  if (pc->num_points() != point_count) {
     return Status(ErrorCode::kPointCountMismatch,
                   "draco stream holds " + std::to_string(pc->num_points()) +
-                      " points, header declares " + std::to_string(header.point_count));
+                      " points, header declares " + std::to_string(point_count));
   }
   const draco::PointAttribute* pos = pc->GetNamedAttribute(draco::GeometryAttribute::POSITION);
   const draco::PointAttribute* col = pc->GetNamedAttribute(draco::GeometryAttribute::COLOR);
@@ -187,7 +187,7 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, const PayloadHeader
 }  // namespace
 
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       const DecodeLimits& limits, PointCloud& out) {
+                       const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out) {
   if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
   const int color_bits = body[0];
   if (color_bits < 1 || color_bits > 8) {
@@ -196,8 +196,8 @@ Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& 
   }
   if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
   // Past the header checks Draco still trusts its stream (see contained_decode.h): it runs contained.
-  return DecodeContained("draco", header.point_count, ContainmentLimits{limits.draco_timeout_ms, limits.draco_memory_mb},
-                         [&](PointCloud& cloud) { return DecodeDracoStream(body, header, cloud); }, out);
+  const ContainmentLimits containment{limits.draco_timeout_ms, limits.draco_memory_mb, limits.idle_decoder_helpers};
+  return DecodeContained("draco", DecodeDracoStream, body, header.point_count, containment, isolation_key, out);
 }
 
 }  // namespace pointcull::detail

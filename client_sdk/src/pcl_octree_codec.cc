@@ -1,6 +1,6 @@
 // PCL octree compression behind the payload header. Encoding is PCL's own. Decoding is contained
-// (contained_decode.h): PCL's decoder loops forever at EOF (syncToHeader), resizes vectors to sizes
-// read from the stream and divides by frequencies read from the stream.
+// (contained_decode.h): PCL's decoder resizes vectors to sizes read from the stream and divides by
+// frequencies read from the stream.
 #include <pcl/compression/octree_pointcloud_compression.h>
 #include <pcl/point_types.h>
 
@@ -26,6 +26,23 @@ pcl::io::compression_Profiles_e ToPcl(PclOctreeProfile profile) {
   return pcl::io::MED_RES_ONLINE_COMPRESSION_WITH_COLOR;
 }
 
+// PCL itself, in a helper process. Its reads past the end of the stream would loop forever
+// (syncToHeader reads one byte at a time until it sees an identifier, and ignores EOF): the stream
+// throws at EOF instead, and the helper answers that as a corrupt frame.
+Status DecodePclOctreeStream(std::span<const std::uint8_t> body, std::uint32_t /*point_count*/, PointCloud& out) {
+  std::istringstream in(std::string(reinterpret_cast<const char*>(body.data()), body.size()));
+  in.exceptions(std::ios::eofbit | std::ios::failbit | std::ios::badbit);
+  pcl::io::OctreePointCloudCompression<pcl::PointXYZRGB> decoder;
+  PclCloud::Ptr decoded(new PclCloud);
+  try {
+    decoder.decodePointCloud(in, decoded);
+  } catch (const std::ios::failure&) {
+    return Status(ErrorCode::kTruncated, "PCL octree stream ends inside its frame");
+  }
+  out = FromPcl(*decoded);
+  return Status();
+}
+
 }  // namespace
 
 Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
@@ -44,24 +61,16 @@ Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options
 }
 
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                           const DecodeLimits& limits, PointCloud& out) {
+                           const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out) {
   static constexpr char kIdentifier[] = "<PCL-OCT-COMPRESSED>";
   if (body.size() < sizeof(kIdentifier) - 1 ||
       std::memcmp(body.data(), kIdentifier, sizeof(kIdentifier) - 1) != 0) {
     return Status(ErrorCode::kCorrupt, "PCL octree body does not start with its frame identifier");
   }
-  const ContainmentLimits containment{limits.pcl_octree_timeout_ms, limits.pcl_octree_memory_mb};
-  return DecodeContained(
-      "PCL octree", header.point_count, containment,
-      [body](PointCloud& cloud) {
-        std::istringstream in(std::string(reinterpret_cast<const char*>(body.data()), body.size()));
-        pcl::io::OctreePointCloudCompression<pcl::PointXYZRGB> decoder;
-        PclCloud::Ptr decoded(new PclCloud);
-        decoder.decodePointCloud(in, decoded);
-        cloud = FromPcl(*decoded);
-        return Status();
-      },
-      out);
+  const ContainmentLimits containment{limits.pcl_octree_timeout_ms, limits.pcl_octree_memory_mb,
+                                      limits.idle_decoder_helpers};
+  return DecodeContained("PCL octree", DecodePclOctreeStream, body, header.point_count, containment, isolation_key,
+                         out);
 }
 
 }  // namespace pointcull::detail

@@ -57,7 +57,7 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
   Result<PointCloud> cloud = out.error;
   if (out.error.ok()) {
     try {
-      cloud = DecodePayload(bytes, options_.limits);
+      cloud = DecodePayload(bytes, options_.limits, input.isolation_key);
       if (!cloud.ok()) out.error = cloud.status();
     } catch (const std::exception& e) {
       out.error = Status(ErrorCode::kInternal, std::string("decoder threw: ") + e.what());

@@ -29,6 +29,8 @@ struct FrameInput {
   /// What the robot's filter removed as the dominant plane; lets the pipeline join the pieces of
   /// hollow objects (rim_merge.h). Checked: finite, unit normal.
   SupportPlane support_plane;
+  /// Frames with different keys never share a decoder helper process (DecodePayload).
+  std::uint64_t isolation_key = 0;
 };
 
 /// Microseconds spent per stage.

@@ -52,6 +52,7 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   o.limits.max_expansion_ratio = config.max_expansion_ratio;
   o.limits.draco_timeout_ms = config.draco_timeout_ms;
   o.limits.pcl_octree_timeout_ms = config.pcl_octree_timeout_ms;
+  o.limits.idle_decoder_helpers = config.decoder_helpers;
   o.codecs = config.codecs;
   return o;
 }

@@ -1,6 +1,7 @@
 #include "service/grpc/stream_reactor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <string>
 #include <thread>
@@ -20,14 +21,26 @@ void SetVec3(v1::Vec3* v, const std::array<float, 3>& a) {
   v->set_z(a[2]);
 }
 
+// Unique per stream in this process; 0 is left to the SDK's callers that share one key.
+std::uint64_t NextDecoderIsolationKey() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 }  // namespace
 
 StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::string> authorization)
-    : context_(context), request_(std::make_unique<v1::StreamRequest>()), authorization_(std::move(authorization)) {
+    : context_(context),
+      decoder_isolation_key_(NextDecoderIsolationKey()),
+      request_(std::make_unique<v1::StreamRequest>()),
+      authorization_(std::move(authorization)) {
   reading_ = true;
   StartRead(request_.get());
   if (context_.sessions != nullptr) context_.sessions->Add(this);
 }
+
+// No frame of the stream is on the pool any more (DeletableLocked), so its helpers are idle.
+StreamReactor::~StreamReactor() { RetireDecoderHelpers(decoder_isolation_key_); }
 
 absl::Status StreamReactor::Authenticate(const v1::SessionStart& start) const {
   std::optional<std::string> robot;
@@ -212,6 +225,7 @@ void StreamReactor::SubmitNextLocked() {
     input.codec = static_cast<Codec>(f.codec());
     input.payload = f.payload();
     input.declared_points = f.point_count();
+    input.isolation_key = decoder_isolation_key_;
     if (f.has_support_plane()) {
       const v1::Plane& p = f.support_plane();
       input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};

@@ -35,6 +35,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
  public:
   /// `authorization`: the stream's "authorization" metadata values (its bearer token).
   StreamReactor(const ServiceContext& context, std::vector<std::string> authorization);
+  ~StreamReactor() override;
 
   /// The replica is stopping: read nothing more, answer the frames held, then end the stream with
   /// UNAVAILABLE so the robot reconnects to another replica (session_registry.h).
@@ -83,6 +84,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool DeletableLocked() const { return done_ && !processing_ && !drain_kick_pending_; }
 
   const ServiceContext& context_;
+  // Draco and PCL helpers decode this stream's frames and no other stream's (codec.h).
+  const std::uint64_t decoder_isolation_key_;
   std::mutex mu_;
   std::unique_ptr<v1::StreamRequest> request_;  // target of the read in flight
   bool reading_ = false;

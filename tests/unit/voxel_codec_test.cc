@@ -221,7 +221,7 @@ TEST(PclOctreeCodecTest, ACraftedStreamThatWouldHangOrCrashPclIsContained) {
   ASSERT_TRUE(good.ok());
   DecodeLimits limits;
   limits.pcl_octree_timeout_ms = 500;
-  // Cut after the frame identifier: PCL's reader spins at EOF forever.
+  // Cut after the frame identifier: PCL's own reader would spin at EOF forever; ours throws there.
   std::vector<std::uint8_t> cut(good->begin(), good->begin() + kPayloadHeaderBytes + 400);
   auto header = ParsePayloadHeader(*good, DecodeLimits{});
   ASSERT_TRUE(header.ok());
@@ -229,7 +229,8 @@ TEST(PclOctreeCodecTest, ACraftedStreamThatWouldHangOrCrashPclIsContained) {
   const auto start = std::chrono::steady_clock::now();
   auto decoded = DecodePayload(cut, limits);
   EXPECT_FALSE(decoded.ok());
-  EXPECT_EQ(decoded.status().code(), ErrorCode::kCorrupt) << decoded.status().ToString();
+  EXPECT_EQ(decoded.status().code(), ErrorCode::kTruncated) << decoded.status().ToString();
+  EXPECT_NE(decoded.status().message().find("ends inside its frame"), std::string::npos) << decoded.status().ToString();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
 
   // Garbage after the identifier: huge vector sizes and zero frequencies.

@@ -70,16 +70,19 @@ struct DecodeLimits {
   /// Largest ratio of decoded bytes (16 a point) to body bytes; guards against decompression bombs.
   /// A legitimate Draco frame sits near 5-10.
   std::uint32_t max_expansion_ratio = 256;
-  /// PCL's octree decoder hangs, crashes or allocates without bound on crafted input, so it runs in
-  /// a forked child process with this wall-clock limit and a memory limit (`pcl_octree_memory_mb`
-  /// above the parent's size); a child that overruns either is killed and the frame is corrupt.
+  /// PCL's octree decoder crashes or allocates without bound on crafted input, so it runs in a
+  /// helper process with this wall-clock limit and a memory limit (`pcl_octree_memory_mb` above
+  /// this process's size); a helper that overruns either is killed and the frame is corrupt.
   std::uint32_t pcl_octree_timeout_ms = 2000;
   std::uint32_t pcl_octree_memory_mb = 512;
   /// Draco's kd-tree decoder does as much work as its stream asks (160 crafted bytes: 9 s of CPU),
-  /// so past the header checks it too runs contained, with these limits. A fork per frame costs a
-  /// few milliseconds: prefer the voxel codec, which decodes in-process.
+  /// so past the header checks it too runs in a helper, with these limits.
   std::uint32_t draco_timeout_ms = 250;
   std::uint32_t draco_memory_mb = 512;
+  /// Helper processes are reused for payloads of the same isolation key (DecodePayload), so a
+  /// frame costs a socket round trip, not a fork; this many idle ones are kept in all, the least
+  /// recently used retired first. 0 forks a fresh helper for every frame.
+  std::uint32_t idle_decoder_helpers = 16;
 };
 
 /// Encodes `cloud` as header + body. Non-finite points are an error (kNonFinitePoint): filter
@@ -88,8 +91,16 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const E
 
 /// Decodes a payload that came from the network. Never crashes, hangs or allocates past `limits`
 /// on hostile input: it returns a specific error instead. Decoded clouds contain only finite points.
+/// Draco and PCL octree payloads decode in helper processes that only payloads with the same
+/// `isolation_key` share: give each untrusted sender its own key (the server uses one per robot
+/// stream), so bytes that corrupt a helper without killing it never meet another sender's frame.
 /// Thread-safety: safe to call concurrently.
-Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits);
+Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
+                                 std::uint64_t isolation_key = 0);
+
+/// Ends the idle decoder helpers of `isolation_key` now (its sender is gone) instead of when the
+/// pool needs their place.
+void RetireDecoderHelpers(std::uint64_t isolation_key);
 
 }  // namespace pointcull
 

@@ -1,0 +1,59 @@
+#ifndef POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
+#define POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
+
+// One helper process that runs a decoder which is not safe on hostile bytes (contained_decode.h).
+// It is forked from this process, so it has this binary's decoder functions; bodies go to it over
+// a socket and a Status or the points come back. It serves many decodes (a fork costs
+// milliseconds, a round trip microseconds) until it misbehaves: a helper that misses its deadline,
+// dies or answers out of protocol is killed, and its owner spawns another.
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "pointcull/point_cloud.h"
+#include "pointcull/status.h"
+
+namespace pointcull::detail {
+
+/// Decodes `body` (which declares `point_count` points) into `out`; runs only in a helper.
+using UnsafeDecoder = Status (*)(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out);
+
+class DecoderProcess {
+ public:
+  /// Forks a helper whose address space may grow `memory_mb` past this process's size at the fork.
+  /// The helper proves it can allocate before it is handed out (see the .cc); a helper that cannot
+  /// within `startup_ms` is killed and another forked, a few times, before this gives up.
+  static Result<std::unique_ptr<DecoderProcess>> Spawn(std::uint32_t memory_mb, std::uint32_t startup_ms = 2000);
+  ~DecoderProcess();  // kills and reaps the helper
+  DecoderProcess(const DecoderProcess&) = delete;
+  DecoderProcess& operator=(const DecoderProcess&) = delete;
+
+  /// Runs `decoder` on `body` in the helper; at most `max_points` points may come back. Past
+  /// `timeout_ms` (sending, decoding and answering together), on the helper's death or on an answer
+  /// out of protocol the helper is killed (alive() turns false) and the frame is corrupt; `name`
+  /// ("draco", "PCL octree") goes into those messages.
+  Status Decode(const std::string& name, UnsafeDecoder decoder, std::span<const std::uint8_t> body,
+                std::uint32_t point_count, std::uint32_t max_points, std::uint32_t timeout_ms, PointCloud& out);
+
+  bool alive() const { return alive_; }
+  std::uint32_t decodes() const { return decodes_; }
+  pid_t pid() const { return pid_; }
+
+ private:
+  DecoderProcess(pid_t pid, int socket) : pid_(pid), socket_(socket) {}
+  // Kills the helper and returns why, for the frame's error.
+  Status Fail(const std::string& name, const std::string& why);
+
+  pid_t pid_;
+  int socket_;
+  bool alive_ = true;
+  std::uint32_t decodes_ = 0;
+};
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_

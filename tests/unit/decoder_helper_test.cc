@@ -1,0 +1,160 @@
+// The helper processes that run Draco and PCL octree on network bytes (contained_decode.h): each
+// misbehaviour a hostile stream can cause in a decoder is staged here by a decoder that does it on
+// purpose, and each must cost only that frame and that helper.
+#include <signal.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <vector>
+
+#include "client_sdk/src/contained_decode.h"
+#include "pointcull/codec.h"
+
+namespace pointcull::detail {
+namespace {
+
+Status EchoPoints(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
+  out.points.resize(point_count);
+  for (std::uint32_t i = 0; i < point_count; ++i) {
+    out.points[i].x = static_cast<float>(i);
+    out.points[i].r = body.empty() ? 0 : body[i % body.size()];
+  }
+  return Status();
+}
+
+Status Aborts(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) { std::abort(); }
+
+Status Spins(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) {
+  for (;;) pause();  // woken only by the signal that kills it
+}
+
+Status AllocatesWithoutBound(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) {
+  std::vector<std::vector<char>> hoard;
+  for (;;) hoard.emplace_back(64u << 20, 'x');  // touched, so it is really taken
+}
+
+Status ReturnsTooMany(std::span<const std::uint8_t>, std::uint32_t point_count, PointCloud& out) {
+  out.points.resize(point_count + 1);
+  return Status();
+}
+
+Status SaysTruncated(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) {
+  return Status(ErrorCode::kTruncated, "the body stops early");
+}
+
+bool Alive(pid_t pid) { return kill(pid, 0) == 0; }
+
+ContainmentLimits Limits() {
+  ContainmentLimits limits;
+  limits.timeout_ms = 1000;
+  limits.memory_mb = 256;
+  limits.idle_helpers = 16;
+  return limits;
+}
+
+const std::vector<std::uint8_t> kBody = {1, 2, 3, 4, 5};
+
+TEST(DecoderHelperTest, AHelperServesManyFramesOfItsKeyAndNoOtherKey) {
+  constexpr std::uint64_t kKey = 1001, kOtherKey = 1002;
+  PointCloud out;
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 40, Limits(), kKey, out).ok());
+  ASSERT_EQ(out.size(), 40U);
+  EXPECT_EQ(out.points[7].x, 7.0F);
+  EXPECT_EQ(out.points[7].r, 3);
+  const std::vector<pid_t> first = IdleHelperPids(kKey);
+  ASSERT_EQ(first.size(), 1U);
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 10, Limits(), kKey, out).ok());
+  EXPECT_EQ(IdleHelperPids(kKey), first) << "the same helper, not a fork per frame";
+
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 10, Limits(), kOtherKey, out).ok());
+  const std::vector<pid_t> other = IdleHelperPids(kOtherKey);
+  ASSERT_EQ(other.size(), 1U);
+  EXPECT_NE(other[0], first[0]) << "another key never gets this key's helper";
+
+  RetireHelpers(kKey);
+  EXPECT_TRUE(IdleHelperPids(kKey).empty());
+  EXPECT_FALSE(Alive(first[0])) << "a retired helper is killed and reaped";
+  EXPECT_EQ(IdleHelperPids(kOtherKey), other);
+  RetireHelpers(kOtherKey);
+}
+
+// Each way a decoder can go wrong on hostile bytes: that frame fails with a specific error, the
+// helper is gone, and the key's next frame decodes in a fresh helper.
+TEST(DecoderHelperTest, AMisbehavingDecoderCostsOnlyItsFrameAndItsHelper) {
+  struct Case {
+    const char* what;
+    UnsafeDecoder decoder;
+    ErrorCode code;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"crash", Aborts, ErrorCode::kCorrupt, "test decoder was killed by signal 6"},
+      {"endless loop", Spins, ErrorCode::kCorrupt, "test decoder did not finish within 1000 ms"},
+      {"unbounded allocation", AllocatesWithoutBound, ErrorCode::kCorrupt, "decoder threw: std::bad_alloc"},
+      {"too many points", ReturnsTooMany, ErrorCode::kCorrupt, "decoder produced too many points"},
+  };
+  constexpr std::uint64_t kKey = 2001;
+  for (const Case& c : cases) {
+    PointCloud out;
+    ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), kKey, out).ok()) << c.what;
+    const std::vector<pid_t> before = IdleHelperPids(kKey);
+    ASSERT_EQ(before.size(), 1U) << c.what;
+    const auto start = std::chrono::steady_clock::now();
+    const Status failed = DecodeContained("test", c.decoder, kBody, 5, Limits(), kKey, out);
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10)) << c.what;
+    EXPECT_EQ(failed.code(), c.code) << c.what << ": " << failed.ToString();
+    EXPECT_NE(failed.message().find(c.message), std::string::npos) << c.what << ": " << failed.ToString();
+    // The decoder's own helper is the one taken for the failing frame: a new one for (key, decoder).
+    ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), kKey, out).ok()) << c.what;
+    EXPECT_EQ(out.size(), 5U);
+    RetireHelpers(kKey);
+  }
+}
+
+TEST(DecoderHelperTest, AHelperThatCrashedOrTimedOutIsNotReused) {
+  constexpr std::uint64_t kKey = 3001;
+  PointCloud out;
+  ASSERT_FALSE(DecodeContained("test", Aborts, kBody, 5, Limits(), kKey, out).ok());
+  ContainmentLimits quick = Limits();
+  quick.timeout_ms = 100;
+  ASSERT_FALSE(DecodeContained("test", Spins, kBody, 5, quick, kKey, out).ok());
+  ASSERT_FALSE(DecodeContained("test", Spins, kBody, 5, quick, kKey, out).ok());
+  EXPECT_TRUE(IdleHelperPids(kKey).empty()) << "helpers that failed are never handed out again";
+}
+
+TEST(DecoderHelperTest, ADecoderErrorKeepsTheHelper) {
+  constexpr std::uint64_t kKey = 4001;
+  PointCloud out;
+  const Status s = DecodeContained("test", SaysTruncated, kBody, 5, Limits(), kKey, out);
+  EXPECT_EQ(s.code(), ErrorCode::kTruncated);
+  EXPECT_EQ(s.message(), "the body stops early");
+  EXPECT_EQ(IdleHelperPids(kKey).size(), 1U) << "a clean refusal is not misbehaviour";
+  RetireHelpers(kKey);
+}
+
+TEST(DecoderHelperTest, TheIdlePoolIsBoundedOldestRetiredFirst) {
+  ContainmentLimits two = Limits();
+  two.idle_helpers = 2;
+  PointCloud out;
+  for (std::uint64_t key : {5001, 5002, 5003}) {
+    ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, two, key, out).ok());
+  }
+  EXPECT_TRUE(IdleHelperPids(5001).empty());
+  EXPECT_EQ(IdleHelperPids(5002).size(), 1U);
+  EXPECT_EQ(IdleHelperPids(5003).size(), 1U);
+
+  ContainmentLimits none = Limits();
+  none.idle_helpers = 0;
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, none, 5004, out).ok());
+  EXPECT_TRUE(IdleHelperPids(5004).empty()) << "0 idle helpers: one per frame";
+  RetireHelpers(5002);
+  RetireHelpers(5003);
+}
+
+}  // namespace
+}  // namespace pointcull::detail
