@@ -17,6 +17,8 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
 option(POINTCULL_FUZZ "Build only the SDK and its libFuzzer targets, with ASan and UBSan (clang)" OFF)
+set(POINTCULL_FUZZ_SANITIZERS "address,undefined" CACHE STRING
+    "Sanitizers of the fuzz build; \"undefined\" alone for long runs of the helper-contained decoders")
 option(POINTCULL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitized.sh)" OFF)
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
@@ -32,8 +34,8 @@ if(POINTCULL_FUZZ)
     message(FATAL_ERROR "POINTCULL_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++")
   endif()
   # Everything in this build is instrumented: the decoders' own code is what is fuzzed.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,${POINTCULL_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=${POINTCULL_FUZZ_SANITIZERS})
   add_subdirectory(protos)
   add_subdirectory(client_sdk)
   add_subdirectory(service)  # its libraries: the stream handler has a target too

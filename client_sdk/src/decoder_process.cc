@@ -105,19 +105,22 @@ std::uint64_t CurrentAddressSpace() {
 // thread caches) and one large mapping; only then does it say it is ready.
 void ExerciseAllocator() {
   std::vector<void*> chunks;
-  for (double size = 16; size <= (1 << 20); size *= 1.25) {
+  for (double size = 16; size <= (128 << 10); size *= 1.25) {
     const auto bytes = static_cast<std::size_t>(size);
-    const std::size_t count = std::clamp<std::size_t>((4u << 20) / bytes, 1, 256);
+    const std::size_t count = std::clamp<std::size_t>((256u << 10) / bytes, 4, 256);
     for (std::size_t i = 0; i < count; ++i) chunks.push_back(std::malloc(bytes));
     for (void* c : chunks) std::free(c);
     chunks.clear();
   }
-  std::free(std::malloc(8u << 20));
+  std::free(std::malloc(1u << 20));
 }
 
 [[noreturn]] void ServeDecodes(int fd, std::uint64_t memory_limit) {
   prctl(PR_SET_PDEATHSIG, SIGKILL);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) signal(sig, SIG_DFL);  // the parent's handlers are not ours
+  // The parent's handlers are not the helper's: a crash report or a shutdown hook of the server
+  // (or a fuzzer's crash handler) must not run for a helper that a hostile stream brought down.
+  // The helper just dies, and the parent says by which signal.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP}) signal(sig, SIG_DFL);
   rlimit as{memory_limit, memory_limit};
   setrlimit(RLIMIT_AS, &as);
   rlimit no_core{0, 0};

@@ -4,6 +4,8 @@
 #include <pcl/compression/octree_pointcloud_compression.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <string>
@@ -24,6 +26,64 @@ pcl::io::compression_Profiles_e ToPcl(PclOctreeProfile profile) {
     case PclOctreeProfile::kHighRes: return pcl::io::HIGH_RES_ONLINE_COMPRESSION_WITH_COLOR;
   }
   return pcl::io::MED_RES_ONLINE_COMPRESSION_WITH_COLOR;
+}
+
+// PCL's frame header, as OctreePointCloudCompression writes it (each field raw, in this order).
+#pragma pack(push, 1)
+struct PclFrameHeader {
+  char identifier[20];  // "<PCL-OCT-COMPRESSED>"
+  std::uint32_t frame_id;
+  std::uint8_t i_frame, voxel_grid_only, with_colour;
+  std::uint64_t point_count;
+  double octree_resolution;
+  std::uint8_t colour_bits;
+  double point_resolution;
+  double min[3], max[3];
+  std::uint64_t tree_bytes;  // the first entropy-coded vector's length
+};
+#pragma pack(pop)
+static_assert(sizeof(PclFrameHeader) == 108);
+
+bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+// What PCL would trust blindly in the frame header, checked here: its point count (PCL reserves
+// that many points), its box and resolutions (a degenerate box fails an assertion in the octree),
+// and the octree's byte count (PCL resizes to it). Anything past this is the helper's to survive.
+// Frames must be I-frames: a P-frame refers to a frame the helper may never have seen.
+Status CheckPclOctreeFrameHeader(std::span<const std::uint8_t> body, std::uint32_t point_count) {
+  static constexpr char kIdentifier[] = "<PCL-OCT-COMPRESSED>";
+  PclFrameHeader h{};
+  if (body.size() < sizeof(kIdentifier) - 1 || std::memcmp(body.data(), kIdentifier, sizeof(kIdentifier) - 1) != 0) {
+    return Status(ErrorCode::kCorrupt, "PCL octree body does not start with its frame identifier");
+  }
+  if (body.size() < sizeof(h)) return Status(ErrorCode::kTruncated, "PCL octree frame header is cut short");
+  std::memcpy(&h, body.data(), sizeof(h));
+  if (h.i_frame != 1) return Status(ErrorCode::kCorrupt, "PCL octree frame is not an I-frame (each frame must decode alone)");
+  if (h.voxel_grid_only > 1 || h.with_colour > 1 || h.colour_bits < 1 || h.colour_bits > 8) {
+    return Status(ErrorCode::kCorrupt, "PCL octree frame header has invalid coder flags");
+  }
+  if (h.point_count != point_count) {
+    return Status(ErrorCode::kPointCountMismatch, "PCL octree frame declares " + std::to_string(h.point_count) +
+                                                      " points, header " + std::to_string(point_count));
+  }
+  double extent = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(h.min[a]) || !std::isfinite(h.max[a]) || h.max[a] < h.min[a]) {
+      return Status(ErrorCode::kCorrupt, "PCL octree frame has an invalid bounding box");
+    }
+    extent = std::max(extent, h.max[a] - h.min[a]);
+  }
+  if (!Positive(h.octree_resolution) || !Positive(h.point_resolution) || !std::isfinite(extent / h.octree_resolution) ||
+      extent / h.octree_resolution > double{1 << 20}) {
+    return Status(ErrorCode::kCorrupt, "PCL octree frame has an invalid resolution for its box");
+  }
+  // Each point adds at most one branch byte per level on its way down.
+  const std::uint64_t depth = 2 + static_cast<std::uint64_t>(std::ceil(std::log2(extent / h.octree_resolution + 1.0)));
+  if (h.tree_bytes > depth * std::uint64_t{point_count} + 1) {
+    return Status(ErrorCode::kCorrupt, "PCL octree frame declares " + std::to_string(h.tree_bytes) +
+                                           " octree bytes for " + std::to_string(point_count) + " points");
+  }
+  return Status();
 }
 
 // PCL itself, in a helper process. Its reads past the end of the stream would loop forever
@@ -62,11 +122,7 @@ Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options
 
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                            const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out) {
-  static constexpr char kIdentifier[] = "<PCL-OCT-COMPRESSED>";
-  if (body.size() < sizeof(kIdentifier) - 1 ||
-      std::memcmp(body.data(), kIdentifier, sizeof(kIdentifier) - 1) != 0) {
-    return Status(ErrorCode::kCorrupt, "PCL octree body does not start with its frame identifier");
-  }
+  if (Status s = CheckPclOctreeFrameHeader(body, header.point_count); !s.ok()) return s;
   const ContainmentLimits containment{limits.pcl_octree_timeout_ms, limits.pcl_octree_memory_mb,
                                       limits.idle_decoder_helpers};
   return DecodeContained("PCL octree", DecodePclOctreeStream, body, header.point_count, containment, isolation_key,

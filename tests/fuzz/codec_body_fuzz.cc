@@ -5,11 +5,43 @@
 // crash, a hang, or an allocation past the limits (libFuzzer's -rss_limit_mb and -timeout).
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
+
+namespace {
+
+// How the contained decoders' helpers ended, printed at exit: proof that the damage happened and
+// stayed in the helper.
+struct HelperOutcomes {
+  unsigned long decoded = 0, refused = 0, killed = 0, late = 0, exited = 0;
+  HelperOutcomes() {
+    std::atexit([] {
+      const HelperOutcomes& o = Get();
+      std::fprintf(stderr,
+                   "helper outcomes: %lu decoded, %lu refused; of those %lu died by a signal, %lu missed the deadline, "
+                   "%lu exited\n",
+                   o.decoded, o.refused, o.killed, o.late, o.exited);
+    });
+  }
+  static HelperOutcomes& Get() {
+    static HelperOutcomes outcomes;
+    return outcomes;
+  }
+  void Count(const std::string& message) {
+    ++refused;
+    if (message.find("decoder was killed by signal") != std::string::npos) ++killed;
+    if (message.find("decoder did not finish within") != std::string::npos) ++late;
+    if (message.find("decoder exited with code") != std::string::npos) ++exited;
+  }
+};
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 4) return 0;
@@ -17,6 +49,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memcpy(&points, data, 4);
   pointcull::DecodeLimits limits;
   limits.max_points = 1u << 20;
+  // Deadlines well under the server's (250 / 2000 ms): the fuzzer soon finds streams that keep
+  // Draco or PCL busy for seconds, and what is checked is that the helper is cut off and replaced,
+  // not how long it was allowed to try. The seeds (up to 64 KB) decode in 1-3 ms under ASan.
+  limits.draco_timeout_ms = 20;
+  limits.pcl_octree_timeout_ms = 20;
+  // And room for what such a body legitimately needs (a few MB): PCL resizes its vectors to sizes
+  // in the stream, so a lower ceiling turns a hostile 400 MB resize into an immediate bad_alloc
+  // inside the helper instead of 400 MB of zero-filling before the deadline cuts it.
+  limits.pcl_octree_memory_mb = 64;
+  limits.draco_memory_mb = 64;
   pointcull::PayloadHeader header;
   header.codec = pointcull::Codec::POINTCULL_FUZZ_CODEC;
   header.point_count = points % (limits.max_points + 1);
@@ -26,7 +68,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   pointcull::WritePayloadHeader(header, payload);
   if (size > 4) std::memcpy(payload.data() + pointcull::kPayloadHeaderBytes, data + 4, size - 4);
   auto cloud = pointcull::DecodePayload(payload, limits);
+  if (!cloud.ok()) HelperOutcomes::Get().Count(cloud.status().message());
   if (cloud.ok()) {
+    ++HelperOutcomes::Get().decoded;
     if (cloud->points.size() != header.point_count) __builtin_trap();
     for (const auto& p : cloud->points) {
       if (!p.IsFinite()) __builtin_trap();

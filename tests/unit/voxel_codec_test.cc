@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 #include <tuple>
@@ -246,6 +247,59 @@ TEST(PclOctreeCodecTest, ACraftedStreamThatWouldHangOrCrashPclIsContained) {
   no_identifier[kPayloadHeaderBytes] = 'X';
   Reseal(no_identifier);
   EXPECT_EQ(DecodePayload(no_identifier, limits).status().code(), ErrorCode::kCorrupt);
+}
+
+// What PCL would trust in its frame header is checked before a helper sees the frame: each damage
+// gets its own error, and the frame never reaches PCL.
+TEST(PclOctreeCodecTest, ItsFrameHeaderIsCheckedBeforePclSeesIt) {
+  auto good = EncodePayload(Surface(3000, 7), EncodeOptions{.codec = Codec::kPclOctree});
+  ASSERT_TRUE(good.ok());
+  ASSERT_TRUE(DecodePayload(*good, DecodeLimits{}).ok());
+  const std::size_t at = kPayloadHeaderBytes + 20;  // past "<PCL-OCT-COMPRESSED>"
+  struct Damage {
+    const char* what;
+    std::size_t offset;
+    std::vector<std::uint8_t> bytes;
+    ErrorCode code;
+    const char* message;
+  };
+  auto f64 = [](double v) {
+    std::vector<std::uint8_t> b(8);
+    std::memcpy(b.data(), &v, 8);
+    return b;
+  };
+  auto u64 = [](std::uint64_t v) {
+    std::vector<std::uint8_t> b(8);
+    std::memcpy(b.data(), &v, 8);
+    return b;
+  };
+  const Damage damages[] = {
+      {"P-frame", at + 4, {0}, ErrorCode::kCorrupt, "not an I-frame"},
+      {"point count", at + 7, u64(1ull << 40), ErrorCode::kPointCountMismatch, "declares 1099511627776 points"},
+      {"NaN resolution", at + 15, f64(std::nan("")), ErrorCode::kCorrupt, "invalid resolution"},
+      {"zero resolution", at + 15, f64(0.0), ErrorCode::kCorrupt, "invalid resolution"},
+      {"colour bits", at + 23, {0}, ErrorCode::kCorrupt, "invalid coder flags"},
+      {"inverted box", at + 32, f64(1e9), ErrorCode::kCorrupt, "invalid bounding box"},
+      {"infinite box", at + 56, f64(INFINITY), ErrorCode::kCorrupt, "invalid bounding box"},
+      {"octree bytes", at + 80, u64(1ull << 33), ErrorCode::kCorrupt, "octree bytes for 3000 points"},
+  };
+  for (const Damage& d : damages) {
+    std::vector<std::uint8_t> bad = *good;
+    std::copy(d.bytes.begin(), d.bytes.end(), bad.begin() + static_cast<std::ptrdiff_t>(d.offset));
+    Reseal(bad);
+    auto decoded = DecodePayload(bad, DecodeLimits{});
+    ASSERT_FALSE(decoded.ok()) << d.what;
+    EXPECT_EQ(decoded.status().code(), d.code) << d.what << ": " << decoded.status().ToString();
+    EXPECT_NE(decoded.status().message().find(d.message), std::string::npos) << d.what << ": " << decoded.status().ToString();
+  }
+  std::vector<std::uint8_t> short_header(good->begin(), good->begin() + static_cast<std::ptrdiff_t>(at + 50));
+  auto header = ParsePayloadHeader(*good, DecodeLimits{});
+  ASSERT_TRUE(header.ok());
+  SetBody(short_header, *header);
+  DecodeLimits no_ratio;
+  no_ratio.max_expansion_ratio = 1u << 20;  // so the cut reaches the codec instead of the bomb check
+  auto cut = DecodePayload(short_header, no_ratio);
+  EXPECT_EQ(cut.status().code(), ErrorCode::kTruncated) << cut.status().ToString();
 }
 
 }  // namespace
