@@ -19,6 +19,7 @@ add_library(pointcull_client_sdk SHARED
   src/plane_fit.cc
   src/frame_filter.cc
   src/cull_policy.cc
+  src/object_guard.cc
   src/culler.cc
   src/session.cc
 )

@@ -35,6 +35,10 @@ for t in "${targets[@]}"; do
   log="$build_dir/findings/$t.log"
   started=$SECONDS
   budget=(-max_total_time="$seconds")
+  # Draco and PCL spend seconds on some crafted streams until the helper's deadline cuts them: an
+  # expected, contained outcome, but mutating those inputs again and again would make them most of
+  # the run. Units are weighted by their speed instead.
+  case $t in draco | pcl_octree) budget+=(-entropic_scale_per_exec_time=1) ;; esac
   if [[ -n "${POINTCULL_FUZZ_RUNS:-}" ]]; then budget=(-runs="$POINTCULL_FUZZ_RUNS"); fi
   if "$build_dir/tests/fuzz/fuzz_$t" "$work" "${budget[@]}" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 -artifact_prefix="$build_dir/findings/$t-" >"$log" 2>&1; then

@@ -22,6 +22,7 @@ add_executable(pointcull_unit_tests
   unit/cull_policy_test.cc
   unit/frame_filter_test.cc
   unit/culler_test.cc
+  unit/object_guard_test.cc
   unit/voxel_codec_test.cc
   unit/simulator_test.cc
   unit/descriptor_test.cc

@@ -37,7 +37,7 @@ Status CullPolicy::SetThreshold(double threshold) {
   return Status();
 }
 
-CullVerdict CullPolicy::Decide(double entropy, std::chrono::steady_clock::time_point now) {
+CullVerdict CullPolicy::Decide(double entropy, std::chrono::steady_clock::time_point now, bool objects_changed) {
   const double tau = threshold();
   bool pass = false;
   switch (options_.mode) {
@@ -56,7 +56,8 @@ CullVerdict CullPolicy::Decide(double entropy, std::chrono::steady_clock::time_p
   }
   previous_entropy_ = entropy;
   CullVerdict verdict = pass ? CullVerdict::kSend : CullVerdict::kCull;
-  if (!pass) {
+  if (!pass && objects_changed) verdict = CullVerdict::kSendObjects;
+  if (verdict == CullVerdict::kCull) {
     // K frames have been culled in a row: this one goes out.
     const bool by_count =
         options_.force_after_frames > 0 && culled_in_a_row_ >= options_.force_after_frames;
@@ -68,8 +69,11 @@ CullVerdict CullPolicy::Decide(double entropy, std::chrono::steady_clock::time_p
     ++culled_in_a_row_;
   } else {
     culled_in_a_row_ = 0;
-    last_sent_entropy_ = entropy;
     last_sent_time_ = now;
+    // The guard is a second detector beside the entropy test, not a part of it: the frames it adds
+    // leave the test's reference alone, so the test sends what it would have sent without them
+    // (making them the reference re-bases the drift the test accumulates: set B lost 4 points).
+    if (verdict != CullVerdict::kSendObjects) last_sent_entropy_ = entropy;
   }
   return verdict;
 }

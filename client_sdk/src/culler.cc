@@ -14,11 +14,14 @@ Result<std::unique_ptr<Culler>> Culler::Create(const CullerOptions& options) {
   if (!std::isfinite(options.policy.initial_threshold) || options.policy.initial_threshold < 0) {
     return Status(ErrorCode::kInvalidArgument, "initial_threshold must be finite and >= 0");
   }
+  if (!std::isfinite(options.object_guard.link_m) || options.object_guard.link_m <= 0) {
+    return Status(ErrorCode::kInvalidArgument, "object_guard.link_m must be finite and > 0");
+  }
   return std::unique_ptr<Culler>(new Culler(options));
 }
 
 Culler::Culler(const CullerOptions& options)
-    : options_(options), filter_(options.filter), policy_(options.policy) {}
+    : options_(options), filter_(options.filter), policy_(options.policy), object_counter_(options.object_guard) {}
 
 CullerCounters Culler::counters() const {
   CullerCounters c;
@@ -26,6 +29,7 @@ CullerCounters Culler::counters() const {
   c.culled = culled_.load();
   c.sent = sent_.load();
   c.forced = forced_.load();
+  c.sent_for_objects = sent_for_objects_.load();
   c.errors = errors_.load();
   c.raw_bytes = raw_bytes_.load();
   c.raw_bytes_sent = raw_bytes_sent_.load();
@@ -53,7 +57,11 @@ CullResult Culler::Process(const PointCloud& frame, std::chrono::steady_clock::t
     if (filtered_.cloud.empty()) {
       r.empty = true;  // nothing to send, and nothing the policy should remember
     } else {
-      verdict = policy_.Decide(r.entropy, capture);
+      const bool guarded = options_.object_guard.enabled && policy_.mode() != CullMode::kSendAll;
+      if (guarded) r.objects = object_counter_.Count(filtered_.cloud, filtered_.voxel_counts);
+      const bool objects_changed = guarded && objects_last_sent_ && *objects_last_sent_ != r.objects;
+      verdict = policy_.Decide(r.entropy, capture, objects_changed);
+      if (verdict != CullVerdict::kCull) objects_last_sent_ = r.objects;
     }
     if (verdict == CullVerdict::kCull) {
       r.outcome = CullOutcome::kCulled;
@@ -74,6 +82,7 @@ CullResult Culler::Process(const PointCloud& frame, std::chrono::steady_clock::t
     }
     r.outcome = CullOutcome::kEncoded;
     r.forced = verdict == CullVerdict::kSendForced;
+    r.objects_changed = verdict == CullVerdict::kSendObjects;
     r.payload = std::move(payload).value();
     r.point_count = static_cast<std::uint32_t>(filtered_.cloud.size());
     r.culled_frames_since_last = culled_since_last_;
@@ -82,6 +91,7 @@ CullResult Culler::Process(const PointCloud& frame, std::chrono::steady_clock::t
     culled_raw_since_last_ = 0;
     sent_.fetch_add(1);
     if (r.forced) forced_.fetch_add(1);
+    if (r.objects_changed) sent_for_objects_.fetch_add(1);
     raw_bytes_sent_.fetch_add(r.raw_bytes);
     wire_bytes_.fetch_add(r.payload.size());
   } catch (const std::exception& e) {

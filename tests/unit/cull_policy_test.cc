@@ -95,6 +95,19 @@ TEST(CullPolicyTest, ThresholdSetFromAnotherThreadIsAppliedWhole) {
   EXPECT_EQ(policy.Decide(0.6, t), C);
 }
 
+TEST(CullPolicyTest, AChangedObjectCountSendsTheFrameWithoutMovingTheEntropyReference) {
+  CullPolicy policy({.mode = CullMode::kDelta, .initial_threshold = 0.1});
+  const Clock::time_point t{};
+  EXPECT_EQ(policy.Decide(1.00, t), S);
+  EXPECT_EQ(policy.Decide(1.05, t, /*objects_changed=*/true), CullVerdict::kSendObjects);
+  EXPECT_EQ(policy.Decide(1.06, t), C);
+  // 0.1 from the entropy test's own last send (1.00), 0.05 from the guard's: the test still sees it.
+  EXPECT_EQ(policy.Decide(1.10, t), S);
+  // A frame the entropy test sends anyway is the test's, whatever the guard says.
+  EXPECT_EQ(policy.Decide(1.30, t, true), S);
+  EXPECT_EQ(policy.Decide(1.35, t), C);
+}
+
 TEST(CullPolicyTest, ModeNamesRoundTrip) {
   for (CullMode m : {CullMode::kDelta, CullMode::kDeltaPrevious, CullMode::kAbsolute,
                      CullMode::kSendAll}) {

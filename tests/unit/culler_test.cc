@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 #include <thread>
 
@@ -57,6 +58,57 @@ TEST(CullerTest, SendsEncodesCullsAndAccountsForEveryFrame) {
   EXPECT_EQ(c.raw_bytes, first.raw_bytes + same.raw_bytes + changed.raw_bytes);
 }
 
+// A box of points on a 1 cm grid, `n` per side, from `corner`.
+PointCloud Box(std::array<float, 3> corner, int n) {
+  PointCloud cloud;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < n; ++k) {
+        cloud.points.push_back(PointXYZRGB{corner[0] + 0.01F * static_cast<float>(i), corner[1] + 0.01F * static_cast<float>(j),
+                                           corner[2] + 0.01F * static_cast<float>(k), 200, 80, 40, 255});
+      }
+    }
+  }
+  return cloud;
+}
+
+PointCloud Join(PointCloud a, const PointCloud& b) {
+  a.points.insert(a.points.end(), b.points.begin(), b.points.end());
+  return a;
+}
+
+// The entropy test alone would cull a small object coming into view next to a big one (the
+// threshold here is far above what it adds); the object guard sends that frame, once.
+TEST(CullerTest, AnObjectComingIntoViewIsSentWhateverItsEntropy) {
+  CullerOptions o = NoPlaneOptions();
+  o.filter.outlier_enabled = false;
+  o.policy.initial_threshold = 5.0;  // nats: no entropy change reaches it
+  const PointCloud big = Box({0.0F, 0.0F, 1.5F}, 20);
+  const PointCloud with_small = Join(big, Box({0.5F, 0.0F, 1.5F}, 6));
+  Clock::time_point t{};
+  for (const bool guard : {true, false}) {
+    o.object_guard.enabled = guard;
+    auto culler = Culler::Create(o);
+    ASSERT_TRUE(culler.ok());
+    const CullResult first = (*culler)->Process(big, t);
+    ASSERT_EQ(first.outcome, CullOutcome::kEncoded);
+    const CullResult entered = (*culler)->Process(with_small, t);
+    const CullResult again = (*culler)->Process(with_small, t);
+    if (guard) {
+      EXPECT_EQ(first.objects, 1U);
+      EXPECT_EQ(entered.objects, 2U);
+      ASSERT_EQ(entered.outcome, CullOutcome::kEncoded);
+      EXPECT_TRUE(entered.objects_changed);
+      EXPECT_EQ(again.outcome, CullOutcome::kCulled) << "the count is what the last sent frame had";
+      EXPECT_EQ((*culler)->counters().sent_for_objects, 1U);
+    } else {
+      EXPECT_EQ(entered.outcome, CullOutcome::kCulled) << "the paper's test alone misses it";
+      EXPECT_EQ(again.outcome, CullOutcome::kCulled);
+      EXPECT_EQ((*culler)->counters().sent_for_objects, 0U);
+    }
+  }
+}
+
 TEST(CullerTest, AFrameWithNothingLeftIsCulledWithoutTouchingThePolicy) {
   auto culler = Culler::Create(NoPlaneOptions());
   ASSERT_TRUE(culler.ok());
@@ -85,6 +137,9 @@ TEST(CullerTest, InvalidOptionsAreRefusedAndEncoderErrorsAreReported) {
   CullerOptions bad = NoPlaneOptions();
   bad.filter.voxel_size_m = -1;
   EXPECT_EQ(Culler::Create(bad).status().code(), ErrorCode::kInvalidArgument);
+  CullerOptions no_link = NoPlaneOptions();
+  no_link.object_guard.link_m = 0;
+  EXPECT_EQ(Culler::Create(no_link).status().code(), ErrorCode::kInvalidArgument);
 
   CullerOptions broken_codec = NoPlaneOptions();
   broken_codec.encode.voxel_color_bits = 0;

@@ -175,6 +175,9 @@ void PrintTargets(const std::vector<SetRuns>& sets, double seconds) {
                 loop.accuracy(), uni.accuracy(), loop.accuracy() > uni.accuracy() ? "yes" : "NO", loop.accuracy(),
                 ref.accuracy(), loop.sent, ref.sent,
                 loop.accuracy() > ref.accuracy() || loop.sent < ref.sent ? "yes" : "NO");
+    const PolicyTotals bare = Totals(s, Policy::kEntropyOnly);
+    std::printf("         without the object guard (entropy_only): %.0f%% of frames, accuracy %.1f%%\n",
+                100 * bare.sent_share(), bare.accuracy());
     const double ratio = loop.wire_bytes ? loop.raw_per_captured() / loop.wire_per_captured() : 0;
     std::printf("         paper_loop wire bytes per captured frame %.0f, %.0fx fewer than raw (>= 1000x: %s)\n",
                 loop.wire_per_captured(), ratio, ratio >= 1000 ? "met" : "MISSED");

@@ -3,13 +3,15 @@
 namespace pointcull::paper_bench {
 
 std::vector<Policy> AllPolicies() {
-  return {Policy::kSendAll, Policy::kPaperLoop, Policy::kReferenceRule, Policy::kUniform, Policy::kAbsolute};
+  return {Policy::kSendAll, Policy::kPaperLoop, Policy::kEntropyOnly, Policy::kReferenceRule, Policy::kUniform,
+          Policy::kAbsolute};
 }
 
 const char* PolicyName(Policy p) {
   switch (p) {
     case Policy::kSendAll: return "send_all";
     case Policy::kPaperLoop: return "paper_loop";
+    case Policy::kEntropyOnly: return "entropy_only";
     case Policy::kReferenceRule: return "reference_rule";
     case Policy::kUniform: return "uniform";
     case Policy::kAbsolute: return "absolute";
@@ -20,7 +22,9 @@ const char* PolicyName(Policy p) {
 const char* PolicyDescription(Policy p) {
   switch (p) {
     case Policy::kSendAll: return "every frame (no culling)";
-    case Policy::kPaperLoop: return "|H - H_last_sent| >= threshold, server's Algorithm 2 drives it";
+    case Policy::kPaperLoop:
+      return "|H - H_last_sent| >= threshold, server's Algorithm 2 drives it, + object guard (SDK default)";
+    case Policy::kEntropyOnly: return "paper_loop without the object guard: the paper's entropy test alone";
     case Policy::kReferenceRule: return "|H - H_previous| >= fixed threshold (authors' code)";
     case Policy::kUniform: return "evenly spaced frames, as many as paper_loop sent";
     case Policy::kAbsolute: return "H >= threshold, server-driven (literal Section III-B)";
@@ -42,12 +46,18 @@ SessionOptions SessionOptionsFor(Policy p, const std::string& target, const std:
     case Policy::kPaperLoop:
       o.culler.policy.mode = CullMode::kDelta;
       break;
-    case Policy::kReferenceRule:
+    case Policy::kEntropyOnly:
+      o.culler.policy.mode = CullMode::kDelta;
+      o.culler.object_guard.enabled = false;
+      break;
+    case Policy::kReferenceRule:  // the baselines stay as published: no guard
       o.culler.policy.mode = CullMode::kDeltaPrevious;
+      o.culler.object_guard.enabled = false;
       o.apply_threshold_updates = false;
       break;
     case Policy::kAbsolute:
       o.culler.policy.mode = CullMode::kAbsolute;
+      o.culler.object_guard.enabled = false;
       break;
   }
   return o;

@@ -1,7 +1,7 @@
 #ifndef POINTCULL_TOOLS_PAPER_BENCH_POLICIES_H_
 #define POINTCULL_TOOLS_PAPER_BENCH_POLICIES_H_
 
-// The five ways a robot may choose which frames go to the cloud, compared on the same frames.
+// The six ways a robot may choose which frames go to the cloud, compared on the same frames.
 
 #include <string>
 #include <vector>
@@ -12,14 +12,16 @@ namespace pointcull::paper_bench {
 
 enum class Policy {
   kSendAll,        // every frame: the upper bound on accuracy (the paper's "no culling")
-  kPaperLoop,      // |H - H_last_sent| >= threshold, the server's Algorithm 2 moving the threshold
+  kPaperLoop,      // |H - H_last_sent| >= threshold, the server's Algorithm 2 moving the threshold, and
+                   // the SDK's object guard (object_guard.h): what a PointCull robot runs
+  kEntropyOnly,    // the same loop without the guard: the paper's entropy test alone
   kReferenceRule,  // |H - H_previous_captured| >= a fixed threshold (the authors' code)
   kUniform,        // every k-th frame, as many as the paper's loop sent
   kAbsolute,       // H >= threshold, server-driven (the literal Section III-B)
 };
 
 std::vector<Policy> AllPolicies();
-/// "send_all", "paper_loop", "reference_rule", "uniform", "absolute".
+/// "send_all", "paper_loop", "entropy_only", "reference_rule", "uniform", "absolute".
 const char* PolicyName(Policy p);
 /// One line saying what the policy does, for the table's legend.
 const char* PolicyDescription(Policy p);

@@ -44,6 +44,7 @@ struct CullPolicyOptions {
 enum class CullVerdict {
   kSend,        ///< the entropy test passed (or the first frame)
   kSendForced,  ///< the entropy test failed but the safety net fired
+  kSendObjects, ///< the entropy test failed but the object count changed (object_guard.h)
   kCull,
 };
 
@@ -54,8 +55,10 @@ class CullPolicy {
  public:
   explicit CullPolicy(const CullPolicyOptions& options = {});
 
-  /// Decides for a frame of entropy `entropy` captured at `now`, and records it.
-  CullVerdict Decide(double entropy, std::chrono::steady_clock::time_point now);
+  /// Decides for a frame of entropy `entropy` captured at `now`, and records it. A frame whose
+  /// object count differs from the last sent frame's (`objects_changed`) is sent whatever its
+  /// entropy; it does not become the delta test's reference (the test's own sends do).
+  CullVerdict Decide(double entropy, std::chrono::steady_clock::time_point now, bool objects_changed = false);
 
   /// Applies a threshold update (negative or non-finite values are refused).
   Status SetThreshold(double threshold);

@@ -9,11 +9,13 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "pointcull/codec.h"
 #include "pointcull/cull_policy.h"
 #include "pointcull/frame_filter.h"
+#include "pointcull/object_guard.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/scene_entropy.h"
 #include "pointcull/status.h"
@@ -23,6 +25,8 @@ namespace pointcull {
 struct CullerOptions {
   FilterOptions filter;
   CullPolicyOptions policy;
+  /// Sends frames whose object count changed, whatever their entropy (not in kSendAll mode).
+  ObjectGuardOptions object_guard;
   EncodeOptions encode;
   LogBase log_base = LogBase::kNats;
   /// OpenMP reduction for the entropy sum.
@@ -43,6 +47,9 @@ struct CullResult {
   /// The threshold the decision used.
   double threshold = 0.0;
   bool forced = false;  ///< sent by the safety net
+  bool objects_changed = false;  ///< sent by the object guard alone
+  /// Objects the guard counted in this frame (0 when the guard is off).
+  std::uint32_t objects = 0;
   bool empty = false;   ///< nothing survived the filter (culled without consulting the policy)
   std::vector<std::uint8_t> payload;
   std::uint32_t point_count = 0;  ///< points in payload
@@ -63,6 +70,7 @@ struct CullerCounters {
   std::uint64_t culled = 0;
   std::uint64_t sent = 0;
   std::uint64_t forced = 0;
+  std::uint64_t sent_for_objects = 0;  ///< sent by the object guard alone
   std::uint64_t errors = 0;
   std::uint64_t raw_bytes = 0;       ///< raw size of every captured frame
   std::uint64_t raw_bytes_sent = 0;  ///< raw size of the frames that were sent
@@ -90,9 +98,11 @@ class Culler {
   FrameFilter filter_;
   CullPolicy policy_;
   FilteredFrame filtered_;
+  ObjectCounter object_counter_;
+  std::optional<std::uint32_t> objects_last_sent_;
   std::uint32_t culled_since_last_ = 0;
   std::uint64_t culled_raw_since_last_ = 0;
-  std::atomic<std::uint64_t> captured_{0}, culled_{0}, sent_{0}, forced_{0}, errors_{0};
+  std::atomic<std::uint64_t> captured_{0}, culled_{0}, sent_{0}, forced_{0}, sent_for_objects_{0}, errors_{0};
   std::atomic<std::uint64_t> raw_bytes_{0}, raw_bytes_sent_{0}, wire_bytes_{0};
 };
 

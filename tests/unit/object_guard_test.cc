@@ -1,0 +1,70 @@
+#include "pointcull/object_guard.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace pointcull {
+namespace {
+
+// Voxel centres of a box on a 1 cm grid, `n` per side, from `x0`.
+void AddBox(PointCloud& cloud, float x0, int n) {
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < n; ++k) {
+        cloud.points.push_back({x0 + 0.01F * static_cast<float>(i), 0.01F * static_cast<float>(j),
+                                1.5F + 0.01F * static_cast<float>(k), 1, 2, 3, 255});
+      }
+    }
+  }
+}
+
+TEST(ObjectGuardTest, CountsSeparateObjectsAndJoinsTouchingOnes) {
+  ObjectCounter counter;  // 3 cm links, 100 points at least
+  PointCloud cloud;
+  EXPECT_EQ(counter.Count(cloud, {}), 0U);
+  AddBox(cloud, 0.0F, 10);
+  EXPECT_EQ(counter.Count(cloud, {}), 1U);
+  AddBox(cloud, 0.30F, 10);  // 20 cm of air between them
+  EXPECT_EQ(counter.Count(cloud, {}), 2U);
+  AddBox(cloud, 0.11F, 10);  // fills most of the gap: 1 cm from the first box, 10 from the second
+  EXPECT_EQ(counter.Count(cloud, {}), 2U);
+  AddBox(cloud, 0.21F, 10);  // now every gap is 1 cm: one object
+  EXPECT_EQ(counter.Count(cloud, {}), 1U);
+}
+
+TEST(ObjectGuardTest, SmallPiecesCountByTheirSensorPoints) {
+  ObjectCounter counter;
+  PointCloud cloud;
+  AddBox(cloud, 0.0F, 10);  // 1000 voxels
+  AddBox(cloud, 0.5F, 3);   // 27 voxels: below 100 as one point each...
+  EXPECT_EQ(counter.Count(cloud, {}), 1U);
+  std::vector<std::uint32_t> points(cloud.points.size(), 1);
+  for (std::size_t i = 1000; i < points.size(); ++i) points[i] = 4;  // ...108 sensor points as voxels
+  EXPECT_EQ(counter.Count(cloud, points), 2U);
+  ObjectCounter strict(ObjectGuardOptions{.min_points = 200});
+  EXPECT_EQ(strict.Count(cloud, points), 1U);
+}
+
+TEST(ObjectGuardTest, NonFinitePointsAreIgnored) {
+  ObjectCounter counter;
+  PointCloud cloud;
+  AddBox(cloud, 0.0F, 10);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 500; ++i) cloud.points.push_back({nan, nan, nan, 0, 0, 0, 255});
+  cloud.points.push_back({std::numeric_limits<float>::infinity(), 0.0F, 1.0F, 0, 0, 0, 255});
+  EXPECT_EQ(counter.Count(cloud, {}), 1U);
+}
+
+TEST(ObjectGuardTest, ALongerLinkJoinsWhatAShorterOneKeepsApart) {
+  PointCloud cloud;
+  AddBox(cloud, 0.0F, 10);
+  AddBox(cloud, 0.15F, 10);  // 6 cm of air
+  EXPECT_EQ(ObjectCounter(ObjectGuardOptions{.link_m = 0.03F}).Count(cloud, {}), 2U);
+  EXPECT_EQ(ObjectCounter(ObjectGuardOptions{.link_m = 0.08F}).Count(cloud, {}), 1U);
+}
+
+}  // namespace
+}  // namespace pointcull
