@@ -34,6 +34,7 @@ struct Args {
   std::string replay;
   double initial_threshold = 0.02;
   double threshold_delta = -1, threshold_max = -1;  // < 0: the server's defaults
+  ObjectGuardOptions object_guard;
   bool progress = true;
 };
 
@@ -41,8 +42,9 @@ void Usage() {
   std::cout << "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--frames-per-lap N] [--out DIR]\n"
                "                       [--target HOST:PORT] [--initial-threshold NATS] [--no-progress]\n"
                "                       [--threshold-delta NATS] [--threshold-max NATS] (in-process server)\n"
+               "                       [--object-link M] [--object-min-points N] (paper_loop's object guard)\n"
                "       pointcull-bench --replay DIR [--out DIR] [--target HOST:PORT]\n"
-               "Runs five frame-selection policies on the same captured frames through a real\n"
+               "Runs six frame-selection policies on the same captured frames through a real\n"
                "pointcull-server (in-process on a loopback port unless --target names one) and\n"
                "prints the paper's Table I per set: frames sent, accuracy (a frame is correct when\n"
                "every object in it carries its true label among the labels in effect), savings and\n"
@@ -76,6 +78,10 @@ bool Parse(int argc, char** argv, Args& a) {
       a.initial_threshold = std::atof(v);
     } else if (f == "--threshold-delta" && (v = next())) {
       a.threshold_delta = std::atof(v);
+    } else if (f == "--object-link" && (v = next())) {
+      a.object_guard.link_m = static_cast<float>(std::atof(v));
+    } else if (f == "--object-min-points" && (v = next())) {
+      a.object_guard.min_points = static_cast<std::uint32_t>(std::atoi(v));
     } else if (f == "--threshold-max" && (v = next())) {
       a.threshold_max = std::atof(v);
     } else if (f == "--no-progress") {
@@ -92,7 +98,7 @@ bool Parse(int argc, char** argv, Args& a) {
       return false;
     }
   }
-  return a.seeds >= 1 && a.frames_per_lap >= 2 && a.initial_threshold >= 0;
+  return a.seeds >= 1 && a.frames_per_lap >= 2 && a.initial_threshold >= 0 && a.object_guard.link_m > 0;
 }
 
 std::vector<CapturedFrame> RenderSet(sim::ObjectSet set, int seed, int frames_per_lap) {
@@ -135,6 +141,7 @@ bool RunAll(const std::vector<CapturedFrame>& frames, const std::string& label, 
     settings.target = a.target;
     settings.robot_id = "bench-" + label + "-" + std::to_string(seed) + "-" + PolicyName(p);
     settings.initial_threshold = a.initial_threshold;
+    settings.object_guard = a.object_guard;
     if (p == Policy::kUniform) settings.uniform_choice = UniformChoice(frames.size(), paper_sent);
     if (a.progress) {
       settings.progress = [&](std::size_t done, std::size_t total) {

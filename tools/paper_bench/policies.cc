@@ -33,8 +33,9 @@ const char* PolicyDescription(Policy p) {
 }
 
 SessionOptions SessionOptionsFor(Policy p, const std::string& target, const std::string& robot_id,
-                                 double initial_threshold) {
+                                 double initial_threshold, const ObjectGuardOptions& object_guard) {
   SessionOptions o;
+  o.culler.object_guard = object_guard;
   o.target = target;
   o.robot_id = robot_id;
   o.culler.policy.initial_threshold = initial_threshold;

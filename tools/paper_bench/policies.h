@@ -29,7 +29,7 @@ const char* PolicyDescription(Policy p);
 /// The session options that implement `p` (uniform: the SDK sends every frame it is given; the
 /// bench gives it only the chosen ones).
 SessionOptions SessionOptionsFor(Policy p, const std::string& target, const std::string& robot_id,
-                                 double initial_threshold);
+                                 double initial_threshold, const ObjectGuardOptions& object_guard = {});
 
 /// Which of `captured` frames uniform subsampling sends to match `sent` transmissions: evenly
 /// spread, the first one included.

@@ -10,7 +10,7 @@
 namespace pointcull::paper_bench {
 
 Result<PolicyRun> RunPolicy(const std::vector<CapturedFrame>& frames, Policy policy, const RunSettings& settings) {
-  auto session = Session::Start(SessionOptionsFor(policy, settings.target, settings.robot_id, settings.initial_threshold));
+  auto session = Session::Start(SessionOptionsFor(policy, settings.target, settings.robot_id, settings.initial_threshold, settings.object_guard));
   if (!session.ok()) return session.status();
   std::mutex mu;
   std::map<std::uint64_t, FrameResultInfo> results;

@@ -44,6 +44,7 @@ struct RunSettings {
   std::string target;  // host:port of a pointcull-server
   std::string robot_id;
   double initial_threshold = 0.02;
+  ObjectGuardOptions object_guard;   // for Policy::kPaperLoop (the others run without one)
   std::vector<bool> uniform_choice;  // for Policy::kUniform
   /// Called after each frame with (frames done, total).
   std::function<void(std::size_t, std::size_t)> progress;

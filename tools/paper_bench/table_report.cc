@@ -1,5 +1,6 @@
 #include "tools/paper_bench/table_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -109,21 +110,28 @@ std::string PlotSet(const std::string& dir, const SetRuns& set) {
     }
   }
   {
+    const std::vector<Policy> policies = AllPolicies();
+    auto index_of = [&](Policy p) {
+      return static_cast<int>(std::find(policies.begin(), policies.end(), p) - policies.begin());
+    };
     std::ofstream gp(script);
     if (!gp) return "";
-    gp << "set terminal png size 900,720 font ',10' noenhanced\n"
+    gp << "set terminal png size 900,760 font ',10' noenhanced\n"
        << "set output '" << png << "'\n"
        << "set multiplot layout 3,1 title 'Set " << set.set << " (seed " << seed << "): entropy, threshold, frames sent'\n"
        << "set grid\nset xlabel 'captured frame'\nset key outside right\n"
        << "set ylabel 'scene entropy H (nats)'\n"
        << "plot '" << data << "' index 0 using 1:2 with linespoints title 'H'\n"
        << "set ylabel 'threshold (nats)'\n"
-       << "plot '" << data << "' index 1 using 1:3 with steps lw 2 title 'paper_loop', "
-       << "'' index 2 using 1:3 with steps title 'reference_rule', "
-       << "'' index 4 using 1:3 with steps dt 2 title 'absolute'\n"
-       << "set ylabel 'policy'\nset yrange [-0.5:4.5]\n"
-       << "set ytics ('send_all' 0, 'paper_loop' 1, 'reference' 2, 'uniform' 3, 'absolute' 4)\n"
-       << "plot for [i=0:4] '" << data << "' index i using 1:($4 > 0 ? i : 1/0) with points pt 7 ps 1.2 notitle\n"
+       << "plot '" << data << "' index " << index_of(Policy::kPaperLoop) << " using 1:3 with steps lw 2 title 'paper_loop', "
+       << "'' index " << index_of(Policy::kEntropyOnly) << " using 1:3 with steps title 'entropy_only', "
+       << "'' index " << index_of(Policy::kReferenceRule) << " using 1:3 with steps title 'reference_rule', "
+       << "'' index " << index_of(Policy::kAbsolute) << " using 1:3 with steps dt 2 title 'absolute'\n"
+       << "set ylabel 'policy'\nset yrange [-0.5:" << policies.size() - 0.5 << "]\nset ytics (";
+    for (std::size_t i = 0; i < policies.size(); ++i) gp << (i ? ", " : "") << "'" << PolicyName(policies[i]) << "' " << i;
+    gp << ")\n"
+       << "plot for [i=0:" << policies.size() - 1 << "] '" << data
+       << "' index i using 1:($4 > 0 ? i : 1/0) with points pt 7 ps 1.2 notitle\n"
        << "unset multiplot\n";
   }
   const std::string command = "gnuplot '" + script + "' 2>/dev/null";
