@@ -22,6 +22,19 @@ TEST(UniformChoiceTest, SpreadsTheRequestedCountEvenlyFromTheFirstFrame) {
   EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
 }
 
+TEST(PoliciesTest, OnlyPointCullsLoopRunsTheObjectGuard) {
+  for (const Policy p : AllPolicies()) {
+    const SessionOptions o = SessionOptionsFor(p, "127.0.0.1:1", "r", 0.02);
+    const bool culling = o.culler.policy.mode != CullMode::kSendAll;
+    EXPECT_EQ(o.culler.object_guard.enabled && culling, p == Policy::kPaperLoop) << PolicyName(p);
+  }
+  ObjectGuardOptions custom;
+  custom.link_m = 0.05F;
+  EXPECT_EQ(SessionOptionsFor(Policy::kPaperLoop, "127.0.0.1:1", "r", 0.02, custom).culler.object_guard.link_m, 0.05F);
+  EXPECT_EQ(SessionOptionsFor(Policy::kEntropyOnly, "127.0.0.1:1", "r", 0.02).culler.policy.mode, CullMode::kDelta)
+      << "the same loop, without the guard";
+}
+
 TEST(AccuracyCriterionTest, EveryObjectInTheFrameMustCarryItsTrueLabel) {
   const std::vector<TrueObject> truth = {{1, "box", {0, 0, 1.5F}}, {2, "shoe", {0.5F, 0, 1.5F}}};
   std::vector<ObjectLabel> result(2);
