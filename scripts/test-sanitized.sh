@@ -25,10 +25,14 @@ export SOAK_DRAIN_SECONDS=30
 # overload is the likely cause, not yet proven). Its code (drain, resume, session registry) runs
 # sanitized in DrainTest and SessionTest.
 # Two stream tests push Draco and PCL frames through the multi-threaded server, which decodes them
-# in forked children: under ASan a child now and then inherits the sanitizer allocator's lock from
-# another thread and waits on it forever (seen: the child's stack in __sanitizer::FutexWait), so
-# its frame times out. glibc's malloc, in the normal build, is fork-safe; the contained decoders
-# are fuzzed under ASan single-threaded (scripts/fuzz.sh), where this cannot happen.
+# in helper processes forked from it. A fork copies only the forking thread, so a lock another
+# thread held at that moment stays held in the helper. glibc's malloc re-arms its locks at fork;
+# gcc 12's ASan allocator does not, and exports nothing to take its locks around a fork. A helper
+# now proves it can allocate before it is used (decoder_process.cc), which catches most such forks,
+# but not all: 3 of 20 runs of the pipelined test still saw a helper stop in
+# __sanitizer::FutexWait on an allocator-internal lock (0x6400...) during a decode, so that frame
+# missed its deadline. In the normal build the helpers are glibc's; the helper lifecycle tests
+# (DecoderHelperTest, EachStreamHasItsOwnDecoderHelperWhichEndsWithIt) do run here.
 excluded='^(ScaleTest\..*|StreamServiceTest\.(RealFramesAreDecodedAndAnsweredInOrder|PipelinedFramesAllGetResultsInSequenceOrder))$'
 echo "test-sanitized.sh: not run under the sanitizers (reasons above in this script): $excluded"
 (cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E "$excluded")

@@ -16,6 +16,17 @@
 
 namespace {
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POINTCULL_FUZZ_ASAN 1
+#endif
+#endif
+#ifdef POINTCULL_FUZZ_ASAN
+constexpr std::uint32_t kHelperDeadlineMs = 20;
+#else
+constexpr std::uint32_t kHelperDeadlineMs = 5;
+#endif
+
 // How the contained decoders' helpers ended, printed at exit: proof that the damage happened and
 // stayed in the helper.
 struct HelperOutcomes {
@@ -51,9 +62,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   limits.max_points = 1u << 20;
   // Deadlines well under the server's (250 / 2000 ms): the fuzzer soon finds streams that keep
   // Draco or PCL busy for seconds, and what is checked is that the helper is cut off and replaced,
-  // not how long it was allowed to try. The seeds (up to 64 KB) decode in 1-3 ms under ASan.
-  limits.draco_timeout_ms = 20;
-  limits.pcl_octree_timeout_ms = 20;
+  // not how long it was allowed to try. The seeds (up to 64 KB) decode in 1-3 ms under ASan, in
+  // well under 1 ms without it.
+  limits.draco_timeout_ms = kHelperDeadlineMs;
+  limits.pcl_octree_timeout_ms = kHelperDeadlineMs;
   // And room for what such a body legitimately needs (a few MB): PCL resizes its vectors to sizes
   // in the stream, so a lower ceiling turns a hostile 400 MB resize into an immediate bad_alloc
   // inside the helper instead of 400 MB of zero-filling before the deadline cuts it.

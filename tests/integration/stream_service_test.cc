@@ -1,6 +1,11 @@
 // The v1 stream against a real GrpcServer on 127.0.0.1:0 through a real TCP channel.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -87,6 +92,55 @@ TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
     }
   }
   EXPECT_TRUE(stream.Finish().ok());
+}
+
+// Children of this process (the in-process server's decoder helpers): each thread lists the
+// children it forked.
+std::set<int> ChildProcesses() {
+  std::set<int> children;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "children");
+    for (int pid = 0; in >> pid;) children.insert(pid);
+  }
+  return children;
+}
+
+// Draco frames decode in helper processes bound to their stream: two streams, two helpers, each
+// reused for its stream's frames; when a stream ends its helper ends too.
+TEST_F(StreamServiceTest, EachStreamHasItsOwnDecoderHelperWhichEndsWithIt) {
+  const std::set<int> before = ChildProcesses();
+  TestStream first(*stub_), second(*stub_);
+  ASSERT_TRUE(first.Start("robot-helper-1"));
+  ASSERT_TRUE(second.Start("robot-helper-2"));
+  const PointCloud cloud = SmallCloud(3);
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kDraco);
+  std::set<int> during;
+  for (std::uint64_t seq = 1; seq <= 5; ++seq) {
+    for (TestStream* stream : {&first, &second}) {
+      ASSERT_TRUE(stream->SendFrame(seq, Codec::kDraco, payload, static_cast<std::uint32_t>(cloud.size())));
+      v1::FrameResult result;
+      ASSERT_TRUE(stream->ReadResult(&result));
+      EXPECT_FALSE(result.has_error()) << result.error().message();
+    }
+    std::set<int> now = ChildProcesses();
+    for (int pid : before) now.erase(pid);
+    if (seq > 1) {
+      EXPECT_EQ(now, during) << "the same helpers frame after frame";
+    }
+    during = now;
+  }
+  EXPECT_EQ(during.size(), 2U) << "one helper per stream";
+  EXPECT_TRUE(first.Finish().ok());
+  EXPECT_TRUE(second.Finish().ok());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  std::set<int> left;
+  do {
+    left = ChildProcesses();
+    for (int pid : before) left.erase(pid);
+    if (left.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  } while (std::chrono::steady_clock::now() < deadline);
+  EXPECT_TRUE(left.empty()) << left.size() << " helpers outlived their streams";
 }
 
 TEST_F(StreamServiceTest, PipelinedFramesAllGetResultsInSequenceOrder) {

@@ -18,6 +18,18 @@
 namespace pointcull::detail {
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderAsan = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kUnderAsan = true;
+#else
+constexpr bool kUnderAsan = false;
+#endif
+#else
+constexpr bool kUnderAsan = false;
+#endif
+
 Status EchoPoints(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
   out.points.resize(point_count);
   for (std::uint32_t i = 0; i < point_count; ++i) {
@@ -95,7 +107,10 @@ TEST(DecoderHelperTest, AMisbehavingDecoderCostsOnlyItsFrameAndItsHelper) {
   const Case cases[] = {
       {"crash", Aborts, ErrorCode::kCorrupt, "test decoder was killed by signal 6"},
       {"endless loop", Spins, ErrorCode::kCorrupt, "test decoder did not finish within 1000 ms"},
-      {"unbounded allocation", AllocatesWithoutBound, ErrorCode::kCorrupt, "decoder threw: std::bad_alloc"},
+      // Past its address-space limit glibc's allocator fails and operator new throws; ASan's
+      // allocator ends the process instead (its report, then exit code 1).
+      {"unbounded allocation", AllocatesWithoutBound, ErrorCode::kCorrupt,
+       kUnderAsan ? "test decoder exited with code 1" : "decoder threw: std::bad_alloc"},
       {"too many points", ReturnsTooMany, ErrorCode::kCorrupt, "decoder produced too many points"},
   };
   constexpr std::uint64_t kKey = 2001;

@@ -36,6 +36,7 @@ using Clock = std::chrono::steady_clock;
 struct Args {
   std::string target;
   std::vector<int> sessions = {1, 2, 4, 8, 16, 32, 64};
+  Codec codec = Codec::kVoxel;
   double fps = 10;
   double seconds = 5;
   double budget_ms = 50;
@@ -46,12 +47,13 @@ struct Args {
 
 struct EncodedFrame {
   std::string payload;
+  Codec codec = Codec::kVoxel;
   std::uint32_t points = 0;
   std::array<float, 4> plane{};
   bool has_plane = false;
 };
 
-std::vector<EncodedFrame> RobotFrames() {
+std::vector<EncodedFrame> RobotFrames(Codec codec) {
   const sim::Capture lap = sim::TestRunCapture(sim::ObjectSet::kA);
   sim::Renderer renderer;
   sim::SimFrame frame;
@@ -61,9 +63,11 @@ std::vector<EncodedFrame> RobotFrames() {
     sim::RenderCaptureFrame(renderer, lap, k, 1, frame);
     FilteredFrame filtered;
     filter.Apply(frame.cloud, filtered);
-    auto payload = EncodePayload(filtered.cloud, EncodeOptions{});
+    EncodeOptions options;
+    options.codec = codec;
+    auto payload = EncodePayload(filtered.cloud, options);
     if (!payload.ok()) continue;
-    out.push_back(EncodedFrame{std::string(payload->begin(), payload->end()),
+    out.push_back(EncodedFrame{std::string(payload->begin(), payload->end()), codec,
                                static_cast<std::uint32_t>(filtered.cloud.size()), filtered.stats.plane,
                                filtered.stats.plane_found});
   }
@@ -122,7 +126,7 @@ void RunSession(v1::ClassifierService::Stub& stub, const std::vector<EncodedFram
     v1::StreamRequest request;
     v1::Frame* m = request.mutable_frame();
     m->set_sequence(seq);
-    m->set_codec(v1::CODEC_VOXEL);
+    m->set_codec(static_cast<v1::Codec>(f.codec));
     m->set_payload(f.payload);
     m->set_point_count(f.points);
     if (f.has_plane) {
@@ -218,13 +222,22 @@ int main(int argc, char** argv) {
       a.flooders = std::max(0, std::atoi(v));
     } else if (f == "--drain-seconds" && (v = next())) {
       a.drain_seconds = std::max(0.0, std::atof(v));
+    } else if (f == "--codec" && (v = next())) {
+      auto codec = ParseCodec(v);
+      if (!codec.ok()) {
+        std::cerr << "pointcull-load: " << codec.status().message() << "\n";
+        return 2;
+      }
+      a.codec = *codec;
     } else if (f == "--strict") {
       a.strict = true;
     } else {
       std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
                    "                     [--budget-ms 50] [--flooders K] [--drain-seconds 1] [--strict]\n"
-                   "N sessions at F frames/s each (simulated set A frames, voxel-encoded) per step; prints\n"
-                   "achieved frames/s and p50/p99 server latency (arrival to result) and round trip, and\n"
+                   "                     [--codec voxel|draco|pcl_octree|raw]\n"
+                   "N sessions at F frames/s each (simulated set A frames, voxel-encoded unless --codec) per\n"
+                   "step; prints achieved frames/s and p50/p99 server latency (arrival to result) and round\n"
+                   "trip, and\n"
                    "the knee: the largest step within the p99 budget that keeps up with the offered load.\n"
                    "--flooders K: K more robots send as fast as their streams take frames (isolation:\n"
                    "  the table's latencies stay the paced robots'; a flood line follows each row).\n"
@@ -236,9 +249,9 @@ int main(int argc, char** argv) {
     std::cerr << "pointcull-load: --target is required (see --help)\n";
     return 2;
   }
-  const std::vector<EncodedFrame> frames = RobotFrames();
-  std::printf("pointcull-load: %zu distinct frames (set A, %u..%u points), %.1f frames/s per session, %.0f s a step\n",
-              frames.size(), frames.front().points, frames.back().points, a.fps, a.seconds);
+  const std::vector<EncodedFrame> frames = RobotFrames(a.codec);
+  std::printf("pointcull-load: %zu distinct frames (set A, %u..%u points, %s), %.1f frames/s per session, %.0f s a step\n",
+              frames.size(), frames.front().points, frames.back().points, CodecName(a.codec), a.fps, a.seconds);
   std::printf("%8s %10s %10s %12s %12s %10s %10s %7s %8s %6s\n", "sessions", "offered/s", "achieved/s", "server_p50",
               "server_p99", "rtt_p50", "rtt_p99", "errors", "sent", "lost");
   bool clean = true;
