@@ -57,11 +57,14 @@ CullResult Culler::Process(const PointCloud& frame, std::chrono::steady_clock::t
     if (filtered_.cloud.empty()) {
       r.empty = true;  // nothing to send, and nothing the policy should remember
     } else {
-      const bool guarded = options_.object_guard.enabled && policy_.mode() != CullMode::kSendAll;
+      const ObjectGuardOptions& guard = options_.object_guard;
+      const bool guarded = guard.enabled && policy_.mode() != CullMode::kSendAll &&
+                           filtered_.cloud.size() <= guard.max_voxels;
       if (guarded) r.objects = object_counter_.Count(filtered_.cloud, filtered_.voxel_counts);
       const bool objects_changed = guarded && objects_last_sent_ && *objects_last_sent_ != r.objects;
       verdict = policy_.Decide(r.entropy, capture, objects_changed);
-      if (verdict != CullVerdict::kCull) objects_last_sent_ = r.objects;
+      // A frame sent without a count leaves the guard without a reference until the next one.
+      if (verdict != CullVerdict::kCull) objects_last_sent_ = guarded ? std::optional(r.objects) : std::nullopt;
     }
     if (verdict == CullVerdict::kCull) {
       r.outcome = CullOutcome::kCulled;

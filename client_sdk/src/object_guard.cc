@@ -1,9 +1,9 @@
 #include "pointcull/object_guard.h"
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 namespace pointcull {
 namespace {
@@ -16,14 +16,72 @@ std::uint64_t CellKey(std::int64_t x, std::int64_t y, std::int64_t z) {
          ((static_cast<std::uint64_t>(y + kBias) & kMask) << 21) | (static_cast<std::uint64_t>(z + kBias) & kMask);
 }
 
+// Cell key -> a small number: open addressing with linear probing, reused across frames.
+// (std::unordered_map cost 3.7 ms on office1's 33,354 voxels, a table sized to the voxels 2.1 ms
+// in cache misses; this one, sized to the cells, see the bench.)
+class CellTable {
+ public:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // CellKey never makes it
+  static constexpr std::uint32_t kMissing = ~0u;
+
+  // Sized for `expected` entries; grows at half full.
+  void Reset(std::size_t expected) {
+    std::size_t capacity = 64;
+    while (capacity < 2 * expected) capacity *= 2;
+    Allocate(capacity);
+  }
+  // The value already stored for `key`, or kMissing after storing `value` for it.
+  std::uint32_t FindOrInsert(std::uint64_t key, std::uint32_t value) {
+    for (std::size_t i = Slot(key);; i = (i + 1) & mask_) {
+      Entry& e = slots_[i];
+      if (e.key == key) return e.value;
+      if (e.key == kEmpty) {
+        e = Entry{key, value};
+        if (++size_ * 2 > slots_.size()) Grow();
+        return kMissing;
+      }
+    }
+  }
+  std::uint32_t Find(std::uint64_t key) const {
+    for (std::size_t i = Slot(key);; i = (i + 1) & mask_) {
+      const Entry& e = slots_[i];
+      if (e.key == key) return e.value;
+      if (e.key == kEmpty) return kMissing;
+    }
+  }
+
+ private:
+  struct Entry {  // key and value in one line: one miss a probe, not two
+    std::uint64_t key;
+    std::uint32_t value;
+  };
+  void Allocate(std::size_t capacity) {
+    mask_ = capacity - 1;
+    shift_ = 64 - std::countr_zero(capacity);
+    slots_.assign(capacity, Entry{kEmpty, 0});
+    size_ = 0;
+  }
+  void Grow() {
+    std::vector<Entry> old = std::move(slots_);
+    Allocate(old.size() * 2);
+    for (const Entry& e : old) {
+      if (e.key != kEmpty) FindOrInsert(e.key, e.value);
+    }
+  }
+  // Fibonacci hashing: the product's top bits depend on every bit of the key.
+  std::size_t Slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_); }
+  std::size_t mask_ = 0, size_ = 0;
+  int shift_ = 58;
+  std::vector<Entry> slots_;
+};
+
 }  // namespace
 
 struct ObjectCounter::Buffers {
-  std::unordered_map<std::uint64_t, std::uint32_t> cell_to_set;  // occupied cell -> a voxel in it
-  std::vector<std::uint32_t> parent;                              // union-find over cells' voxels
-  std::vector<std::uint64_t> points_in_set;
-  std::vector<std::array<std::int64_t, 3>> cells;
-  std::vector<std::uint32_t> kept;  // voxels with finite coordinates, in order
+  CellTable cell_of_key;                          // occupied cell -> its index below
+  std::vector<std::array<std::int64_t, 3>> cells;  // per occupied cell: its coordinates
+  std::vector<std::uint64_t> points;               // per occupied cell: sensor points in it
+  std::vector<std::uint32_t> parent;               // union-find over cells
 
   std::uint32_t Find(std::uint32_t x) {
     while (parent[x] != x) {
@@ -47,44 +105,53 @@ ObjectCounter& ObjectCounter::operator=(ObjectCounter&&) noexcept = default;
 
 std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<std::uint32_t>& voxel_points) {
   Buffers& b = *buffers_;
-  const auto n = static_cast<std::uint32_t>(voxels.points.size());
-  b.cell_to_set.clear();
-  b.cell_to_set.reserve(n);
-  b.parent.resize(n);
-  std::iota(b.parent.begin(), b.parent.end(), 0u);
-  b.cells.resize(n);
+  const std::size_t n = voxels.points.size();
+  b.cell_of_key.Reset(n / 4);
+  b.cells.clear();
+  b.points.clear();
+  const bool weighted = voxel_points.size() == n;
   const double inverse = 1.0 / options_.link_m;
-  std::vector<std::uint32_t>& kept = b.kept;
-  kept.clear();
-  const bool weighted = voxel_points.size() == voxels.points.size();
-  for (std::uint32_t i = 0; i < n; ++i) {
+  // Voxels -> occupied cells, with the sensor points each cell holds.
+  for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = voxels.points[i];
     if (!p.IsFinite()) continue;
-    b.cells[i] = {static_cast<std::int64_t>(std::floor(p.x * inverse)), static_cast<std::int64_t>(std::floor(p.y * inverse)),
-                  static_cast<std::int64_t>(std::floor(p.z * inverse))};
-    auto [it, fresh] = b.cell_to_set.emplace(CellKey(b.cells[i][0], b.cells[i][1], b.cells[i][2]), i);
-    if (!fresh) b.Join(i, it->second);
-    kept.push_back(i);
+    const std::array<std::int64_t, 3> c = {static_cast<std::int64_t>(std::floor(p.x * inverse)),
+                                           static_cast<std::int64_t>(std::floor(p.y * inverse)),
+                                           static_cast<std::int64_t>(std::floor(p.z * inverse))};
+    const auto next = static_cast<std::uint32_t>(b.cells.size());
+    std::uint32_t cell = b.cell_of_key.FindOrInsert(CellKey(c[0], c[1], c[2]), next);
+    if (cell == CellTable::kMissing) {
+      cell = next;
+      b.cells.push_back(c);
+      b.points.push_back(0);
+    }
+    b.points[cell] += weighted ? voxel_points[i] : 1;
   }
   // Each occupied cell joins its occupied neighbours; half of the 26 suffice, as every pair of
   // neighbours is then seen from one side.
-  for (const auto& [key, voxel] : b.cell_to_set) {
-    const auto& c = b.cells[voxel];
+  const auto cells = static_cast<std::uint32_t>(b.cells.size());
+  b.parent.resize(cells);
+  std::iota(b.parent.begin(), b.parent.end(), 0u);
+  for (std::uint32_t cell = 0; cell < cells; ++cell) {
+    const auto& c = b.cells[cell];
     for (int dx = 0; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
-          const auto it = b.cell_to_set.find(CellKey(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it != b.cell_to_set.end()) b.Join(voxel, it->second);
+          const std::uint32_t other = b.cell_of_key.Find(CellKey(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (other != CellTable::kMissing) b.Join(cell, other);
         }
       }
     }
   }
-  b.points_in_set.assign(n, 0);
-  for (std::uint32_t i : kept) b.points_in_set[b.Find(i)] += weighted ? voxel_points[i] : 1;
+  // Points per object, summed at each set's root.
+  for (std::uint32_t cell = 0; cell < cells; ++cell) {
+    const std::uint32_t root = b.Find(cell);
+    if (root != cell) b.points[root] += b.points[cell];
+  }
   std::uint32_t objects = 0;
-  for (std::uint32_t i : kept) {
-    if (b.parent[i] == i && b.points_in_set[i] >= options_.min_points) ++objects;
+  for (std::uint32_t cell = 0; cell < cells; ++cell) {
+    if (b.parent[cell] == cell && b.points[cell] >= options_.min_points) ++objects;
   }
   return objects;
 }

@@ -265,6 +265,21 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
       delete_now = DeletableLocked();
     } else {
       if (!finish_status_) {
+        // The threshold update goes before the result it comes from: a robot that waits for a
+        // frame's result (the SDK's Flush) then decides its next frame on the new threshold.
+        if (outcome.error.ok() && outcome.step.changed()) {
+          v1::StreamResponse update;
+          v1::ThresholdUpdate* u = update.mutable_threshold_update();
+          u->set_threshold(outcome.step.after);
+          u->set_previous_threshold(outcome.step.before);
+          u->set_reason(outcome.step.mismatches > outcome.step.matches
+                            ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
+                            : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
+          u->set_caused_by_sequence(outcome.sequence);
+          u->set_mismatches(outcome.step.mismatches);
+          u->set_matches(outcome.step.matches);
+          EnqueueLocked(std::move(update));
+        }
         v1::StreamResponse response;
         v1::FrameResult* r = response.mutable_result();
         r->set_sequence(outcome.sequence);
@@ -296,19 +311,6 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         t->set_track_us(outcome.times.track_us);
         t->set_total_us(MicrosBetween(arrived, std::chrono::steady_clock::now()));
         EnqueueLocked(std::move(response));
-        if (outcome.error.ok() && outcome.step.changed()) {
-          v1::StreamResponse update;
-          v1::ThresholdUpdate* u = update.mutable_threshold_update();
-          u->set_threshold(outcome.step.after);
-          u->set_previous_threshold(outcome.step.before);
-          u->set_reason(outcome.step.mismatches > outcome.step.matches
-                            ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
-                            : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
-          u->set_caused_by_sequence(outcome.sequence);
-          u->set_mismatches(outcome.step.mismatches);
-          u->set_matches(outcome.step.matches);
-          EnqueueLocked(std::move(update));
-        }
       }
       SubmitNextLocked();
       AdvanceLocked(actions);

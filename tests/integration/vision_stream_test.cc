@@ -41,7 +41,8 @@ TEST(VisionStreamTest, ASetALapComesBackLabelledAndDrivesTheThreshold) {
     if (r.outcome != CullOutcome::kEncoded) continue;
     ++sent;
     ASSERT_TRUE(stream.SendFrame(k + 1, options.encode.codec, r.payload, r.point_count));
-    // Responses: this frame's result, then possibly its threshold update.
+    // Responses: possibly this frame's threshold update, then its result (the update first, so a
+    // robot waiting for the result already has the threshold for its next frame).
     v1::StreamResponse response;
     while (stream.Read(&response)) {
       if (response.has_threshold_update()) {
@@ -51,7 +52,7 @@ TEST(VisionStreamTest, ASetALapComesBackLabelledAndDrivesTheThreshold) {
         EXPECT_TRUE(u.reason() == v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH ||
                     u.reason() == v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH);
         EXPECT_GT(u.matches() + u.mismatches(), 0U);
-        EXPECT_LE(u.caused_by_sequence(), k + 1);
+        EXPECT_EQ(u.caused_by_sequence(), k + 1) << "an update comes before its frame's result";
         ASSERT_TRUE((*culler)->SetThreshold(u.threshold()).ok());
         last_update = u.threshold();
         continue;

@@ -109,6 +109,30 @@ TEST(CullerTest, AnObjectComingIntoViewIsSentWhateverItsEntropy) {
   }
 }
 
+// Past max_voxels (a room, not a workspace) the guard does not count and the entropy test decides.
+TEST(CullerTest, TheObjectGuardLeavesFramesOverItsVoxelLimitToTheEntropyTest) {
+  CullerOptions o = NoPlaneOptions();
+  o.filter.outlier_enabled = false;
+  o.policy.initial_threshold = 5.0;
+  const PointCloud big = Box({0.0F, 0.0F, 1.5F}, 20);
+  const PointCloud both = Join(big, Box({0.5F, 0.0F, 1.5F}, 6));
+  Clock::time_point t{};
+  auto probe = Culler::Create(o);
+  ASSERT_TRUE(probe.ok());
+  const std::uint32_t big_voxels = (*probe)->Process(big, t).filter.kept_voxels;
+  const std::uint32_t both_voxels = (*probe)->Process(both, t).filter.kept_voxels;
+  ASSERT_GT(both_voxels, big_voxels);
+  o.object_guard.max_voxels = both_voxels - 1;  // the big box alone is counted, both are not
+  auto culler = Culler::Create(o);
+  ASSERT_TRUE(culler.ok());
+  const CullResult first = (*culler)->Process(big, t);
+  ASSERT_EQ(first.outcome, CullOutcome::kEncoded);
+  EXPECT_EQ(first.objects, 1U);
+  const CullResult entered = (*culler)->Process(both, t);
+  EXPECT_EQ(entered.objects, 0U) << "not counted";
+  EXPECT_EQ(entered.outcome, CullOutcome::kCulled);
+}
+
 TEST(CullerTest, AFrameWithNothingLeftIsCulledWithoutTouchingThePolicy) {
   auto culler = Culler::Create(NoPlaneOptions());
   ASSERT_TRUE(culler.ok());

@@ -19,6 +19,7 @@
 #include "pointcull/codec.h"
 #include "pointcull/cull_policy.h"
 #include "pointcull/frame_filter.h"
+#include "pointcull/object_guard.h"
 #include "pointcull/pcd_io.h"
 #include "pointcull/scene_entropy.h"
 #include "tools/bench/bench_support.h"
@@ -42,7 +43,7 @@ bool speed_ok = true, codec_ok = true, quality_ok = true;
 std::string codec_notes;
 
 void SpeedTable(const Args& a) {
-  std::printf("\n== Decision time per VGA frame (one core; filter + voxelize + entropy + decide) ==\n");
+  std::printf("\n== Decision time per VGA frame (one core; filter + voxelize + entropy + object guard + decide) ==\n");
   std::printf("%-38s %8s %8s %8s %8s %9s %9s %8s\n", "frame", "points", "kept_vx", "sdk_med",
               "sdk_p90", "stock_ms", "stock_sor", "speedup");
   for (const std::string& name : kFrames) {
@@ -54,15 +55,24 @@ void SpeedTable(const Args& a) {
     }
     FrameFilter filter;
     CullPolicy policy;
+    ObjectCounter objects;  // the culler's object guard, on by default
     FilteredFrame out;
-    std::vector<double> times;
+    std::vector<double> times, guard_times;
+    std::uint32_t counted = 0;
     for (int r = 0; r < a.reps + 2; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       filter.Apply(*cloud, out);
       const double h = SceneEntropy(out.voxel_counts);
-      policy.Decide(h, std::chrono::steady_clock::now());
+      const auto t1 = std::chrono::steady_clock::now();
+      const bool guarded = out.cloud.size() <= ObjectGuardOptions{}.max_voxels;  // as the culler does
+      counted = guarded ? objects.Count(out.cloud, out.voxel_counts) : 0;
+      const double guard_ms = bench::MsSince(t1);
+      policy.Decide(h, std::chrono::steady_clock::now(), counted == 0);
       const double ms = bench::MsSince(t0);
-      if (r >= 2) times.push_back(ms);  // first two warm the buffers
+      if (r >= 2) {  // the first two warm the buffers
+        times.push_back(ms);
+        guard_times.push_back(guard_ms);
+      }
     }
     const double med = bench::Percentile(times, 0.5);
     double stock = 0, sor = 0;
@@ -79,8 +89,10 @@ void SpeedTable(const Args& a) {
     std::printf("%-38s %8zu %8u %8.2f %8.2f %9.1f %9.1f %7.0fx\n", name.c_str(), cloud->size(),
                 out.stats.kept_voxels, med, bench::Percentile(times, 0.9), stock, sor,
                 stock > 0 ? stock / med : 0.0);
-    std::printf("    stages (last run, us): bin %u, outliers %u, plane %u, output %u\n",
-                out.stats.bin_us, out.stats.outlier_us, out.stats.plane_us, out.stats.output_us);
+    std::printf("    stages (last run, us): bin %u, outliers %u, plane %u, output %u; object guard median %.0f us (%u objects)%s\n",
+                out.stats.bin_us, out.stats.outlier_us, out.stats.plane_us, out.stats.output_us,
+                1000 * bench::Percentile(guard_times, 0.5), counted,
+                out.cloud.size() > ObjectGuardOptions{}.max_voxels ? " - over max_voxels: the entropy test decides alone" : "");
     if (med > 5.0 || (a.reference && stock / med < 50)) speed_ok = false;
   }
 }

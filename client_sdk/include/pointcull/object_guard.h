@@ -24,6 +24,10 @@ struct ObjectGuardOptions {
   /// Smaller pieces (sensor points, summed over their voxels) are not counted: sensor noise and
   /// glimpses at the image border come and go without anything entering.
   std::uint32_t min_points = 100;
+  /// Frames with more kept voxels are left to the entropy test alone: that is a room, not a
+  /// workspace of a few objects (office1: 33,354 voxels, where counting cost 2.2 ms of a 5 ms
+  /// decision budget and its count of separate pieces says little); a tabletop is 1-5 thousand.
+  std::uint32_t max_voxels = 16384;
 };
 
 /// Reusable counter (keeps its buffers between frames). Thread-safety: one per thread.
