@@ -72,7 +72,7 @@ void StreamReactor::BeginDrain() {
         run = ClaimOpsLocked(actions);
       }
     }
-    Conclude(delete_now, run);
+    Conclude(this, delete_now, run);
   });
 }
 
@@ -317,15 +317,15 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
       run = ClaimOpsLocked(actions);
     }
   }
-  Conclude(delete_now, run);
+  Conclude(this, delete_now, run);
 }
 
-void StreamReactor::Conclude(bool delete_now, bool run_ops) {
+void StreamReactor::Conclude(StreamReactor* self, bool delete_now, bool run_ops) {
   if (delete_now) {
-    delete this;
+    delete self;
     return;
   }
-  if (run_ops) RunOps();
+  if (run_ops) self->RunOps();
 }
 
 void StreamReactor::EnqueueLocked(v1::StreamResponse response) {

@@ -77,9 +77,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool HeldFramesBelowLimitLocked() const;
   // Abandons frames not yet processed (the stream is ending), keeping the in-flight gauge right.
   void ClearPendingLocked();
-  // After a reaction, outside the lock: delete `this` when it was found deletable, else start the
-  // operations it claimed.
-  void Conclude(bool delete_now, bool run_ops);
+  // After a reaction, outside the lock: delete `self` when it was found deletable, else start the
+  // operations it claimed. Static on purpose: when neither is due, `self` may already be gone
+  // (once a frame's task clears processing_, OnDone on a gRPC thread may delete the reactor), so
+  // not even a member call may touch it (UBSan's vptr check caught one under fuzz_stream).
+  static void Conclude(StreamReactor* self, bool delete_now, bool run_ops);
   // gRPC is done with the stream and no pool task (a frame, a drain kick) still holds `this`.
   bool DeletableLocked() const { return done_ && !processing_ && !drain_kick_pending_; }
 
