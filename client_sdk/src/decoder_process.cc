@@ -156,11 +156,13 @@ void ExerciseAllocator() {
   }
 }
 
-void KillAndReap(pid_t pid) {
+// The helper's wait status.
+int KillAndReap(pid_t pid) {
   kill(pid, SIGKILL);
   int wstatus = 0;
   while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
   }
+  return wstatus;
 }
 
 }  // namespace
@@ -206,10 +208,7 @@ DecoderProcess::~DecoderProcess() {
 Status DecoderProcess::Fail(const std::string& name, const std::string& why) {
   close(socket_);
   socket_ = -1;
-  kill(pid_, SIGKILL);
-  int wstatus = 0;
-  while (waitpid(pid_, &wstatus, 0) < 0 && errno == EINTR) {
-  }
+  const int wstatus = KillAndReap(pid_);
   alive_ = false;
   std::string how = why;
   // A helper that died by itself says how; one we killed for its deadline or its answer does not.

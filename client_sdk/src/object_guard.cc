@@ -16,19 +16,22 @@ std::uint64_t CellKey(std::int64_t x, std::int64_t y, std::int64_t z) {
          ((static_cast<std::uint64_t>(y + kBias) & kMask) << 21) | (static_cast<std::uint64_t>(z + kBias) & kMask);
 }
 
-// Cell key -> a small number: open addressing with linear probing, reused across frames.
-// (std::unordered_map cost 3.7 ms on office1's 33,354 voxels, a table sized to the voxels 2.1 ms
-// in cache misses; this one, sized to the cells, see the bench.)
+// Cell key -> a small number: open addressing with linear probing, sized for every voxel in its
+// own cell and reused across frames. (std::unordered_map allocated a node per insert attempt:
+// 3.7 ms on office1's 33,354 voxels; hashing by the product's top bits matters as much, since
+// the low bits of the product never see the key's x.)
 class CellTable {
  public:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // CellKey never makes it
   static constexpr std::uint32_t kMissing = ~0u;
 
-  // Sized for `expected` entries; grows at half full.
-  void Reset(std::size_t expected) {
+  // Room for `entries` at most half full.
+  void Reset(std::size_t entries) {
     std::size_t capacity = 64;
-    while (capacity < 2 * expected) capacity *= 2;
-    Allocate(capacity);
+    while (capacity < 2 * entries) capacity *= 2;
+    shift_ = 64 - std::countr_zero(capacity);
+    mask_ = capacity - 1;
+    slots_.assign(capacity, Entry{kEmpty, 0});
   }
   // The value already stored for `key`, or kMissing after storing `value` for it.
   std::uint32_t FindOrInsert(std::uint64_t key, std::uint32_t value) {
@@ -37,7 +40,6 @@ class CellTable {
       if (e.key == key) return e.value;
       if (e.key == kEmpty) {
         e = Entry{key, value};
-        if (++size_ * 2 > slots_.size()) Grow();
         return kMissing;
       }
     }
@@ -51,26 +53,13 @@ class CellTable {
   }
 
  private:
-  struct Entry {  // key and value in one line: one miss a probe, not two
+  struct Entry {
     std::uint64_t key;
     std::uint32_t value;
   };
-  void Allocate(std::size_t capacity) {
-    mask_ = capacity - 1;
-    shift_ = 64 - std::countr_zero(capacity);
-    slots_.assign(capacity, Entry{kEmpty, 0});
-    size_ = 0;
-  }
-  void Grow() {
-    std::vector<Entry> old = std::move(slots_);
-    Allocate(old.size() * 2);
-    for (const Entry& e : old) {
-      if (e.key != kEmpty) FindOrInsert(e.key, e.value);
-    }
-  }
   // Fibonacci hashing: the product's top bits depend on every bit of the key.
   std::size_t Slot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_); }
-  std::size_t mask_ = 0, size_ = 0;
+  std::size_t mask_ = 0;
   int shift_ = 58;
   std::vector<Entry> slots_;
 };
@@ -106,7 +95,7 @@ ObjectCounter& ObjectCounter::operator=(ObjectCounter&&) noexcept = default;
 std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<std::uint32_t>& voxel_points) {
   Buffers& b = *buffers_;
   const std::size_t n = voxels.points.size();
-  b.cell_of_key.Reset(n / 4);
+  b.cell_of_key.Reset(n);  // at most one cell per voxel
   b.cells.clear();
   b.points.clear();
   const bool weighted = voxel_points.size() == n;
