@@ -14,6 +14,8 @@ add_library(pointcull_client_sdk SHARED
   src/pcl_octree_codec.cc
   src/contained_decode.cc
   src/decoder_process.cc
+  src/decoder_helper_main.cc
+  src/decoder_launcher.cc
   src/pcd_io.cc
   src/scene_entropy.cc
   src/plane_fit.cc

@@ -13,6 +13,7 @@
 
 #include <prometheus/registry.h>
 
+#include "pointcull/codec.h"
 #include "service/grpc/grpc_server.h"
 #include "service/grpc/robot_auth.h"
 #include "service/metrics/metrics_endpoint.h"
@@ -51,6 +52,11 @@ int Run(int argc, char** argv) {
   if (config->show_help) {
     std::cout << pointcull::service::ServerUsage();
     return 0;
+  }
+
+  // Before the first thread (the metrics endpoint's): helpers then fork from a small clean copy.
+  if (pointcull::Status launcher = pointcull::StartDecoderLauncher(); !launcher.ok()) {
+    std::cerr << "pointcull-server: " << launcher.message() << "; decoder helpers fork from the server\n";
   }
 
   auto registry = std::make_shared<prometheus::Registry>();

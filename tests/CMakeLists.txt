@@ -11,6 +11,7 @@ target_compile_definitions(pointcull_test_support PRIVATE
 target_link_libraries(pointcull_test_support PUBLIC GTest::gtest pointcull::service_grpc)
 
 add_executable(pointcull_unit_tests
+  support/test_main.cc
   unit/payload_header_test.cc
   unit/codec_test.cc
   unit/decoder_helper_test.cc
@@ -32,10 +33,11 @@ add_executable(pointcull_unit_tests
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
   pointcull::sim pointcull_default_model LibSVM::LibSVM
-  GTest::gtest_main pointcull_warnings)
+  GTest::gtest pointcull_warnings)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(pointcull_integration_tests
+  support/test_main.cc
   integration/stream_service_test.cc
   integration/server_process_test.cc
   integration/filter_quality_test.cc
@@ -53,7 +55,7 @@ add_executable(pointcull_integration_tests
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench
   pointcull_health_check pointcull_default_model pointcull::service_metrics
-  GTest::gtest_main pointcull_warnings)
+  GTest::gtest pointcull_warnings)
 target_compile_definitions(pointcull_integration_tests PRIVATE
   POINTCULL_SERVER_BINARY="$<TARGET_FILE:pointcull-server>"
   POINTCULL_HEALTH_BINARY="$<TARGET_FILE:pointcull-health>"

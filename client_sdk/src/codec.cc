@@ -6,6 +6,7 @@
 
 #include "codec_bodies.h"
 #include "contained_decode.h"
+#include "decoder_launcher.h"
 #include "pointcull/payload_header.h"
 
 namespace pointcull {
@@ -119,6 +120,8 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   }
   return cloud;
 }
+
+Status StartDecoderLauncher() { return detail::StartLauncher(); }
 
 void RetireDecoderHelpers(std::uint64_t isolation_key) { detail::RetireHelpers(isolation_key); }
 

@@ -75,12 +75,19 @@ Status DecodeContained(const std::string& name, UnsafeDecoder decoder, std::span
                        std::uint32_t point_count, const ContainmentLimits& limits, std::uint64_t isolation_key,
                        PointCloud& out) {
   std::unique_ptr<DecoderProcess> process = Pool().Take(isolation_key, decoder, limits.memory_mb);
-  if (!process) {
-    Result<std::unique_ptr<DecoderProcess>> spawned = DecoderProcess::Spawn(limits.memory_mb);
-    if (!spawned.ok()) return spawned.status();
-    process = std::move(spawned).value();
+  const bool reused = process != nullptr;
+  Status status;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (!process) {
+      Result<std::unique_ptr<DecoderProcess>> spawned = DecoderProcess::Spawn(limits.memory_mb);
+      if (!spawned.ok()) return spawned.status();
+      process = std::move(spawned).value();
+    }
+    status = process->Decode(name, decoder, body, point_count, point_count, limits.timeout_ms, out);
+    // An idle helper that died while it waited (with its launcher) never saw this frame.
+    if (!(reused && attempt == 0 && process->gone_before_request())) break;
+    process.reset();
   }
-  Status status = process->Decode(name, decoder, body, point_count, point_count, limits.timeout_ms, out);
   if (process->alive() && process->decodes() < kDecodesPerHelper && limits.idle_helpers > 0) {
     Pool().Return(IdleHelper{isolation_key, decoder, limits.memory_mb, std::move(process)}, limits.idle_helpers);
   }

@@ -2,10 +2,11 @@
 #define POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
 
 // One helper process that runs a decoder which is not safe on hostile bytes (contained_decode.h).
-// It is forked from this process, so it has this binary's decoder functions; bodies go to it over
-// a socket and a Status or the points come back. It serves many decodes (a fork costs
-// milliseconds, a round trip microseconds) until it misbehaves: a helper that misses its deadline,
-// dies or answers out of protocol is killed, and its owner spawns another.
+// It is forked from this process or from the launcher (a copy of this process made at start-up),
+// so it has this binary's decoder functions; bodies go to it over a socket and a Status or the
+// points come back. It serves many decodes (a fork costs milliseconds, a round trip microseconds)
+// until it misbehaves: a helper that misses its deadline, dies or answers out of protocol is
+// killed, and its owner spawns another.
 
 #include <sys/types.h>
 
@@ -14,18 +15,17 @@
 #include <span>
 #include <string>
 
+#include "decoder_helper_main.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
 namespace pointcull::detail {
 
-/// Decodes `body` (which declares `point_count` points) into `out`; runs only in a helper.
-using UnsafeDecoder = Status (*)(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out);
-
 class DecoderProcess {
  public:
-  /// Forks a helper whose address space may grow `memory_mb` past this process's size at the fork.
-  /// The helper proves it can allocate before it is handed out (see the .cc); a helper that cannot
+  /// A new helper whose address space may grow `memory_mb` past its size at the fork. It comes from
+  /// the launcher when that runs (decoder_launcher.h); otherwise it is forked from this process and
+  /// proves it can allocate before it is handed out (see decoder_helper_main.cc): one that cannot
   /// within `startup_ms` is killed and another forked, a few times, before this gives up.
   static Result<std::unique_ptr<DecoderProcess>> Spawn(std::uint32_t memory_mb, std::uint32_t startup_ms = 2000);
   ~DecoderProcess();  // kills and reaps the helper
@@ -40,17 +40,22 @@ class DecoderProcess {
                 std::uint32_t point_count, std::uint32_t max_points, std::uint32_t timeout_ms, PointCloud& out);
 
   bool alive() const { return alive_; }
+  /// The helper was dead before it had the frame (its launcher died, taking it along): no decoder
+  /// ran, so the frame can go to a fresh helper.
+  bool gone_before_request() const { return gone_before_request_; }
   std::uint32_t decodes() const { return decodes_; }
   pid_t pid() const { return pid_; }
 
  private:
-  DecoderProcess(pid_t pid, int socket) : pid_(pid), socket_(socket) {}
+  DecoderProcess(pid_t pid, int socket, bool launched) : pid_(pid), socket_(socket), launched_(launched) {}
   // Kills the helper and returns why, for the frame's error.
   Status Fail(const std::string& name, const std::string& why);
 
   pid_t pid_;
   int socket_;
+  bool launched_;  // the launcher's child, which it reaps for us
   bool alive_ = true;
+  bool gone_before_request_ = false;
   std::uint32_t decodes_ = 0;
 };
 

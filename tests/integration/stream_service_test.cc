@@ -11,6 +11,7 @@
 #include <limits>
 #include <thread>
 
+#include "client_sdk/src/decoder_launcher.h"
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
 #include "pointcull/pcd_io.h"
@@ -94,14 +95,17 @@ TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
   EXPECT_TRUE(stream.Finish().ok());
 }
 
-// Children of this process (the in-process server's decoder helpers): each thread lists the
-// children it forked.
+// The in-process server's decoder helpers: the decoder launcher's children (the test binary
+// starts one), or this process's own if it is not running. Each thread lists the children it forked.
 std::set<int> ChildProcesses() {
+  const pid_t launcher = detail::LauncherPid();
+  const std::string tasks = launcher > 0 ? "/proc/" + std::to_string(launcher) + "/task" : "/proc/self/task";
   std::set<int> children;
-  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+  for (const auto& task : std::filesystem::directory_iterator(tasks)) {
     std::ifstream in(task.path() / "children");
     for (int pid = 0; in >> pid;) children.insert(pid);
   }
+  if (launcher > 0) children.erase(launcher);
   return children;
 }
 

@@ -9,10 +9,16 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <thread>
 #include <new>
 #include <vector>
 
 #include "client_sdk/src/contained_decode.h"
+#include "client_sdk/src/decoder_launcher.h"
 #include "pointcull/codec.h"
 
 namespace pointcull::detail {
@@ -60,6 +66,44 @@ Status SaysTruncated(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) 
 }
 
 bool Alive(pid_t pid) { return kill(pid, 0) == 0; }
+
+// Field 4 of /proc/PID/stat; the command name before it may hold spaces, so count from its ')'.
+pid_t ParentOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream rest(stat.substr(stat.rfind(')') + 1));
+  char state = 0;
+  pid_t parent = -1;
+  rest >> state >> parent;
+  return parent;
+}
+
+int ThreadsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string key; in >> key;) {
+    if (key == "Threads:") {
+      int threads = 0;
+      in >> threads;
+      return threads;
+    }
+  }
+  return -1;
+}
+
+// Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died).
+bool Dead(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return stat.empty() || stat.substr(stat.rfind(')') + 2, 1) == "Z";
+}
+
+bool DeadWithin(pid_t pid, std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!Dead(pid) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return Dead(pid);
+}
 
 ContainmentLimits Limits() {
   ContainmentLimits limits;
@@ -169,6 +213,48 @@ TEST(DecoderHelperTest, TheIdlePoolIsBoundedOldestRetiredFirst) {
   EXPECT_TRUE(IdleHelperPids(5004).empty()) << "0 idle helpers: one per frame";
   RetireHelpers(5002);
   RetireHelpers(5003);
+}
+
+// The test binary starts the launcher in main, as pointcull-server does.
+TEST(DecoderHelperTest, HelpersForkFromTheLauncherWhichHasOneThread) {
+  const pid_t launcher = LauncherPid();
+  ASSERT_GT(launcher, 0) << "tests/support/test_main.cc starts it";
+  EXPECT_EQ(ThreadsOf(launcher), 1) << "a launcher with threads could hand a held lock to a helper";
+  PointCloud out;
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), 6001, out).ok());
+  const std::vector<pid_t> helper = IdleHelperPids(6001);
+  ASSERT_EQ(helper.size(), 1U);
+  EXPECT_EQ(ParentOf(helper[0]), launcher);
+  const Status again = StartDecoderLauncher();
+  EXPECT_EQ(again.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(again.message().find("already running"), std::string::npos) << again.ToString();
+  RetireHelpers(6001);
+  EXPECT_FALSE(Alive(helper[0])) << "the launcher reaps a retired helper before the retirement returns";
+}
+
+// Last in this file: it kills the launcher, and the tests after it in the same process fork
+// helpers themselves (ctest runs each test in its own process).
+TEST(DecoderHelperTest, ALauncherThatDiesCostsNoFrame) {
+  const pid_t launcher = LauncherPid();
+  ASSERT_GT(launcher, 0);
+  PointCloud out;
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), 7001, out).ok());
+  const std::vector<pid_t> idle = IdleHelperPids(7001);
+  ASSERT_EQ(idle.size(), 1U);
+  ASSERT_EQ(kill(launcher, SIGKILL), 0);
+  ASSERT_TRUE(DeadWithin(idle[0], std::chrono::seconds(5))) << "a launcher's helpers die with it";
+
+  // The idle helper died without seeing a frame: the frame goes to a fresh helper, forked here.
+  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 9, Limits(), 7001, out).ok());
+  EXPECT_EQ(out.size(), 9U);
+  EXPECT_FALSE(LauncherRunning());
+  const std::vector<pid_t> fresh = IdleHelperPids(7001);
+  ASSERT_EQ(fresh.size(), 1U);
+  EXPECT_EQ(ParentOf(fresh[0]), getpid());
+  // And helpers forked here still contain a crash.
+  const Status crashed = DecodeContained("test", Aborts, kBody, 5, Limits(), 7001, out);
+  EXPECT_NE(crashed.message().find("test decoder was killed by signal 6"), std::string::npos) << crashed.ToString();
+  RetireHelpers(7001);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "pointcull/codec.h"
 #include "pointcull/pcd_io.h"
 #include "service/grpc/grpc_server.h"
 #include "tools/bench/bench_support.h"
@@ -195,6 +196,8 @@ void PrintTargets(const std::vector<SetRuns>& sets, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As pointcull-server does, before any thread: the in-process server's Draco helpers fork from it.
+  if (Status launcher = StartDecoderLauncher(); !launcher.ok()) std::cerr << "pointcull-bench: " << launcher.message() << "\n";
   Args a;
   if (!Parse(argc, argv, a)) return 2;
   const auto started = std::chrono::steady_clock::now();

@@ -98,6 +98,13 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const E
 Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
                                  std::uint64_t isolation_key = 0);
 
+/// Starts the decoder launcher: a small process, a copy of this one as it is now, that forks the
+/// Draco and PCL octree helpers from then on. Call it first thing in main, before any thread
+/// starts (it refuses otherwise): a helper forked from a busy multi-threaded process costs a copy
+/// of its page tables and may inherit a lock another thread held. Without it helpers are forked
+/// from the decoding process itself, which works but is slower to replace a helper.
+Status StartDecoderLauncher();
+
 /// Ends the idle decoder helpers of `isolation_key` now (its sender is gone) instead of when the
 /// pool needs their place.
 void RetireDecoderHelpers(std::uint64_t isolation_key);

@@ -1,0 +1,260 @@
+#include "decoder_launcher.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include "decoder_helper_main.h"
+
+namespace pointcull::detail {
+namespace {
+
+// A launch is one fork of a small process, an end one waitpid of a killed one: milliseconds. A
+// launcher that takes this long is broken, and helpers are forked from the caller from then on.
+constexpr int kAnswerTimeoutMs = 5000;
+
+enum class Op : std::uint32_t { kLaunch = 1, kEnd = 2 };
+
+struct Command {
+  Op op;
+  std::uint32_t memory_mb;
+  pid_t pid;
+};
+
+struct Answer {
+  pid_t pid;
+  int error;    // errno of the launcher's failed call, or 0
+  int wstatus;  // kEnd: how the helper ended
+};
+
+// ---- the launcher process ----
+
+void Reply(int control, const Answer& answer, int fd) {
+  msghdr msg{};
+  iovec iov{const_cast<Answer*>(&answer), sizeof(answer)};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  alignas(cmsghdr) char space[CMSG_SPACE(sizeof(int))] = {};
+  if (fd >= 0) {
+    msg.msg_control = space;
+    msg.msg_controllen = sizeof(space);
+    cmsghdr* c = CMSG_FIRSTHDR(&msg);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_RIGHTS;
+    c->cmsg_len = CMSG_LEN(sizeof(int));
+    std::memcpy(CMSG_DATA(c), &fd, sizeof(int));
+  }
+  while (sendmsg(control, &msg, MSG_NOSIGNAL) < 0 && errno == EINTR) {
+  }
+}
+
+[[noreturn]] void ServeLaunches(int control, pid_t parent) {
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != parent) _exit(0);
+  // Ctrl-C reaches the whole process group: the launcher and its helpers end with their parent
+  // (the death signal above), not before it, while a server drains its streams.
+  sigset_t stop;
+  sigemptyset(&stop);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&stop, sig);
+  sigprocmask(SIG_BLOCK, &stop, nullptr);
+  std::set<pid_t> helpers;
+  const pid_t self = getpid();
+  for (;;) {
+    Command command{};
+    const ssize_t n = recv(control, &command, sizeof(command), 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n != static_cast<ssize_t>(sizeof(command))) _exit(0);  // the parent closed or spoke out of turn
+    if (command.op == Op::kLaunch) {
+      int fds[2];
+      if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
+        Reply(control, Answer{-1, errno, 0}, -1);
+        continue;
+      }
+      const pid_t pid = fork();  // this process has one thread: nothing is locked in the copy
+      if (pid == 0) {
+        const int fd = KeepOnlySocket(fds[1]);  // also closes the control socket and fds[0]
+        RunDecoderHelper(HelperStart{fd, CurrentAddressSpace() + std::uint64_t{command.memory_mb} * 1024 * 1024,
+                                     self, false});
+      }
+      const int error = pid < 0 ? errno : 0;
+      close(fds[1]);
+      Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
+      close(fds[0]);
+      if (pid > 0) helpers.insert(pid);
+    } else if (command.op == Op::kEnd) {
+      if (helpers.erase(command.pid) == 0) {
+        Reply(control, Answer{command.pid, ECHILD, 0}, -1);  // never kill what is not ours
+        continue;
+      }
+      kill(command.pid, SIGKILL);
+      int wstatus = 0;
+      while (waitpid(command.pid, &wstatus, 0) < 0 && errno == EINTR) {
+      }
+      Reply(control, Answer{command.pid, 0, wstatus}, -1);
+    } else {
+      _exit(0);
+    }
+  }
+}
+
+// ---- the parent's side ----
+
+struct LauncherState {
+  std::mutex mu;
+  int control = -1;
+  pid_t pid = -1;
+  bool running = false;
+};
+
+LauncherState& State() {
+  static auto* state = new LauncherState();  // used by helpers' owners during static destruction
+  return *state;
+}
+
+int ThreadsOfThisProcess() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "Threads:") {
+      int threads = 0;
+      status >> threads;
+      return threads;
+    }
+    status.ignore(4096, '\n');
+  }
+  return -1;
+}
+
+// Requires the lock. After this, helpers fork from the caller; those the launcher had die with it.
+void Stop(LauncherState& s, const std::string& why) {
+  std::fprintf(stderr, "pointcull: the decoder launcher %s; decoder helpers are forked from this process now\n",
+               why.c_str());
+  close(s.control);
+  s.control = -1;
+  s.running = false;
+  kill(s.pid, SIGKILL);
+  while (waitpid(s.pid, nullptr, 0) < 0 && errno == EINTR) {
+  }
+}
+
+// Requires the lock. One command, one answer (and a descriptor with a launch's answer).
+Result<Answer> Exchange(LauncherState& s, const Command& command, int* fd) {
+  if (!s.running) return Status(ErrorCode::kInternal, "the decoder launcher is not running");
+  if (send(s.control, &command, sizeof(command), MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof(command))) {
+    Stop(s, std::string("stopped taking commands (") + std::strerror(errno) + ")");
+    return Status(ErrorCode::kInternal, "the decoder launcher stopped taking commands");
+  }
+  pollfd pfd{s.control, POLLIN, 0};
+  int ready = 0;
+  while ((ready = poll(&pfd, 1, kAnswerTimeoutMs)) < 0 && errno == EINTR) {
+  }
+  Answer answer{};
+  msghdr msg{};
+  iovec iov{&answer, sizeof(answer)};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  alignas(cmsghdr) char space[CMSG_SPACE(sizeof(int))] = {};
+  msg.msg_control = space;
+  msg.msg_controllen = sizeof(space);
+  ssize_t n = -1;
+  if (ready > 0) {
+    while ((n = recvmsg(s.control, &msg, MSG_CMSG_CLOEXEC)) < 0 && errno == EINTR) {
+    }
+  }
+  if (n != static_cast<ssize_t>(sizeof(answer)) || (command.op == Op::kEnd && answer.pid != command.pid)) {
+    Stop(s, ready == 0 ? "did not answer within " + std::to_string(kAnswerTimeoutMs) + " ms" : "stopped answering");
+    return Status(ErrorCode::kInternal, "the decoder launcher stopped answering");
+  }
+  int received = -1;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS) std::memcpy(&received, CMSG_DATA(c), sizeof(int));
+  }
+  if (fd != nullptr) {
+    *fd = received;
+  } else if (received >= 0) {
+    close(received);
+  }
+  return answer;
+}
+
+}  // namespace
+
+Status StartLauncher() {
+  LauncherState& s = State();
+  std::lock_guard<std::mutex> lock(s.mu);
+  if (s.running) return Status(ErrorCode::kInvalidArgument, "the decoder launcher is already running");
+  const int threads = ThreadsOfThisProcess();
+  if (threads != 1) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "the decoder launcher must start before any other thread (this process has " +
+                      std::to_string(threads) + ")");
+  }
+  int fds[2];
+  if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, fds) != 0) {
+    return Status(ErrorCode::kInternal, std::string("decoder launcher socketpair failed: ") + std::strerror(errno));
+  }
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return Status(ErrorCode::kInternal, std::string("decoder launcher fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) ServeLaunches(KeepOnlySocket(fds[1]), parent);
+  close(fds[1]);
+  s.control = fds[0];
+  s.pid = pid;
+  s.running = true;
+  return Status();
+}
+
+bool LauncherRunning() {
+  LauncherState& s = State();
+  std::lock_guard<std::mutex> lock(s.mu);
+  return s.running;
+}
+
+pid_t LauncherPid() {
+  LauncherState& s = State();
+  std::lock_guard<std::mutex> lock(s.mu);
+  return s.running ? s.pid : -1;
+}
+
+Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb) {
+  LauncherState& s = State();
+  std::lock_guard<std::mutex> lock(s.mu);
+  int fd = -1;
+  Result<Answer> answer = Exchange(s, Command{Op::kLaunch, memory_mb, 0}, &fd);
+  if (!answer.ok()) return answer.status();
+  if (answer->pid <= 0 || fd < 0) {
+    if (fd >= 0) close(fd);
+    return Status(ErrorCode::kInternal, std::string("the decoder launcher could not fork a helper: ") +
+                                            std::strerror(answer->error));
+  }
+  return LaunchedHelper{answer->pid, fd};
+}
+
+Result<int> EndLaunchedHelper(pid_t pid) {
+  LauncherState& s = State();
+  std::lock_guard<std::mutex> lock(s.mu);
+  Result<Answer> answer = Exchange(s, Command{Op::kEnd, 0, pid}, nullptr);
+  if (!answer.ok()) return answer.status();
+  if (answer->error != 0) {
+    return Status(ErrorCode::kInternal, "the decoder launcher has no helper " + std::to_string(pid));
+  }
+  return answer->wstatus;
+}
+
+}  // namespace pointcull::detail

@@ -1,0 +1,48 @@
+#ifndef POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
+#define POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
+
+// The launcher: a small process forked at start-up (StartDecoderLauncher, before any thread
+// exists) whose only job is to fork decoder helpers on request and to reap them.
+//
+// Why not fork helpers from the decoding process itself: (1) a fork copies the page tables of the
+// whole process: a server holding a model, queues and a fuzzer holding its corpus pay for that on
+// every replacement helper (perf: 45 % of fuzz_pcl_octree's time was the kernel copying pages for
+// fork); the launcher is a few megabytes; (2) a fork copies only the forking thread, so a helper of
+// a multi-threaded server can inherit a lock another thread held - AddressSanitizer's allocator
+// does not re-arm its locks at fork (gcc 12) and such helpers hung. The launcher never has a second
+// thread, so neither happens.
+//
+// Helpers are the launcher's children and it kills and reaps them only when their owner asks, so
+// a helper's pid stays its own (a zombie at worst) until its owner has read how it ended.
+
+#include <sys/types.h>
+
+#include <cstdint>
+
+#include "pointcull/status.h"
+
+namespace pointcull::detail {
+
+struct LaunchedHelper {
+  pid_t pid;
+  int socket;  // the parent's end; the caller owns it
+};
+
+/// Starts the launcher; an error if it is already running or if this process has other threads.
+Status StartLauncher();
+
+/// Whether helpers come from the launcher now (it started and has not failed).
+bool LauncherRunning();
+
+/// Forks a helper in the launcher whose address space may grow `memory_mb` past the launcher's.
+Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb);
+
+/// Kills a launched helper (if it still runs) and waits for it; how it ended (a wait status).
+Result<int> EndLaunchedHelper(pid_t pid);
+
+/// The launcher's pid, or -1 (for tests).
+pid_t LauncherPid();
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
