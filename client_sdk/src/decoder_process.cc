@@ -56,12 +56,15 @@ Transfer ReceiveWithin(int fd, void* data, std::size_t size, Clock::time_point d
 
 // The helper's wait status; none if the launcher that forked it is gone (and the helper with it).
 std::optional<int> KillAndReap(pid_t pid, bool launched) {
+  // Here and at once, not only by the launcher: a helper that finished just past its deadline and
+  // found its socket closed would exit by itself and hide why it was stopped. (The pid is still the
+  // helper's: only its parent reaps it, and only below.)
+  kill(pid, SIGKILL);
   if (launched) {
     Result<int> ended = EndLaunchedHelper(pid);
     if (!ended.ok()) return std::nullopt;
     return *ended;
   }
-  kill(pid, SIGKILL);
   int wstatus = 0;
   while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
   }
@@ -108,9 +111,9 @@ DecoderProcess::~DecoderProcess() {
 }
 
 Status DecoderProcess::Fail(const std::string& name, const std::string& why) {
+  const std::optional<int> wstatus = KillAndReap(pid_, launched_);
   close(socket_);
   socket_ = -1;
-  const std::optional<int> wstatus = KillAndReap(pid_, launched_);
   alive_ = false;
   std::string how = why;
   // A helper that died by itself says how; one we killed for its deadline or its answer does not.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -31,14 +32,20 @@ constexpr std::uint32_t kHelperDeadlineMs = 5;
 // stayed in the helper.
 struct HelperOutcomes {
   unsigned long decoded = 0, refused = 0, killed = 0, late = 0, exited = 0;
+  std::set<int> exit_codes;
   HelperOutcomes() {
     std::atexit([] {
       const HelperOutcomes& o = Get();
       std::fprintf(stderr,
                    "helper outcomes: %lu decoded, %lu refused; of those %lu died by a signal, %lu missed the deadline, "
-                   "%lu exited\n",
-                   o.decoded, o.refused, o.killed, o.late, o.exited);
+                   "%lu exited (codes:%s)\n",
+                   o.decoded, o.refused, o.killed, o.late, o.exited, o.ExitCodes().c_str());
     });
+  }
+  std::string ExitCodes() const {
+    std::string codes;
+    for (int c : exit_codes) codes += " " + std::to_string(c);
+    return codes;
   }
   static HelperOutcomes& Get() {
     static HelperOutcomes outcomes;
@@ -48,7 +55,10 @@ struct HelperOutcomes {
     ++refused;
     if (message.find("decoder was killed by signal") != std::string::npos) ++killed;
     if (message.find("decoder did not finish within") != std::string::npos) ++late;
-    if (message.find("decoder exited with code") != std::string::npos) ++exited;
+    if (const auto at = message.find("decoder exited with code "); at != std::string::npos) {
+      ++exited;
+      exit_codes.insert(std::atoi(message.c_str() + at + 25));
+    }
   }
 };
 
