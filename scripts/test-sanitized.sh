@@ -24,15 +24,9 @@ export SOAK_DRAIN_SECONDS=30
 # sanitized replicas on two cores some robots lost frames in its failovers (no sanitizer report;
 # overload is the likely cause, not yet proven). Its code (drain, resume, session registry) runs
 # sanitized in DrainTest and SessionTest.
-# Two stream tests push Draco and PCL frames through the multi-threaded server, which decodes them
-# in helper processes forked from it. A fork copies only the forking thread, so a lock another
-# thread held at that moment stays held in the helper. glibc's malloc re-arms its locks at fork;
-# gcc 12's ASan allocator does not, and exports nothing to take its locks around a fork. A helper
-# now proves it can allocate before it is used (decoder_process.cc), which catches most such forks,
-# but not all: 3 of 20 runs of the pipelined test still saw a helper stop in
-# __sanitizer::FutexWait on an allocator-internal lock (0x6400...) during a decode, so that frame
-# missed its deadline. In the normal build the helpers are glibc's; the helper lifecycle tests
-# (DecoderHelperTest, EachStreamHasItsOwnDecoderHelperWhichEndsWithIt) do run here.
-excluded='^(ScaleTest\..*|StreamServiceTest\.(RealFramesAreDecodedAndAnsweredInOrder|PipelinedFramesAllGetResultsInSequenceOrder))$'
+# (The Draco and PCL stream tests used to be excluded too: their helpers were forked from the
+# multi-threaded server and now and then inherited a lock of ASan's allocator. They fork from the
+# single-threaded decoder launcher now, which the test binaries start in main.)
+excluded='^ScaleTest\..*$'
 echo "test-sanitized.sh: not run under the sanitizers (reasons above in this script): $excluded"
 (cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E "$excluded")

@@ -44,6 +44,10 @@ add_executable(pointcull-vision-bench bench/vision_bench_main.cc)
 target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core pointcull_default_model
   pointcull_pcl_reference pointcull_warnings)
 
+add_executable(pointcull-helper-bench bench/helper_bench_main.cc)
+target_include_directories(pointcull-helper-bench PRIVATE "${PROJECT_SOURCE_DIR}")
+target_link_libraries(pointcull-helper-bench PRIVATE pointcull::client_sdk pointcull_warnings)
+
 add_executable(pointcull-session-bench bench/session_bench_main.cc)
 target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
 
