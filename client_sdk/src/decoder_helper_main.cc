@@ -79,7 +79,8 @@ void RunDecoderHelper(const HelperStart& start) {
   if (getppid() != start.parent) _exit(0);  // the parent died before the line above
   // The parent's handlers are not the helper's: a crash report or a shutdown hook of the server
   // (or a fuzzer's crash handler) must not run for a helper that a hostile stream brought down.
-  // The helper just dies, and the parent says by which signal.
+  // The helper just dies, and the parent says by which signal. (Stop signals stay blocked if the
+  // launcher or the server blocked them: a helper ends with its parent, not on a Ctrl-C.)
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP}) signal(sig, SIG_DFL);
   rlimit as{start.memory_limit, start.memory_limit};
   setrlimit(RLIMIT_AS, &as);

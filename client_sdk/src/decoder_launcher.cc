@@ -144,9 +144,10 @@ void Stop(LauncherState& s, const std::string& why) {
   close(s.control);
   s.control = -1;
   s.running = false;
+  // Not waited for under the lock (a launcher stuck in a fork under memory pressure would stall
+  // every decode): reaped now if it is already dead, else it stays a zombie.
   kill(s.pid, SIGKILL);
-  while (waitpid(s.pid, nullptr, 0) < 0 && errno == EINTR) {
-  }
+  waitpid(s.pid, nullptr, WNOHANG);
 }
 
 // Requires the lock. One command, one answer (and a descriptor with a launch's answer).
@@ -177,15 +178,23 @@ Result<Answer> Exchange(LauncherState& s, const Command& command, int* fd) {
     Stop(s, ready == 0 ? "did not answer within " + std::to_string(kAnswerTimeoutMs) + " ms" : "stopped answering");
     return Status(ErrorCode::kInternal, "the decoder launcher stopped answering");
   }
+  // The first descriptor passed is the answer's; any other is closed. At this process's descriptor
+  // limit the kernel drops it (MSG_CTRUNC): the caller then has a pid without a socket.
   int received = -1;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS) std::memcpy(&received, CMSG_DATA(c), sizeof(int));
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_RIGHTS) continue;
+    const std::size_t count = (c->cmsg_len - CMSG_LEN(0)) / sizeof(int);
+    for (std::size_t i = 0; i < count; ++i) {
+      int passed = -1;
+      std::memcpy(&passed, CMSG_DATA(c) + i * sizeof(int), sizeof(int));
+      if (received < 0 && fd != nullptr) {
+        received = passed;
+      } else {
+        close(passed);
+      }
+    }
   }
-  if (fd != nullptr) {
-    *fd = received;
-  } else if (received >= 0) {
-    close(received);
-  }
+  if (fd != nullptr) *fd = received;
   return answer;
 }
 
@@ -238,7 +247,12 @@ Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb) {
   int fd = -1;
   Result<Answer> answer = Exchange(s, Command{Op::kLaunch, memory_mb, 0}, &fd);
   if (!answer.ok()) return answer.status();
-  if (answer->pid <= 0 || fd < 0) {
+  if (answer->pid > 0 && fd < 0) {
+    // Forked, but its socket did not arrive (this process is out of descriptors): end it.
+    Exchange(s, Command{Op::kEnd, 0, answer->pid}, nullptr);
+    return Status(ErrorCode::kInternal, "a decoder helper's socket did not arrive (out of descriptors?)");
+  }
+  if (answer->pid <= 0) {
     if (fd >= 0) close(fd);
     return Status(ErrorCode::kInternal, std::string("the decoder launcher could not fork a helper: ") +
                                             std::strerror(answer->error));

@@ -12,8 +12,11 @@
 // does not re-arm its locks at fork (gcc 12) and such helpers hung. The launcher never has a second
 // thread, so neither happens.
 //
-// Helpers are the launcher's children and it kills and reaps them only when their owner asks, so
-// a helper's pid stays its own (a zombie at worst) until its owner has read how it ended.
+// Helpers are the launcher's children and only the launcher signals and reaps them, when their
+// owner asks, so a pid it acts on is still that helper's (a zombie at worst). Commands take one
+// lock and wait for their answer (a fork of a small process, or the reaping of a killed one):
+// helper turnover is serialised, which costs little beside a decode. A launcher that fails to
+// answer within 5 s is stopped for good and helpers fork from the caller from then on.
 
 #include <sys/types.h>
 

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include <utility>
 
 #include "decoder_launcher.h"
+#include "pointcull/codec.h"
 
 namespace pointcull::detail {
 namespace {
@@ -22,6 +24,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr int kSpawnAttempts = 3;
+
+struct Counts {
+  std::atomic<std::uint64_t> started{0}, crashed{0}, missed_deadline{0}, out_of_protocol{0};
+};
+
+Counts& HelperCounts() {
+  static auto* counts = new Counts();  // helpers may end during static destruction
+  return *counts;
+}
 
 // The parent's side: never blocks past `deadline` on a helper that stopped reading or writing.
 enum class Transfer { kDone, kTimedOut, kClosed };
@@ -55,16 +66,19 @@ Transfer ReceiveWithin(int fd, void* data, std::size_t size, Clock::time_point d
 }
 
 // The helper's wait status; none if the launcher that forked it is gone (and the helper with it).
+// Callers keep the helper's socket open until this returns: a helper that finished just past its
+// deadline and found its socket closed would exit by itself and hide why it was stopped.
 std::optional<int> KillAndReap(pid_t pid, bool launched) {
-  // Here and at once, not only by the launcher: a helper that finished just past its deadline and
-  // found its socket closed would exit by itself and hide why it was stopped. (The pid is still the
-  // helper's: only its parent reaps it, and only below.)
-  kill(pid, SIGKILL);
   if (launched) {
+    // Only the launcher signals its helpers: it alone knows whether the pid is still theirs (once
+    // it has died, its helpers have been reaped elsewhere and their pids may be anyone's).
     Result<int> ended = EndLaunchedHelper(pid);
-    if (!ended.ok()) return std::nullopt;
-    return *ended;
+    if (ended.ok()) return *ended;
+    // Where this process is PID 1 or a subreaper, the dead launcher's helpers became its children.
+    waitpid(pid, nullptr, WNOHANG);
+    return std::nullopt;
   }
+  kill(pid, SIGKILL);
   int wstatus = 0;
   while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
   }
@@ -76,8 +90,11 @@ std::optional<int> KillAndReap(pid_t pid, bool launched) {
 Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memory_mb, std::uint32_t startup_ms) {
   if (LauncherRunning()) {
     Result<LaunchedHelper> launched = LaunchHelper(memory_mb);
-    if (launched.ok()) return std::unique_ptr<DecoderProcess>(new DecoderProcess(launched->pid, launched->socket, true));
-    // The launcher failed (and said so on stderr): this helper, and the next, fork from here.
+    if (launched.ok()) {
+      ++HelperCounts().started;
+      return std::unique_ptr<DecoderProcess>(new DecoderProcess(launched->pid, launched->socket, true));
+    }
+    // The launcher could not fork this one (or stopped, and said so on stderr): fork it here.
   }
   const std::uint64_t memory_limit = CurrentAddressSpace() + std::uint64_t{memory_mb} * 1024 * 1024;
   const pid_t parent = getpid();
@@ -93,6 +110,7 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
       return Status(ErrorCode::kInternal, std::string("decoder fork failed: ") + std::strerror(errno));
     }
     if (pid == 0) RunDecoderHelper(HelperStart{KeepOnlySocket(fds[1]), memory_limit, parent, true});
+    ++HelperCounts().started;
     close(fds[1]);
     std::unique_ptr<DecoderProcess> process(new DecoderProcess(pid, fds[0], false));
     std::uint8_t ready = 0;
@@ -106,11 +124,11 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
 }
 
 DecoderProcess::~DecoderProcess() {
-  close(socket_);
   if (alive_) KillAndReap(pid_, launched_);
+  close(socket_);
 }
 
-Status DecoderProcess::Fail(const std::string& name, const std::string& why) {
+Status DecoderProcess::Fail(const std::string& name, const std::string& why, Failure failure) {
   const std::optional<int> wstatus = KillAndReap(pid_, launched_);
   close(socket_);
   socket_ = -1;
@@ -121,6 +139,14 @@ Status DecoderProcess::Fail(const std::string& name, const std::string& why) {
     how = "was killed by signal " + std::to_string(WTERMSIG(*wstatus));
   } else if (wstatus && WIFEXITED(*wstatus)) {
     how = "exited with code " + std::to_string(WEXITSTATUS(*wstatus));
+  }
+  Counts& counts = HelperCounts();
+  if (how != why || failure == Failure::kClosed) {
+    ++counts.crashed;
+  } else if (failure == Failure::kLate) {
+    ++counts.missed_deadline;
+  } else {
+    ++counts.out_of_protocol;
   }
   return Status(ErrorCode::kCorrupt, name + " decoder " + how);
 }
@@ -133,7 +159,8 @@ Status DecoderProcess::Decode(const std::string& name, UnsafeDecoder decoder, st
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
   const std::string late = "did not finish within " + std::to_string(timeout_ms) + " ms";
   auto failed = [&](Transfer t, const char* what) {
-    return Fail(name, t == Transfer::kTimedOut ? late : std::string("closed its socket while ") + what);
+    return t == Transfer::kTimedOut ? Fail(name, late, Failure::kLate)
+                                    : Fail(name, std::string("closed its socket while ") + what, Failure::kClosed);
   };
   const DecodeRequest request{decoder, point_count, max_points, body.size()};
   for (const auto& [data, size] : {std::pair<const void*, std::size_t>{&request, sizeof(request)},
@@ -148,14 +175,14 @@ Status DecoderProcess::Decode(const std::string& name, UnsafeDecoder decoder, st
     return failed(t, "decoding");
   }
   const std::uint32_t code = code_and_length[0], length = code_and_length[1];
-  if (length > kMaxHelperMessage) return Fail(name, "answered out of protocol");
+  if (length > kMaxHelperMessage) return Fail(name, "answered out of protocol", Failure::kProtocol);
   std::string message(length, '\0');
   std::uint32_t n = 0;
   if (Transfer t = ReceiveWithin(socket_, message.data(), length, deadline); t != Transfer::kDone) {
     return failed(t, "answering");
   }
   if (Transfer t = ReceiveWithin(socket_, &n, 4, deadline); t != Transfer::kDone) return failed(t, "answering");
-  if (n > max_points || (code != 0 && n != 0)) return Fail(name, "answered out of protocol");
+  if (n > max_points || (code != 0 && n != 0)) return Fail(name, "answered out of protocol", Failure::kProtocol);
   if (code != 0) {
     const bool known = code <= static_cast<std::uint32_t>(ErrorCode::kRateLimited);
     return Status(known ? static_cast<ErrorCode>(code) : ErrorCode::kCorrupt, message);
@@ -172,3 +199,12 @@ Status DecoderProcess::Decode(const std::string& name, UnsafeDecoder decoder, st
 }
 
 }  // namespace pointcull::detail
+
+namespace pointcull {
+
+DecoderHelperCounts DecoderHelperCountsNow() {
+  const detail::Counts& c = detail::HelperCounts();
+  return DecoderHelperCounts{c.started.load(), c.crashed.load(), c.missed_deadline.load(), c.out_of_protocol.load()};
+}
+
+}  // namespace pointcull

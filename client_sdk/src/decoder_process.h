@@ -48,8 +48,9 @@ class DecoderProcess {
 
  private:
   DecoderProcess(pid_t pid, int socket, bool launched) : pid_(pid), socket_(socket), launched_(launched) {}
+  enum class Failure { kLate, kClosed, kProtocol };
   // Kills the helper and returns why, for the frame's error.
-  Status Fail(const std::string& name, const std::string& why);
+  Status Fail(const std::string& name, const std::string& why, Failure failure);
 
   pid_t pid_;
   int socket_;

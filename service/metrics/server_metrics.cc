@@ -5,6 +5,8 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <mutex>
+
 namespace pointcull::service {
 namespace {
 
@@ -55,6 +57,11 @@ struct ServerMetrics::Impl {
         thresholds(prometheus::BuildHistogram().Name("pointcull_session_threshold")
                        .Help("Session entropy threshold after each frame, nats").Register(*registry)
                        .Add({}, prometheus::Histogram::BucketBoundaries{0, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.1, 0.2, 0.5})),
+        helpers_started(prometheus::BuildCounter().Name("pointcull_decoder_helpers_started_total")
+                            .Help("Draco/PCL octree decoder helper processes started").Register(*registry).Add({})),
+        helpers_ended(prometheus::BuildCounter().Name("pointcull_decoder_helpers_ended_total")
+                          .Help("Decoder helpers ended by a payload: crashed, deadline or protocol")
+                          .Register(*registry)),
         model_info(prometheus::BuildGauge().Name("pointcull_model_info")
                        .Help("The loaded model; the value is always 1").Register(*registry)) {
     for (const char* stage : {"decode", "segment", "normals", "describe", "classify", "track"}) {
@@ -67,6 +74,20 @@ struct ServerMetrics::Impl {
     for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
     for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
     for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
+    for (const char* reason : {"crashed", "deadline", "protocol"}) helpers_ended.Add({{"reason", reason}});
+  }
+
+  // The SDK counts for the whole process; the counters take what changed since the last frame.
+  void FollowDecoderHelpers() {
+    const DecoderHelperCounts now = DecoderHelperCountsNow();
+    std::lock_guard<std::mutex> lock(helpers_mu);
+    helpers_started.Increment(static_cast<double>(now.started - helpers_seen.started));
+    helpers_ended.Add({{"reason", "crashed"}}).Increment(static_cast<double>(now.crashed - helpers_seen.crashed));
+    helpers_ended.Add({{"reason", "deadline"}})
+        .Increment(static_cast<double>(now.missed_deadline - helpers_seen.missed_deadline));
+    helpers_ended.Add({{"reason", "protocol"}})
+        .Increment(static_cast<double>(now.out_of_protocol - helpers_seen.out_of_protocol));
+    helpers_seen = now;
   }
 
   std::shared_ptr<prometheus::Registry> registry;
@@ -88,6 +109,10 @@ struct ServerMetrics::Impl {
   prometheus::Family<prometheus::Counter>& votes;
   prometheus::Family<prometheus::Counter>& threshold_changes;
   prometheus::Histogram& thresholds;
+  prometheus::Counter& helpers_started;
+  prometheus::Family<prometheus::Counter>& helpers_ended;
+  std::mutex helpers_mu;
+  DecoderHelperCounts helpers_seen = DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;
 };
 
@@ -119,6 +144,7 @@ void ServerMetrics::FrameReceived(Codec codec, std::size_t payload_bytes, std::u
 void ServerMetrics::FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us,
                                    double threshold, const std::vector<std::string>& labels) {
   impl_->queue_wait.Observe(queue_wait_us * 1e-6);
+  impl_->FollowDecoderHelpers();
   if (!outcome.error.ok()) {
     impl_->frames_rejected.Add({{"code", ErrorCodeName(outcome.error.code())}}).Increment();
     return;

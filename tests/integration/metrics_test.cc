@@ -88,6 +88,36 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
   EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"1 (pointcull-train --sim 36 --seed 1)\"}"), 1);
 }
 
+// A Draco frame that runs past its (here absurd, 1 ms) deadline ends its helper: operators see
+// hostile or broken payloads at work as helpers ended by reason, beside the frames rejected.
+TEST(MetricsTest, DecoderHelpersEndedByAPayloadAreCountedByReason) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.draco_timeout_ms = 1;
+  TestServer server(config, &metrics);
+  auto stub = server.NewStub();
+  TestStream stream(*stub);
+  ASSERT_TRUE(stream.Start("robot-helper-metrics"));
+  sim::SyntheticSceneOptions scene;
+  scene.points_per_m2 = 200000;  // a frame Draco needs well over 1 ms for
+  const PointCloud cloud = sim::MakeSyntheticTabletop(1, scene);
+  EncodeOptions options;
+  options.codec = Codec::kDraco;
+  ASSERT_TRUE(stream.SendFrame(1, Codec::kDraco, *EncodePayload(cloud, options), static_cast<std::uint32_t>(cloud.size())));
+  v1::FrameResult result;
+  ASSERT_TRUE(stream.ReadResult(&result));
+  ASSERT_TRUE(result.has_error()) << cloud.size() << " points decoded within 1 ms";
+  EXPECT_NE(result.error().message().find("did not finish within 1 ms"), std::string::npos) << result.error().message();
+  EXPECT_TRUE(stream.Finish().ok());
+  const std::string text = Scrape(*registry);
+  EXPECT_GE(Sample(text, "pointcull_decoder_helpers_started_total"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_decoder_helpers_ended_total{reason=\"deadline\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_decoder_helpers_ended_total{reason=\"crashed\"}"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_decoder_helpers_ended_total{reason=\"protocol\"}"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_frames_rejected_total{code=\"corrupt\"}"), 1);
+}
+
 TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
   auto registry = std::make_shared<prometheus::Registry>();
   service::ServerMetrics metrics(registry);

@@ -105,7 +105,6 @@ std::set<int> ChildProcesses() {
     std::ifstream in(task.path() / "children");
     for (int pid = 0; in >> pid;) children.insert(pid);
   }
-  if (launcher > 0) children.erase(launcher);
   return children;
 }
 

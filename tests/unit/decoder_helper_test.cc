@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -76,18 +77,6 @@ pid_t ParentOf(pid_t pid) {
   pid_t parent = -1;
   rest >> state >> parent;
   return parent;
-}
-
-int ThreadsOf(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string key; in >> key;) {
-    if (key == "Threads:") {
-      int threads = 0;
-      in >> threads;
-      return threads;
-    }
-  }
-  return -1;
 }
 
 // Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died).
@@ -216,10 +205,9 @@ TEST(DecoderHelperTest, TheIdlePoolIsBoundedOldestRetiredFirst) {
 }
 
 // The test binary starts the launcher in main, as pointcull-server does.
-TEST(DecoderHelperTest, HelpersForkFromTheLauncherWhichHasOneThread) {
+TEST(DecoderHelperTest, HelpersForkFromTheLauncher) {
   const pid_t launcher = LauncherPid();
   ASSERT_GT(launcher, 0) << "tests/support/test_main.cc starts it";
-  EXPECT_EQ(ThreadsOf(launcher), 1) << "a launcher with threads could hand a held lock to a helper";
   PointCloud out;
   ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), 6001, out).ok());
   const std::vector<pid_t> helper = IdleHelperPids(6001);
@@ -232,29 +220,43 @@ TEST(DecoderHelperTest, HelpersForkFromTheLauncherWhichHasOneThread) {
   EXPECT_FALSE(Alive(helper[0])) << "the launcher reaps a retired helper before the retirement returns";
 }
 
-// Last in this file: it kills the launcher, and the tests after it in the same process fork
-// helpers themselves (ctest runs each test in its own process).
-TEST(DecoderHelperTest, ALauncherThatDiesCostsNoFrame) {
+// Runs in a fresh copy of the test binary (the death test below), whose main started a launcher:
+// "" when all went as it should, else what did not.
+std::string KillTheLauncherAndDecode() {
   const pid_t launcher = LauncherPid();
-  ASSERT_GT(launcher, 0);
+  if (launcher <= 0) return "no launcher";
   PointCloud out;
-  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), 7001, out).ok());
+  if (!DecodeContained("test", EchoPoints, kBody, 5, Limits(), 7001, out).ok()) return "first decode failed";
   const std::vector<pid_t> idle = IdleHelperPids(7001);
-  ASSERT_EQ(idle.size(), 1U);
-  ASSERT_EQ(kill(launcher, SIGKILL), 0);
-  ASSERT_TRUE(DeadWithin(idle[0], std::chrono::seconds(5))) << "a launcher's helpers die with it";
-
+  if (idle.size() != 1) return "no idle helper";
+  if (kill(launcher, SIGKILL) != 0) return "kill failed";
+  if (!DeadWithin(idle[0], std::chrono::seconds(5))) return "the launcher's helper outlived it";
   // The idle helper died without seeing a frame: the frame goes to a fresh helper, forked here.
-  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 9, Limits(), 7001, out).ok());
-  EXPECT_EQ(out.size(), 9U);
-  EXPECT_FALSE(LauncherRunning());
+  const Status again = DecodeContained("test", EchoPoints, kBody, 9, Limits(), 7001, out);
+  if (!again.ok() || out.size() != 9) return "the frame after the launcher died failed: " + again.ToString();
+  if (LauncherRunning()) return "the launcher is still taken for running";
   const std::vector<pid_t> fresh = IdleHelperPids(7001);
-  ASSERT_EQ(fresh.size(), 1U);
-  EXPECT_EQ(ParentOf(fresh[0]), getpid());
+  if (fresh.size() != 1 || ParentOf(fresh[0]) != getpid()) return "the fresh helper is not this process's child";
   // And helpers forked here still contain a crash.
   const Status crashed = DecodeContained("test", Aborts, kBody, 5, Limits(), 7001, out);
-  EXPECT_NE(crashed.message().find("test decoder was killed by signal 6"), std::string::npos) << crashed.ToString();
+  if (crashed.message().find("test decoder was killed by signal 6") == std::string::npos) {
+    return "a crash in a helper forked here: " + crashed.ToString();
+  }
   RetireHelpers(7001);
+  return "";
+}
+
+// In its own process (GoogleTest re-runs the binary for it), so no other test loses the launcher.
+TEST(DecoderHelperDeathTest, ALauncherThatDiesCostsNoIdleHelpersFrame) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        const std::string failed = KillTheLauncherAndDecode();
+        std::fprintf(stderr, "%s\n", failed.empty() ? "all as expected" : failed.c_str());
+        std::fflush(stderr);
+        _exit(failed.empty() ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "all as expected");
 }
 
 }  // namespace

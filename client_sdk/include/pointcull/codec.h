@@ -98,6 +98,16 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const E
 Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
                                  std::uint64_t isolation_key = 0);
 
+/// What this process's Draco and PCL octree decoder helpers have done since it started: a rise in
+/// the ended counts is hostile or broken payloads at work (each cost only its frame and helper).
+struct DecoderHelperCounts {
+  std::uint64_t started = 0;          ///< helpers forked, by the launcher or by this process
+  std::uint64_t crashed = 0;          ///< died by themselves: a signal, or an exit
+  std::uint64_t missed_deadline = 0;  ///< killed for running past the codec's timeout
+  std::uint64_t out_of_protocol = 0;  ///< killed for an answer that broke the helper protocol
+};
+DecoderHelperCounts DecoderHelperCountsNow();
+
 /// Starts the decoder launcher: a small process, a copy of this one as it is now, that forks the
 /// Draco and PCL octree helpers from then on. Call it first thing in main, before any thread
 /// starts (it refuses otherwise): a helper forked from a busy multi-threaded process costs a copy
