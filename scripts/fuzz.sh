@@ -15,9 +15,10 @@ if ((${#targets[@]} == 0)); then targets=(payload_header voxel raw draco pcl_oct
 # POINTCULL_FUZZ_SANITIZERS=undefined builds without ASan (into build-fuzz-undefined/), for long runs
 # of the Draco and PCL octree targets: their decoders run in helper processes (contained_decode.h)
 # whose death is the contained outcome, and under ASan every attacker-sized allocation in PCL
-# (production: std::bad_alloc, answered inside the helper) kills the helper and each replacement
-# fork of an ASan process costs ~15 ms, so 10 M executions would take days. The parent's side of
-# those targets runs under ASan in CI's bounded runs.
+# (production: std::bad_alloc, answered inside the helper) kills the helper, and ASan's decodes run
+# into their deadlines far more often (CI's 15-s PCL run: ~100 executions a second), so 10 M
+# executions would take more than a day. The parent's side of those targets runs under ASan in
+# CI's bounded runs.
 sanitizers=${POINTCULL_FUZZ_SANITIZERS:-address,undefined}
 default_dir=build-fuzz
 [[ "$sanitizers" != "address,undefined" ]] && default_dir=build-fuzz-${sanitizers//,/-}
