@@ -6,6 +6,8 @@
 #   scripts/fuzz.sh [SECONDS] [TARGET ...]
 # Long runs: scripts/fuzz.sh 3600 voxel   (findings land in build-fuzz/findings/)
 # A run of N executions instead of a time: POINTCULL_FUZZ_RUNS=10000000 scripts/fuzz.sh 0 draco
+# More libFuzzer flags: POINTCULL_FUZZ_FLAGS="-entropic=0" (stream's long runs: its entropic
+# bookkeeping was a quarter of the time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -41,6 +43,8 @@ for t in "${targets[@]}"; do
   # the run. Units are weighted by their speed instead.
   case $t in draco | pcl_octree) budget+=(-entropic_scale_per_exec_time=1) ;; esac
   if [[ -n "${POINTCULL_FUZZ_RUNS:-}" ]]; then budget=(-runs="$POINTCULL_FUZZ_RUNS"); fi
+  read -r -a extra <<<"${POINTCULL_FUZZ_FLAGS:-}"
+  budget+=("${extra[@]}")
   if "$build_dir/tests/fuzz/fuzz_$t" "$work" "${budget[@]}" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
       -max_len=65536 -print_final_stats=1 -artifact_prefix="$build_dir/findings/$t-" >"$log" 2>&1; then
     # The parent's final stats come last (PCL's decoder runs in forked children, which print theirs).
