@@ -74,19 +74,22 @@ struct ServerMetrics::Impl {
     for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
     for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
     for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
-    for (const char* reason : {"crashed", "deadline", "protocol"}) helpers_ended.Add({{"reason", reason}});
   }
 
-  // The SDK counts for the whole process; the counters take what changed since the last frame.
+  // The SDK counts for the whole process; the counters take what changed since the last frame
+  // (nearly always nothing: one comparison).
   void FollowDecoderHelpers() {
     const DecoderHelperCounts now = DecoderHelperCountsNow();
     std::lock_guard<std::mutex> lock(helpers_mu);
-    helpers_started.Increment(static_cast<double>(now.started - helpers_seen.started));
-    helpers_ended.Add({{"reason", "crashed"}}).Increment(static_cast<double>(now.crashed - helpers_seen.crashed));
-    helpers_ended.Add({{"reason", "deadline"}})
-        .Increment(static_cast<double>(now.missed_deadline - helpers_seen.missed_deadline));
-    helpers_ended.Add({{"reason", "protocol"}})
-        .Increment(static_cast<double>(now.out_of_protocol - helpers_seen.out_of_protocol));
+    const DecoderHelperCounts& seen = helpers_seen;
+    if (now.started == seen.started && now.crashed == seen.crashed && now.missed_deadline == seen.missed_deadline &&
+        now.out_of_protocol == seen.out_of_protocol) {
+      return;
+    }
+    helpers_started.Increment(static_cast<double>(now.started - seen.started));
+    helpers_crashed.Increment(static_cast<double>(now.crashed - seen.crashed));
+    helpers_late.Increment(static_cast<double>(now.missed_deadline - seen.missed_deadline));
+    helpers_out_of_protocol.Increment(static_cast<double>(now.out_of_protocol - seen.out_of_protocol));
     helpers_seen = now;
   }
 
@@ -111,6 +114,9 @@ struct ServerMetrics::Impl {
   prometheus::Histogram& thresholds;
   prometheus::Counter& helpers_started;
   prometheus::Family<prometheus::Counter>& helpers_ended;
+  prometheus::Counter& helpers_crashed = helpers_ended.Add({{"reason", "crashed"}});
+  prometheus::Counter& helpers_late = helpers_ended.Add({{"reason", "deadline"}});
+  prometheus::Counter& helpers_out_of_protocol = helpers_ended.Add({{"reason", "protocol"}});
   std::mutex helpers_mu;
   DecoderHelperCounts helpers_seen = DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;

@@ -14,6 +14,7 @@
 
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
+#include "start_decoder_launcher.h"
 
 namespace {
 
@@ -63,16 +64,6 @@ struct HelperOutcomes {
 };
 
 }  // namespace
-
-// Before libFuzzer starts its threads: the helpers fork from the launcher, as in pointcull-server
-// (a fork of the fuzzer itself, with its corpus, cost more than the decodes did).
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (pointcull::Status launcher = pointcull::StartDecoderLauncher(); !launcher.ok()) {
-    std::fprintf(stderr, "fuzz: %s\n", launcher.message().c_str());
-    std::abort();
-  }
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 4) return 0;
