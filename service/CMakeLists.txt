@@ -51,6 +51,13 @@ target_link_libraries(pointcull_service_metrics
   PRIVATE pointcull_warnings prometheus-cpp::pull)
 
 if(POINTCULL_FUZZ)
+  # The numeric kernels that valid frames run through keep their edge counters but not libFuzzer's
+  # comparison tracing: fuzz_stream spent 52 % of its time in __sanitizer_cov_trace_cmp8 of Eigen's
+  # 3x3 loops (normals, descriptors), operands that do not depend on the protocol's bytes. The
+  # sanitizers still check them.
+  set_source_files_properties(core/normals.cc core/covariance_descriptor.cc core/spd_log.cc
+    core/voxel_neighbourhood.cc core/svm_classifier.cc
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
   return()  # the fuzz build needs the libraries only
 endif()
 
