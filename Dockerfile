@@ -23,4 +23,7 @@ EXPOSE 50051 9464
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
   CMD ["/opt/pointcull/bin/pointcull-health", "--target", "127.0.0.1:50051"]
 STOPSIGNAL SIGTERM
-ENTRYPOINT ["/opt/pointcull/bin/pointcull-server"]
+# tini as PID 1: it forwards SIGTERM to the server and reaps orphans. Should the decoder launcher
+# die, its helpers are re-parented to PID 1, and the server (which waits only for its own children)
+# would leave them as zombies filling the pids limit.
+ENTRYPOINT ["/usr/bin/tini", "--", "/opt/pointcull/bin/pointcull-server"]

@@ -18,7 +18,7 @@ runtime_packages=(
   libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0
   libpcl-common1.13 libpcl-io1.13 libpcl-octree1.13 libpcl-filters1.13
   libpcl-segmentation1.13 libpcl-features1.13 libpcl-search1.13 libpcl-kdtree1.13
-  libpcl-sample-consensus1.13 libgomp1
+  libpcl-sample-consensus1.13 libgomp1 tini
 )
 
 packages=("${build_packages[@]}")
