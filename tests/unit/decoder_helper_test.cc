@@ -68,22 +68,28 @@ Status SaysTruncated(std::span<const std::uint8_t>, std::uint32_t, PointCloud&) 
 
 bool Alive(pid_t pid) { return kill(pid, 0) == 0; }
 
-// Field 4 of /proc/PID/stat; the command name before it may hold spaces, so count from its ')'.
-pid_t ParentOf(pid_t pid) {
+struct ProcessState {
+  char state = 0;     // 0: no such process
+  pid_t parent = -1;
+};
+
+// Fields 3 and 4 of /proc/PID/stat; the command name before them may hold spaces, so count from its ')'.
+ProcessState StateOf(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ProcessState s;
+  if (stat.empty()) return s;
   std::istringstream rest(stat.substr(stat.rfind(')') + 1));
-  char state = 0;
-  pid_t parent = -1;
-  rest >> state >> parent;
-  return parent;
+  rest >> s.state >> s.parent;
+  return s;
 }
+
+pid_t ParentOf(pid_t pid) { return StateOf(pid).parent; }
 
 // Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died).
 bool Dead(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return stat.empty() || stat.substr(stat.rfind(')') + 2, 1) == "Z";
+  const char state = StateOf(pid).state;
+  return state == 0 || state == 'Z';
 }
 
 bool DeadWithin(pid_t pid, std::chrono::milliseconds limit) {
