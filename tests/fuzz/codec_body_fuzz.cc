@@ -34,23 +34,27 @@ constexpr std::uint32_t kHelperDeadlineMs = 5;
 struct HelperOutcomes {
   unsigned long decoded = 0, refused = 0, killed = 0, late = 0, exited = 0;
   std::set<int> exit_codes;
-  HelperOutcomes() {
-    std::atexit([] {
-      const HelperOutcomes& o = Get();
-      std::fprintf(stderr,
-                   "helper outcomes: %lu decoded, %lu refused; of those %lu died by a signal, %lu missed the deadline, "
-                   "%lu exited (codes:%s)\n",
-                   o.decoded, o.refused, o.killed, o.late, o.exited, o.ExitCodes().c_str());
-    });
-  }
   std::string ExitCodes() const {
     std::string codes;
     for (int c : exit_codes) codes += " " + std::to_string(c);
     return codes;
   }
+  // Never destroyed: the report runs from an exit handler, and a static object registered after
+  // that handler would be destroyed before it ran (ASan caught the report reading the freed set
+  // the first time a helper exited with a code).
   static HelperOutcomes& Get() {
-    static HelperOutcomes outcomes;
-    return outcomes;
+    static HelperOutcomes* const outcomes = [] {
+      auto* o = new HelperOutcomes();
+      std::atexit([] {
+        const HelperOutcomes& r = Get();
+        std::fprintf(stderr,
+                     "helper outcomes: %lu decoded, %lu refused; of those %lu died by a signal, %lu missed the deadline, "
+                     "%lu exited (codes:%s)\n",
+                     r.decoded, r.refused, r.killed, r.late, r.exited, r.ExitCodes().c_str());
+      });
+      return o;
+    }();
+    return *outcomes;
   }
   void Count(const std::string& message) {
     ++refused;
