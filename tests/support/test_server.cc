@@ -34,11 +34,11 @@ service::ServerConfig TestServer::DefaultConfig() {
   c.worker_threads = 2;
   c.shutdown_grace_seconds = 1.0;
   c.replica_id = "test-replica";
-#if defined(__SANITIZE_ADDRESS__)
-  // The sanitized build decodes ~10x slower, in the contained children too.
-  c.draco_timeout_ms *= 10;
-  c.pcl_octree_timeout_ms *= 10;
-#endif
+  // Test servers check what is decoded and answered, not the production deadlines (250 ms Draco,
+  // 2 s PCL): a loaded machine (CI beside fuzzers) once took a real VGA frame past 250 ms, and the
+  // sanitized build decodes ~10x slower. Tests of the deadline itself set their own.
+  c.draco_timeout_ms = 5000;
+  c.pcl_octree_timeout_ms = 20000;
   return c;
 }
 

@@ -209,7 +209,11 @@ TEST(CodecRealDataTest, RealFramesRoundTripThroughDraco) {
     ASSERT_GT(finite.size(), 1000U) << file;
     auto payload = EncodePayload(finite, EncodeOptions{.codec = Codec::kDraco});
     ASSERT_TRUE(payload.ok()) << file << ": " << payload.status().ToString();
-    auto decoded = DecodePayload(*payload, DecodeLimits{});
+    // What is checked is the round trip, not the production deadline (250 ms): a 240 k-point
+    // frame decodes well within it on an idle core but once ran past it in CI beside two fuzzers.
+    DecodeLimits limits;
+    limits.draco_timeout_ms = 5000;
+    auto decoded = DecodePayload(*payload, limits);
     ASSERT_TRUE(decoded.ok()) << file << ": " << decoded.status().ToString();
     EXPECT_EQ(decoded->size(), finite.size()) << file;
     EXPECT_LT(payload->size(), finite.RawBytes() / 3) << file;
