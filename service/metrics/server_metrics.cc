@@ -82,10 +82,7 @@ struct ServerMetrics::Impl {
     const DecoderHelperCounts now = DecoderHelperCountsNow();
     std::lock_guard<std::mutex> lock(helpers_mu);
     const DecoderHelperCounts& seen = helpers_seen;
-    if (now.started == seen.started && now.crashed == seen.crashed && now.missed_deadline == seen.missed_deadline &&
-        now.out_of_protocol == seen.out_of_protocol) {
-      return;
-    }
+    if (now == seen) return;
     helpers_started.Increment(static_cast<double>(now.started - seen.started));
     helpers_crashed.Increment(static_cast<double>(now.crashed - seen.crashed));
     helpers_late.Increment(static_cast<double>(now.missed_deadline - seen.missed_deadline));

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "tests/support/test_deadlines.h"
+
 namespace pointcull::testing {
 
 int FreeLoopbackPort() {
@@ -34,11 +36,8 @@ service::ServerConfig TestServer::DefaultConfig() {
   c.worker_threads = 2;
   c.shutdown_grace_seconds = 1.0;
   c.replica_id = "test-replica";
-  // Test servers check what is decoded and answered, not the production deadlines (250 ms Draco,
-  // 2 s PCL): a loaded machine (CI beside fuzzers) once took a real VGA frame past 250 ms, and the
-  // sanitized build decodes ~10x slower. Tests of the deadline itself set their own.
-  c.draco_timeout_ms = 5000;
-  c.pcl_octree_timeout_ms = 20000;
+  c.draco_timeout_ms = kTestDracoTimeoutMs;
+  c.pcl_octree_timeout_ms = kTestPclOctreeTimeoutMs;
   return c;
 }
 

@@ -13,6 +13,7 @@
 #include "pointcull/payload_header.h"
 #include "pointcull/pcd_io.h"
 #include "tests/support/test_data.h"
+#include "tests/support/test_deadlines.h"
 
 namespace pointcull {
 namespace {
@@ -209,10 +210,8 @@ TEST(CodecRealDataTest, RealFramesRoundTripThroughDraco) {
     ASSERT_GT(finite.size(), 1000U) << file;
     auto payload = EncodePayload(finite, EncodeOptions{.codec = Codec::kDraco});
     ASSERT_TRUE(payload.ok()) << file << ": " << payload.status().ToString();
-    // What is checked is the round trip, not the production deadline (250 ms): a 240 k-point
-    // frame decodes well within it on an idle core but once ran past it in CI beside two fuzzers.
     DecodeLimits limits;
-    limits.draco_timeout_ms = 5000;
+    limits.draco_timeout_ms = testing::kTestDracoTimeoutMs;
     auto decoded = DecodePayload(*payload, limits);
     ASSERT_TRUE(decoded.ok()) << file << ": " << decoded.status().ToString();
     EXPECT_EQ(decoded->size(), finite.size()) << file;

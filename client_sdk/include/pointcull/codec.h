@@ -105,6 +105,7 @@ struct DecoderHelperCounts {
   std::uint64_t crashed = 0;          ///< died by themselves: a signal, or an exit
   std::uint64_t missed_deadline = 0;  ///< killed for running past the codec's timeout
   std::uint64_t out_of_protocol = 0;  ///< killed for an answer that broke the helper protocol
+  bool operator==(const DecoderHelperCounts&) const = default;
 };
 DecoderHelperCounts DecoderHelperCountsNow();
 
