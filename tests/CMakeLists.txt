@@ -51,6 +51,7 @@ add_executable(pointcull_integration_tests
   integration/tls_test.cc
   integration/auth_test.cc
   integration/fault_test.cc
+  integration/drain_race_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench

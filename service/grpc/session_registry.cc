@@ -1,24 +1,43 @@
 #include "service/grpc/session_registry.h"
 
+#include <vector>
+
 namespace pointcull::service {
 
 void SessionRegistry::Add(Drainable* stream) {
-  std::lock_guard<std::mutex> lock(mu_);
-  streams_.insert(stream);
-  if (draining_) stream->BeginDrain();
+  bool drain_now = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    streams_.insert(stream);
+    drain_now = draining_;
+  }
+  // Outside the lock: the stream takes its own (a stream holding its lock may be waiting in
+  // Admit for ours). The caller is the stream itself, so it is alive.
+  if (drain_now) stream->BeginDrain();
 }
 
 void SessionRegistry::Remove(Drainable* stream) {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_lock<std::mutex> lock(mu_);
+  pass_done_.wait(lock, [this] { return !drain_pass_; });
   streams_.erase(stream);
   if (streams_.empty()) empty_.notify_all();
 }
 
 void SessionRegistry::Drain() {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (draining_) return;
-  draining_ = true;
-  for (Drainable* s : streams_) s->BeginDrain();
+  std::vector<Drainable*> open;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (draining_) return;
+    draining_ = true;  // streams added from now on drain in Add
+    open.assign(streams_.begin(), streams_.end());
+    drain_pass_ = true;  // and none of `open` is removed (destroyed) until the pass ends
+  }
+  for (Drainable* s : open) s->BeginDrain();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    drain_pass_ = false;
+  }
+  pass_done_.notify_all();
 }
 
 bool SessionRegistry::WaitEmpty(std::chrono::steady_clock::time_point deadline) {

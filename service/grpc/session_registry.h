@@ -23,17 +23,20 @@ namespace pointcull::service {
 class Drainable {
  public:
   virtual ~Drainable() = default;
-  /// Stop reading, answer what is held, then end with UNAVAILABLE. Called at most once, with the
-  /// registry's lock held: must not call back into the registry.
+  /// Stop reading, answer what is held, then end with UNAVAILABLE. Called at most once, with no
+  /// lock of the registry's held (it may take its own lock); the stream is not removed from the
+  /// registry (so not destroyed) until the call has returned.
   virtual void BeginDrain() = 0;
 };
 
-/// Thread-safety: every method from any thread.
+/// Thread-safety: every method from any thread. The registry never calls a stream while it holds
+/// its lock, and streams call it without holding theirs (lock order: none between the two).
 class SessionRegistry {
  public:
   /// Registers a new stream; when the replica is already draining it is told to drain at once.
   void Add(Drainable* stream);
-  /// Before the stream is destroyed.
+  /// Before the stream is destroyed. Waits while a drain pass is telling streams to drain (a
+  /// pass only takes each stream's own lock briefly), so the pass never meets a destroyed stream.
   void Remove(Drainable* stream);
   /// Tells every open stream to drain, and every later one.
   void Drain();
@@ -49,6 +52,8 @@ class SessionRegistry {
  private:
   std::mutex mu_;
   std::condition_variable empty_;
+  std::condition_variable pass_done_;
+  bool drain_pass_ = false;  // Drain() is calling BeginDrain on its snapshot of streams_
   std::set<Drainable*> streams_;
   bool draining_ = false;
   std::uint32_t sessions_ = 0;

@@ -79,13 +79,65 @@ void StreamReactor::BeginDrain() {
 void StreamReactor::OnReadDone(bool ok) {
   Actions actions;
   bool run = false;
+  std::unique_ptr<v1::StreamRequest> start;  // a SessionStart: handled outside the lock
   {
     std::lock_guard<std::mutex> lock(mu_);
     reading_ = false;
     if (!ok) {
       reads_done_ = true;  // client half-closed, or the stream broke
     } else if (!finish_status_) {
-      HandleRequestLocked();
+      if (request_->kind_case() == v1::StreamRequest::kStart && !started_) {
+        start = std::move(request_);
+        request_ = std::make_unique<v1::StreamRequest>();
+        starting_ = true;
+      } else {
+        HandleRequestLocked();
+      }
+    }
+    if (!start) {
+      AdvanceLocked(actions);
+      run = ClaimOpsLocked(actions);
+    }
+  }
+  if (start) {
+    StartSession(start->start());
+    return;
+  }
+  if (run) RunOps();
+}
+
+void StreamReactor::StartSession(const v1::SessionStart& start) {
+  // Without mu_: admission takes the registry's lock, and a drain holds that one while it visits
+  // streams (each BeginDrain takes a stream's mu_). No read is in flight meanwhile (starting_), so
+  // the only reactions that can run are a cancel and a drain kick; both are seen below.
+  // The token first: a stream that is not who it claims learns nothing about its request.
+  absl::StatusOr<AcceptedSession> session;
+  if (absl::Status token = Authenticate(start); !token.ok()) {
+    session = token;
+  } else {
+    try {
+      session = AcceptSessionStart(start, context_.config, context_.replica_id, context_.model, *context_.auth);
+    } catch (const std::exception& e) {
+      session = absl::InternalError(std::string("session start failed: ") + e.what());
+    }
+  }
+  bool admitted = false;
+  if (session.ok() && context_.sessions != nullptr) {
+    std::string why;
+    admitted = context_.sessions->Admit(start.robot_id(), context_.config.max_sessions,
+                                        context_.config.max_sessions_per_robot, why);
+    if (!admitted) session = absl::ResourceExhaustedError(why);
+  }
+  Actions actions;
+  bool run = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    starting_ = false;
+    if (admitted) admitted_robot_ = start.robot_id();  // released in OnDone, whatever happens next
+    if (!session.ok()) {
+      FailLocked(session.status());
+    } else if (!finish_status_) {  // not cancelled or drained meanwhile
+      AcceptLocked(*session);
     }
     AdvanceLocked(actions);
     run = ClaimOpsLocked(actions);
@@ -93,60 +145,35 @@ void StreamReactor::OnReadDone(bool ok) {
   if (run) RunOps();
 }
 
+void StreamReactor::AcceptLocked(const AcceptedSession& session) {
+  started_ = true;
+  threshold_ = session.accepted.entropy_threshold();
+  vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
+  if (context_.metrics != nullptr) {
+    context_.metrics->SessionStarted(session.accepted.resumed());
+    session_counted_ = true;
+  }
+  v1::StreamResponse accepted;
+  *accepted.mutable_accepted() = session.accepted;
+  EnqueueLocked(std::move(accepted));
+  if (session.threshold_changed) {
+    v1::StreamResponse update;
+    v1::ThresholdUpdate* u = update.mutable_threshold_update();
+    u->set_threshold(threshold_);
+    u->set_previous_threshold(session.robot_threshold);
+    u->set_reason(v1::THRESHOLD_CHANGE_REASON_SESSION_START);
+    EnqueueLocked(std::move(update));
+  }
+}
+
 void StreamReactor::HandleRequestLocked() {
   std::unique_ptr<v1::StreamRequest> request = std::move(request_);
   request_ = std::make_unique<v1::StreamRequest>();
   switch (request->kind_case()) {
-    case v1::StreamRequest::kStart: {
-      if (started_) {
-        FailLocked(absl::FailedPreconditionError("SessionStart sent twice on one stream"));
-        return;
-      }
-      // The token first: a stream that is not who it claims learns nothing about its request.
-      absl::StatusOr<AcceptedSession> session;
-      if (absl::Status token = Authenticate(request->start()); !token.ok()) {
-        session = token;
-      } else {
-        try {
-          session = AcceptSessionStart(request->start(), context_.config, context_.replica_id,
-                                       context_.model, *context_.auth);
-        } catch (const std::exception& e) {
-          session = absl::InternalError(std::string("session start failed: ") + e.what());
-        }
-      }
-      if (!session.ok()) {
-        FailLocked(session.status());
-        return;
-      }
-      if (context_.sessions != nullptr) {
-        std::string why;
-        if (!context_.sessions->Admit(request->start().robot_id(), context_.config.max_sessions,
-                                      context_.config.max_sessions_per_robot, why)) {
-          FailLocked(absl::ResourceExhaustedError(why));
-          return;
-        }
-        admitted_robot_ = request->start().robot_id();
-      }
-      started_ = true;
-      threshold_ = session->accepted.entropy_threshold();
-      vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
-      if (context_.metrics != nullptr) {
-        context_.metrics->SessionStarted(session->accepted.resumed());
-        session_counted_ = true;
-      }
-      v1::StreamResponse accepted;
-      *accepted.mutable_accepted() = session->accepted;
-      EnqueueLocked(std::move(accepted));
-      if (session->threshold_changed) {
-        v1::StreamResponse update;
-        v1::ThresholdUpdate* u = update.mutable_threshold_update();
-        u->set_threshold(threshold_);
-        u->set_previous_threshold(session->robot_threshold);
-        u->set_reason(v1::THRESHOLD_CHANGE_REASON_SESSION_START);
-        EnqueueLocked(std::move(update));
-      }
+    case v1::StreamRequest::kStart:
+      // The first start went to StartSession (OnReadDone); this is a second one.
+      FailLocked(absl::FailedPreconditionError("SessionStart sent twice on one stream"));
       return;
-    }
     case v1::StreamRequest::kFrame: {
       if (!started_) {
         FailLocked(absl::FailedPreconditionError(
@@ -361,6 +388,7 @@ void StreamReactor::AdvanceLocked(Actions& actions) {
     }
     return;
   }
+  if (starting_) return;  // StartSession decides what follows the start
   if (!reading_ && !reads_done_ && HeldFramesBelowLimitLocked()) {
     reading_ = true;
     actions.push_back(Op{Op::Kind::kRead, nullptr, {}});

@@ -29,7 +29,9 @@ namespace pointcull::service {
 /// Lifetime: gRPC owns the reactor until OnDone; a frame still on the pool then keeps it alive, and
 /// whichever of the two comes last deletes it.
 /// Thread-safety: reactions and pool completions run on arbitrary threads; all state is guarded by
-/// mu_, and no gRPC operation is started while mu_ is held.
+/// mu_, and no gRPC operation is started while mu_ is held. Nor is the session registry called
+/// under mu_ (the registry calls BeginDrain, which takes mu_): what mu_ may be held across are
+/// the worker pool's Submit and the metrics, whose locks are leaves that never call out.
 class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>,
                             public Drainable {
  public:
@@ -65,6 +67,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   using Actions = std::deque<Op>;
 
   void HandleRequestLocked();
+  // The stream's first SessionStart: token, validation and admission, called without mu_.
+  void StartSession(const v1::SessionStart& start);
+  void AcceptLocked(const AcceptedSession& session);
   void FailLocked(const absl::Status& status);
   void SubmitNextLocked();
   void OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
@@ -93,6 +98,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool reading_ = false;
   bool reads_done_ = false;
   bool started_ = false;
+  bool starting_ = false;  // StartSession is deciding the start; nothing else is read meanwhile
   std::uint64_t last_sequence_ = 0;
   double threshold_ = 0.0;
   // The session's tracker and Algorithm 2 state; touched only by the frame on the pool (frames of
