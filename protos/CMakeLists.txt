@@ -20,7 +20,7 @@ target_include_directories(pointcull_proto PUBLIC "$<BUILD_INTERFACE:${_gen_dir}
 set_target_properties(pointcull_proto PROPERTIES EXPORT_NAME proto VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS pointcull_proto EXPORT PointCullTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)
 # In-tree users compile against the generated headers; an installed SDK only needs the library.
 target_link_libraries(pointcull_proto
   PUBLIC $<BUILD_INTERFACE:protobuf::libprotobuf> $<BUILD_INTERFACE:gRPC::grpc++>

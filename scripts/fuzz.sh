@@ -15,7 +15,7 @@ shift || true
 targets=("$@")
 if ((${#targets[@]} == 0)); then targets=(payload_header voxel raw draco pcl_octree stream); fi
 # POINTCULL_FUZZ_SANITIZERS=undefined builds without ASan (into build-fuzz-undefined/), for long runs
-# of the Draco and PCL octree targets: their decoders run in helper processes (contained_decode.h)
+# of the Draco and PCL octree targets: their decoders run in helper processes (service/decode/contained_decode.h)
 # whose death is the contained outcome, and under ASan every attacker-sized allocation in PCL
 # (production: std::bad_alloc, answered inside the helper) kills the helper, and ASan's decodes run
 # into their deadlines far more often (CI's 15-s PCL run: ~100 executions a second), so 10 M

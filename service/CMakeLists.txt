@@ -1,4 +1,20 @@
-# The cloud service: a pure-C++ core, the gRPC front end, metrics, and the server executable.
+# The cloud service: the decode sandbox, a pure-C++ core, the gRPC front end, metrics, and the
+# server executable. Their include root is this directory ("core/...", "decode/...", "grpc/...",
+# "metrics/..."): the project root is no include path, so nothing here can include tools/ or
+# the SDK's sources.
+
+# Draco and PCL octree decoders in helper processes (server only: robots never link it).
+add_library(pointcull_decode STATIC
+  decode/decoder_helper_main.cc
+  decode/decoder_launcher.cc
+  decode/decoder_process.cc
+  decode/contained_decode.cc
+  decode/decode_sandbox.cc
+)
+add_library(pointcull::decode ALIAS pointcull_decode)
+target_include_directories(pointcull_decode PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(pointcull_decode PUBLIC pointcull::wire PRIVATE pointcull_warnings)
+
 add_library(pointcull_service_core STATIC
   core/worker_pool.cc
   core/frame_processor.cc
@@ -17,9 +33,9 @@ add_library(pointcull_service_core STATIC
   server_config.cc
 )
 add_library(pointcull::service_core ALIAS pointcull_service_core)
-target_include_directories(pointcull_service_core PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_service_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
-  PUBLIC pointcull::client_sdk Threads::Threads Eigen3::Eigen
+  PUBLIC pointcull::wire pointcull::cull pointcull::decode pointcull_internal Threads::Threads Eigen3::Eigen
   PRIVATE pointcull_warnings LibSVM::LibSVM OpenMP::OpenMP_CXX)
 
 # The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
@@ -28,7 +44,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_default_model
 file(READ "${_default_model}" POINTCULL_DEFAULT_MODEL_TEXT)
 configure_file(models/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
 add_library(pointcull_default_model STATIC "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
-target_include_directories(pointcull_default_model PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_default_model PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_library(pointcull_service_grpc STATIC
   grpc/status_mapping.cc
@@ -64,8 +80,9 @@ endif()
 add_executable(pointcull-server main.cc)
 target_link_libraries(pointcull-server PRIVATE pointcull::service_grpc pointcull::service_metrics
   pointcull_warnings)
-install(TARGETS pointcull-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pointcull-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
-add_executable(pointcull-train train_main.cc)
-target_link_libraries(pointcull-train PRIVATE pointcull::service_core pointcull::sim pointcull_warnings)
-install(TARGETS pointcull-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Install component "server": the server's programs and the shared libraries they load (the
+# SDK's libraries without their headers: a server image needs no robot development files).
+install(TARGETS pointcull_proto pointcull_wire pointcull_cull pointcull_session pointcull_pcd
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT server)

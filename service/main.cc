@@ -13,11 +13,12 @@
 
 #include <prometheus/registry.h>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
-#include "service/grpc/grpc_server.h"
-#include "service/grpc/robot_auth.h"
-#include "service/metrics/metrics_endpoint.h"
-#include "service/server_config.h"
+#include "grpc/grpc_server.h"
+#include "grpc/robot_auth.h"
+#include "metrics/metrics_endpoint.h"
+#include "server_config.h"
 
 namespace {
 
@@ -55,7 +56,7 @@ int Run(int argc, char** argv) {
   }
 
   // Before the first thread (the metrics endpoint's): helpers then fork from a small clean copy.
-  if (pointcull::Status launcher = pointcull::StartDecoderLauncher(); !launcher.ok()) {
+  if (pointcull::Status launcher = pointcull::sandbox::StartDecoderLauncher(); !launcher.ok()) {
     std::cerr << "pointcull-server: " << launcher.message() << "; decoder helpers fork from the server\n";
   }
 

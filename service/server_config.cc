@@ -1,4 +1,4 @@
-#include "service/server_config.h"
+#include "server_config.h"
 
 #include <charconv>
 #include <cmath>

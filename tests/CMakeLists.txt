@@ -5,10 +5,11 @@ include(GoogleTest)
 
 add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
   support/child_process.cc support/http_client.cc support/tcp_proxy.cc)
-target_include_directories(pointcull_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(pointcull_test_support PRIVATE
   POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}")
-target_link_libraries(pointcull_test_support PUBLIC GTest::gtest pointcull::service_grpc)
+target_link_libraries(pointcull_test_support PUBLIC GTest::gtest pointcull::service_grpc pointcull::client_sdk
+  pointcull::pcd)
 
 add_executable(pointcull_unit_tests
   support/test_main.cc
@@ -84,6 +85,13 @@ add_test(NAME SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk
 set_tests_properties(SdkInstallTest.ExampleBuildsAgainstTheInstalledSdk PROPERTIES
   LABELS integration TIMEOUT 300
   PASS_REGULAR_EXPRESSION "captured 2, sent 1, culled 1.*captured 3, acknowledged 3, lost 0")
+
+# The robot SDK apart from the server: what each install component holds, which libraries and
+# symbols the SDK's have, and which way the includes point.
+add_test(NAME SdkBoundaryTest.TheSdkInstallsNoServerPartAndServiceNeverIncludesTools
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sdk_boundary_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(SdkBoundaryTest.TheSdkInstallsNoServerPartAndServiceNeverIncludesTools PROPERTIES
+  LABELS integration TIMEOUT 120 PASS_REGULAR_EXPRESSION "sdk boundary: clean")
 
 # The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute

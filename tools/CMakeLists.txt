@@ -1,4 +1,6 @@
-# Tools: the sensor simulator, the demo stream client, health probe, benches.
+# Tools: the sensor simulator, training, the demo stream client, health probe, benches. Their
+# include root is this directory ("sim/...", "bench/..."); they may use the service's libraries,
+# never the other way round.
 add_library(pointcull_sim STATIC
   sim/synthetic_scene.cc
   sim/scene.cc
@@ -9,29 +11,34 @@ add_library(pointcull_sim STATIC
   sim/png_writer.cc
 )
 add_library(pointcull::sim ALIAS pointcull_sim)
-target_include_directories(pointcull_sim PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk PRIVATE pointcull_warnings)
+target_include_directories(pointcull_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk pointcull::pcd PRIVATE pointcull_warnings)
 
 add_executable(pointcull-sim sim/sim_main.cc)
 target_link_libraries(pointcull-sim PRIVATE pointcull::sim pointcull_warnings)
-install(TARGETS pointcull-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pointcull-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
+
+# Trains the classifier from simulator views (or files); the server loads its model files.
+add_executable(pointcull-train train/train_main.cc)
+target_link_libraries(pointcull-train PRIVATE pointcull::service_core pointcull::sim pointcull_warnings)
+install(TARGETS pointcull-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
 add_executable(pointcull-stream stream_client/stream_client_main.cc)
 target_link_libraries(pointcull-stream PRIVATE pointcull::sim pointcull::proto pointcull_warnings)
 
 add_library(pointcull_health_check STATIC health/health_check.cc)
-target_include_directories(pointcull_health_check PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_health_check PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcull_warnings)
 add_executable(pointcull-health health/health_main.cc)
 target_link_libraries(pointcull-health PRIVATE pointcull_health_check pointcull_warnings)
-install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
 # Stock-PCL yardsticks for benchmarks and parity tests (PCL stays inside this one .cc).
 add_library(pointcull_pcl_reference STATIC reference/pcl_reference.cc)
-target_include_directories(pointcull_pcl_reference PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_pcl_reference PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_include_directories(pointcull_pcl_reference SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pointcull_pcl_reference PUBLIC ${PCL_DEFINITIONS})
-target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk ${PCL_LIBRARIES}
+target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk pointcull::pcd ${PCL_LIBRARIES}
   PRIVATE pointcull_warnings)
 
 add_executable(pointcull-filter-bench bench/filter_bench_main.cc)
@@ -45,8 +52,8 @@ target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core poi
   pointcull_pcl_reference pointcull_warnings)
 
 add_executable(pointcull-helper-bench bench/helper_bench_main.cc)
-target_include_directories(pointcull-helper-bench PRIVATE "${PROJECT_SOURCE_DIR}")
-target_link_libraries(pointcull-helper-bench PRIVATE pointcull::client_sdk pointcull_warnings)
+target_include_directories(pointcull-helper-bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(pointcull-helper-bench PRIVATE pointcull::decode pointcull_warnings)
 
 add_executable(pointcull-session-bench bench/session_bench_main.cc)
 target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
@@ -58,12 +65,12 @@ add_library(pointcull_paper_bench STATIC
   paper_bench/frame_truth.cc
   paper_bench/table_report.cc
 )
-target_include_directories(pointcull_paper_bench PUBLIC "${PROJECT_SOURCE_DIR}")
+target_include_directories(pointcull_paper_bench PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(pointcull_paper_bench PUBLIC pointcull::sim pointcull::client_sdk PRIVATE pointcull_warnings)
 add_executable(pointcull-bench paper_bench/paper_bench_main.cc)
 target_link_libraries(pointcull-bench PRIVATE pointcull_paper_bench pointcull::service_grpc pointcull_warnings)
-install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
 add_executable(pointcull-load load/load_main.cc)
 target_link_libraries(pointcull-load PRIVATE pointcull::sim pointcull::proto gRPC::grpc++ pointcull_warnings)
-install(TARGETS pointcull-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pointcull-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)

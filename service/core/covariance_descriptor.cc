@@ -1,4 +1,4 @@
-#include "service/core/covariance_descriptor.h"
+#include "core/covariance_descriptor.h"
 
 namespace pointcull::service {
 

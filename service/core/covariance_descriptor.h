@@ -16,7 +16,7 @@
 #include <string>
 
 #include "pointcull/point_cloud.h"
-#include "service/core/spd_log.h"
+#include "core/spd_log.h"
 
 namespace pointcull::service {
 

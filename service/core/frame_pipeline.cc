@@ -1,10 +1,10 @@
-#include "service/core/frame_pipeline.h"
+#include "core/frame_pipeline.h"
 
 #include <algorithm>
 #include <chrono>
 
-#include "pointcull/detail/micros.h"
-#include "service/core/normals.h"
+#include "pointcull_internal/micros.h"
+#include "core/normals.h"
 
 namespace pointcull::service {
 namespace {

@@ -9,12 +9,12 @@
 
 #include "pointcull/frame_filter.h"
 #include "pointcull/point_cloud.h"
-#include "service/core/frame_processor.h"
-#include "service/core/rim_merge.h"
-#include "service/core/segmenter.h"
-#include "service/core/svm_classifier.h"
-#include "service/core/threshold_controller.h"
-#include "service/core/tracker.h"
+#include "core/frame_processor.h"
+#include "core/rim_merge.h"
+#include "core/segmenter.h"
+#include "core/svm_classifier.h"
+#include "core/threshold_controller.h"
+#include "core/tracker.h"
 
 namespace pointcull::service {
 

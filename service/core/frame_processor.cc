@@ -1,4 +1,4 @@
-#include "service/core/frame_processor.h"
+#include "core/frame_processor.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,9 +6,9 @@
 #include <exception>
 #include <span>
 
-#include "pointcull/detail/micros.h"
+#include "pointcull_internal/micros.h"
 #include "pointcull/payload_header.h"
-#include "service/core/frame_pipeline.h"
+#include "core/frame_pipeline.h"
 
 namespace pointcull::service {
 using detail::MicrosSince;
@@ -57,7 +57,7 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
   Result<PointCloud> cloud = out.error;
   if (out.error.ok()) {
     try {
-      cloud = DecodePayload(bytes, options_.limits, input.isolation_key);
+      cloud = sandbox::DecodeUntrustedPayload(bytes, options_.limits, options_.sandbox, input.isolation_key);
       if (!cloud.ok()) out.error = cloud.status();
     } catch (const std::exception& e) {
       out.error = Status(ErrorCode::kInternal, std::string("decoder threw: ") + e.what());

@@ -8,9 +8,10 @@
 #include <string_view>
 #include <vector>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
 #include "pointcull/status.h"
-#include "service/core/threshold_controller.h"
+#include "core/threshold_controller.h"
 
 namespace pointcull::service {
 
@@ -29,7 +30,7 @@ struct FrameInput {
   /// What the robot's filter removed as the dominant plane; lets the pipeline join the pieces of
   /// hollow objects (rim_merge.h). Checked: finite, unit normal.
   SupportPlane support_plane;
-  /// Frames with different keys never share a decoder helper process (DecodePayload).
+  /// Frames with different keys never share a decoder helper process (decode_sandbox.h).
   std::uint64_t isolation_key = 0;
 };
 
@@ -70,6 +71,8 @@ class FramePipeline;
 
 struct FrameProcessorOptions {
   DecodeLimits limits;
+  /// Draco and PCL octree frames decode in helper processes with these limits.
+  sandbox::SandboxLimits sandbox;
   /// Codecs this server accepts; others get a codec_mismatch frame error.
   std::vector<Codec> codecs = {Codec::kRaw, Codec::kDraco, Codec::kVoxel};
 };

@@ -1,4 +1,4 @@
-#include "service/core/normals.h"
+#include "core/normals.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>

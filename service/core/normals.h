@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "service/core/covariance_descriptor.h"
-#include "service/core/voxel_neighbourhood.h"
+#include "core/covariance_descriptor.h"
+#include "core/voxel_neighbourhood.h"
 
 namespace pointcull::service {
 

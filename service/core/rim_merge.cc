@@ -1,4 +1,4 @@
-#include "service/core/rim_merge.h"
+#include "core/rim_merge.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

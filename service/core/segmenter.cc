@@ -1,4 +1,4 @@
-#include "service/core/segmenter.h"
+#include "core/segmenter.h"
 
 #include <algorithm>
 #include <cmath>

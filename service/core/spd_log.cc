@@ -1,4 +1,4 @@
-#include "service/core/spd_log.h"
+#include "core/spd_log.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "service/core/svm_classifier.h"
+#include "core/svm_classifier.h"
 
 #include <omp.h>
 #include <svm.h>

@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "pointcull/status.h"
-#include "service/core/covariance_descriptor.h"
-#include "service/core/spd_log.h"
+#include "core/covariance_descriptor.h"
+#include "core/spd_log.h"
 
 struct svm_model;
 

@@ -1,4 +1,4 @@
-#include "service/core/svm_training.h"
+#include "core/svm_training.h"
 
 #include <svm.h>
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "service/core/svm_classifier.h"
+#include "core/svm_classifier.h"
 
 namespace pointcull::service {
 

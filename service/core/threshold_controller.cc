@@ -1,4 +1,4 @@
-#include "service/core/threshold_controller.h"
+#include "core/threshold_controller.h"
 
 #include <algorithm>
 

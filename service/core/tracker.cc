@@ -1,4 +1,4 @@
-#include "service/core/tracker.h"
+#include "core/tracker.h"
 
 #include <algorithm>
 #include <limits>

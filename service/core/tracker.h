@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "service/core/spd_log.h"
+#include "core/spd_log.h"
 
 namespace pointcull::service {
 

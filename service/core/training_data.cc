@@ -1,4 +1,4 @@
-#include "service/core/training_data.h"
+#include "core/training_data.h"
 
 namespace pointcull::service {
 

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "pointcull/frame_filter.h"
-#include "service/core/frame_pipeline.h"
-#include "service/core/svm_training.h"
+#include "core/frame_pipeline.h"
+#include "core/svm_training.h"
 
 namespace pointcull::service {
 

@@ -1,9 +1,9 @@
-#include "service/core/voxel_neighbourhood.h"
+#include "core/voxel_neighbourhood.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "pointcull/detail/voxel_index_map.h"
+#include "pointcull_internal/voxel_index_map.h"
 
 namespace pointcull::service {
 

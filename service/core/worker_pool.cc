@@ -1,4 +1,4 @@
-#include "service/core/worker_pool.h"
+#include "core/worker_pool.h"
 
 #include <algorithm>
 

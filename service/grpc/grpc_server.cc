@@ -1,4 +1,4 @@
-#include "service/grpc/grpc_server.h"
+#include "grpc/grpc_server.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -12,13 +12,13 @@
 #include <sstream>
 #include <thread>
 
-#include "service/core/frame_pipeline.h"
-#include "service/core/frame_processor.h"
-#include "service/core/svm_classifier.h"
-#include "service/models/default_model.h"
-#include "service/core/worker_pool.h"
-#include "service/grpc/service_context.h"
-#include "service/grpc/stream_reactor.h"
+#include "core/frame_pipeline.h"
+#include "core/frame_processor.h"
+#include "core/svm_classifier.h"
+#include "models/default_model.h"
+#include "core/worker_pool.h"
+#include "grpc/service_context.h"
+#include "grpc/stream_reactor.h"
 
 namespace pointcull::service {
 namespace {
@@ -50,9 +50,9 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   o.limits.max_points = config.max_points_per_frame;
   o.limits.max_payload_bytes = config.max_message_bytes;
   o.limits.max_expansion_ratio = config.max_expansion_ratio;
-  o.limits.draco_timeout_ms = config.draco_timeout_ms;
-  o.limits.pcl_octree_timeout_ms = config.pcl_octree_timeout_ms;
-  o.limits.idle_decoder_helpers = config.decoder_helpers;
+  o.sandbox.draco_timeout_ms = config.draco_timeout_ms;
+  o.sandbox.pcl_octree_timeout_ms = config.pcl_octree_timeout_ms;
+  o.sandbox.idle_helpers = config.decoder_helpers;
   o.codecs = config.codecs;
   return o;
 }

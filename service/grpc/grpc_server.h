@@ -6,8 +6,8 @@
 #include <chrono>
 #include <memory>
 
-#include "service/metrics/server_metrics.h"
-#include "service/server_config.h"
+#include "metrics/server_metrics.h"
+#include "server_config.h"
 
 namespace pointcull::service {
 

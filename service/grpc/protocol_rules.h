@@ -11,8 +11,8 @@
 #include <string>
 
 #include "pointcull/v1/classifier.pb.h"
-#include "service/grpc/robot_auth.h"
-#include "service/server_config.h"
+#include "grpc/robot_auth.h"
+#include "server_config.h"
 
 namespace pointcull::service {
 

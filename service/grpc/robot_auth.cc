@@ -1,4 +1,4 @@
-#include "service/grpc/robot_auth.h"
+#include "grpc/robot_auth.h"
 
 #include <openssl/crypto.h>
 #include <openssl/evp.h>

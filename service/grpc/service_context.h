@@ -5,13 +5,13 @@
 
 #include "pointcull/v1/classifier.pb.h"
 
-#include "service/core/frame_pipeline.h"
-#include "service/core/frame_processor.h"
-#include "service/core/worker_pool.h"
-#include "service/metrics/server_metrics.h"
-#include "service/grpc/robot_auth.h"
-#include "service/grpc/session_registry.h"
-#include "service/server_config.h"
+#include "core/frame_pipeline.h"
+#include "core/frame_processor.h"
+#include "core/worker_pool.h"
+#include "metrics/server_metrics.h"
+#include "grpc/robot_auth.h"
+#include "grpc/session_registry.h"
+#include "server_config.h"
 
 namespace pointcull::service {
 

@@ -1,4 +1,4 @@
-#include "service/grpc/session_registry.h"
+#include "grpc/session_registry.h"
 
 #include <vector>
 

@@ -1,4 +1,4 @@
-#include "service/grpc/status_mapping.h"
+#include "grpc/status_mapping.h"
 
 #include <string>
 

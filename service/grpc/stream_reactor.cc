@@ -1,4 +1,4 @@
-#include "service/grpc/stream_reactor.h"
+#include "grpc/stream_reactor.h"
 
 #include <algorithm>
 #include <atomic>
@@ -6,9 +6,9 @@
 #include <string>
 #include <thread>
 
-#include "pointcull/detail/micros.h"
-#include "service/grpc/protocol_rules.h"
-#include "service/grpc/status_mapping.h"
+#include "pointcull_internal/micros.h"
+#include "grpc/protocol_rules.h"
+#include "grpc/status_mapping.h"
 
 namespace pointcull::service {
 namespace {
@@ -40,7 +40,7 @@ StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::str
 }
 
 // No frame of the stream is on the pool any more (DeletableLocked), so its helpers are idle.
-StreamReactor::~StreamReactor() { RetireDecoderHelpers(decoder_isolation_key_); }
+StreamReactor::~StreamReactor() { sandbox::RetireDecoderHelpers(decoder_isolation_key_); }
 
 absl::Status StreamReactor::Authenticate(const v1::SessionStart& start) const {
   std::optional<std::string> robot;

@@ -14,10 +14,10 @@
 #include <string>
 
 #include "pointcull/v1/classifier.grpc.pb.h"
-#include "service/core/frame_pipeline.h"
-#include "service/core/frame_processor.h"
-#include "service/grpc/protocol_rules.h"
-#include "service/grpc/service_context.h"
+#include "core/frame_pipeline.h"
+#include "core/frame_processor.h"
+#include "grpc/protocol_rules.h"
+#include "grpc/service_context.h"
 
 namespace pointcull::service {
 

@@ -1,4 +1,4 @@
-#include "service/metrics/metrics_endpoint.h"
+#include "metrics/metrics_endpoint.h"
 
 #include <prometheus/exposer.h>
 #include <prometheus/gauge.h>

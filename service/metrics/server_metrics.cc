@@ -1,4 +1,4 @@
-#include "service/metrics/server_metrics.h"
+#include "metrics/server_metrics.h"
 
 #include <prometheus/counter.h>
 #include <prometheus/gauge.h>
@@ -6,6 +6,8 @@
 #include <prometheus/registry.h>
 
 #include <mutex>
+
+#include "decode/decode_sandbox.h"
 
 namespace pointcull::service {
 namespace {
@@ -76,12 +78,12 @@ struct ServerMetrics::Impl {
     for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
   }
 
-  // The SDK counts for the whole process; the counters take what changed since the last frame
+  // The sandbox counts for the whole process; the counters take what changed since the last frame
   // (nearly always nothing: one comparison).
   void FollowDecoderHelpers() {
-    const DecoderHelperCounts now = DecoderHelperCountsNow();
+    const sandbox::DecoderHelperCounts now = sandbox::DecoderHelperCountsNow();
     std::lock_guard<std::mutex> lock(helpers_mu);
-    const DecoderHelperCounts& seen = helpers_seen;
+    const sandbox::DecoderHelperCounts& seen = helpers_seen;
     if (now == seen) return;
     helpers_started.Increment(static_cast<double>(now.started - seen.started));
     helpers_crashed.Increment(static_cast<double>(now.crashed - seen.crashed));
@@ -115,7 +117,7 @@ struct ServerMetrics::Impl {
   prometheus::Counter& helpers_late = helpers_ended.Add({{"reason", "deadline"}});
   prometheus::Counter& helpers_out_of_protocol = helpers_ended.Add({{"reason", "protocol"}});
   std::mutex helpers_mu;
-  DecoderHelperCounts helpers_seen = DecoderHelperCountsNow();  // counted from here on
+  sandbox::DecoderHelperCounts helpers_seen = sandbox::DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;
 };
 

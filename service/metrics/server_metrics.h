@@ -10,7 +10,7 @@
 #include <string>
 
 #include "pointcull/codec.h"
-#include "service/core/frame_processor.h"
+#include "core/frame_processor.h"
 
 namespace prometheus {
 class Registry;

@@ -6,7 +6,7 @@ target_link_libraries(pointcull_fuzz_make_seeds PRIVATE pointcull::client_sdk)
 target_link_options(pointcull_fuzz_make_seeds PRIVATE -fsanitize=${POINTCULL_FUZZ_SANITIZERS})
 
 add_executable(fuzz_payload_header payload_header_fuzz.cc)
-target_link_libraries(fuzz_payload_header PRIVATE pointcull::client_sdk)
+target_link_libraries(fuzz_payload_header PRIVATE pointcull::decode)
 target_link_options(fuzz_payload_header PRIVATE -fsanitize=fuzzer,${POINTCULL_FUZZ_SANITIZERS})
 
 foreach(codec voxel raw draco pcl_octree)
@@ -21,7 +21,7 @@ foreach(codec voxel raw draco pcl_octree)
   endif()
   add_executable(fuzz_${codec} codec_body_fuzz.cc)
   target_compile_definitions(fuzz_${codec} PRIVATE POINTCULL_FUZZ_CODEC=${_enum})
-  target_link_libraries(fuzz_${codec} PRIVATE pointcull::client_sdk)
+  target_link_libraries(fuzz_${codec} PRIVATE pointcull::decode)
   target_link_options(fuzz_${codec} PRIVATE -fsanitize=fuzzer,${POINTCULL_FUZZ_SANITIZERS})
 endforeach()
 

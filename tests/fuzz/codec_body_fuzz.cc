@@ -79,13 +79,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Draco or PCL busy for seconds, and what is checked is that the helper is cut off and replaced,
   // not how long it was allowed to try. The seeds (up to 64 KB) decode in 1-3 ms under ASan, in
   // well under 1 ms without it.
-  limits.draco_timeout_ms = kHelperDeadlineMs;
-  limits.pcl_octree_timeout_ms = kHelperDeadlineMs;
+  pointcull::sandbox::SandboxLimits sandbox;
+  sandbox.draco_timeout_ms = kHelperDeadlineMs;
+  sandbox.pcl_octree_timeout_ms = kHelperDeadlineMs;
   // And room for what such a body legitimately needs (a few MB): PCL resizes its vectors to sizes
   // in the stream, so a lower ceiling turns a hostile 400 MB resize into an immediate bad_alloc
   // inside the helper instead of 400 MB of zero-filling before the deadline cuts it.
-  limits.pcl_octree_memory_mb = 64;
-  limits.draco_memory_mb = 64;
+  sandbox.pcl_octree_memory_mb = 64;
+  sandbox.draco_memory_mb = 64;
   pointcull::PayloadHeader header;
   header.codec = pointcull::Codec::POINTCULL_FUZZ_CODEC;
   header.point_count = points % (limits.max_points + 1);
@@ -94,7 +95,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::uint8_t> payload(pointcull::kPayloadHeaderBytes + size - 4);
   pointcull::WritePayloadHeader(header, payload);
   if (size > 4) std::memcpy(payload.data() + pointcull::kPayloadHeaderBytes, data + 4, size - 4);
-  auto cloud = pointcull::DecodePayload(payload, limits);
+  auto cloud = pointcull::sandbox::DecodeUntrustedPayload(payload, limits, sandbox);
   if (!cloud.ok()) HelperOutcomes::Get().Count(cloud.status().message());
   if (cloud.ok()) {
     ++HelperOutcomes::Get().decoded;

@@ -2,6 +2,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
 #include "start_decoder_launcher.h"
@@ -12,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (header.ok()) {
     // A header that passes must describe exactly the bytes present.
     if (pointcull::kPayloadHeaderBytes + header->body_bytes != size) __builtin_trap();
-    (void)pointcull::DecodePayload({data, size}, limits);  // the CRC stops almost all of them
+    (void)pointcull::sandbox::DecodeUntrustedPayload({data, size}, limits, pointcull::sandbox::SandboxLimits{});  // the CRC stops almost all of them
   }
   return 0;
 }

@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "pointcull/codec.h"
+#include "decode/decode_sandbox.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (pointcull::Status launcher = pointcull::StartDecoderLauncher(); !launcher.ok()) {
+  if (pointcull::Status launcher = pointcull::sandbox::StartDecoderLauncher(); !launcher.ok()) {
     std::fprintf(stderr, "fuzz: %s\n", launcher.message().c_str());
     std::abort();
   }

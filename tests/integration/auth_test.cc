@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "service/grpc/robot_auth.h"
-#include "tests/support/child_process.h"
-#include "tests/support/test_server.h"
+#include "grpc/robot_auth.h"
+#include "support/child_process.h"
+#include "support/test_server.h"
 
 namespace pointcull::testing {
 namespace {

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "tests/support/test_server.h"
+#include "support/test_server.h"
 
 namespace pointcull::testing {
 namespace {

@@ -11,9 +11,9 @@
 
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
-#include "tests/support/tcp_proxy.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/synthetic_scene.h"
+#include "support/tcp_proxy.h"
+#include "support/test_server.h"
+#include "sim/synthetic_scene.h"
 
 namespace pointcull::testing {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "pointcull/frame_filter.h"
 #include "pointcull/pcd_io.h"
-#include "tests/support/test_data.h"
+#include "support/test_data.h"
 
 namespace pointcull::testing {
 namespace {

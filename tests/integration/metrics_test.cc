@@ -6,11 +6,11 @@
 #include <sstream>
 #include <thread>
 
-#include "service/metrics/metrics_endpoint.h"
-#include "service/metrics/server_metrics.h"
-#include "tests/support/http_client.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/synthetic_scene.h"
+#include "metrics/metrics_endpoint.h"
+#include "metrics/server_metrics.h"
+#include "support/http_client.h"
+#include "support/test_server.h"
+#include "sim/synthetic_scene.h"
 
 namespace pointcull::testing {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 
-#include "tests/support/test_server.h"
-#include "tools/paper_bench/policy_run.h"
-#include "tools/sim/simulation.h"
+#include "support/test_server.h"
+#include "paper_bench/policy_run.h"
+#include "sim/simulation.h"
 
 namespace pointcull::paper_bench {
 namespace {

@@ -20,10 +20,10 @@
 
 #include "pointcull/codec.h"
 #include "pointcull/session.h"
-#include "tests/support/child_process.h"
-#include "tests/support/http_client.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/simulation.h"
+#include "support/child_process.h"
+#include "support/http_client.h"
+#include "support/test_server.h"
+#include "sim/simulation.h"
 
 namespace pointcull::testing {
 namespace {

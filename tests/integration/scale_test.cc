@@ -24,10 +24,10 @@
 #include <thread>
 
 #include "pointcull/session.h"
-#include "tests/support/child_process.h"
-#include "tests/support/http_client.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/simulation.h"
+#include "support/child_process.h"
+#include "support/http_client.h"
+#include "support/test_server.h"
+#include "sim/simulation.h"
 
 namespace pointcull::testing {
 namespace {

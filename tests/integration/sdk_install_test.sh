@@ -8,14 +8,16 @@ set -euo pipefail
 build_dir=$1 source_dir=$2 frame=$3 extra_flags=${4:-}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-cmake --install "$build_dir" --prefix "$scratch/prefix" >/dev/null
+# What a robot installs (the sdk component) and, for the streaming half, the server beside it.
+cmake --install "$build_dir" --prefix "$scratch/prefix" --component sdk >/dev/null
+cmake --install "$build_dir" --prefix "$scratch/prefix" --component server >/dev/null
 cmake -S "$source_dir/client_sdk/examples/robot_stream" -B "$scratch/build" -G Ninja \
   -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" >/dev/null
 cmake --build "$scratch/build" >/dev/null
 # The example must not have picked up the build tree: it links the installed library.
 libs=$(ldd "$scratch/build/robot_cull")  # not piped into grep -q: SIGPIPE would fail the pipeline
-if [[ "$libs" != *"$scratch/prefix/lib/libpointcull_client_sdk"* ]]; then
+if [[ "$libs" != *"$scratch/prefix/lib/libpointcull_session"* || "$libs" != *"$scratch/prefix/lib/libpointcull_wire"* ]]; then
   echo "robot_cull is not linked against the installed SDK:"; echo "$libs"; exit 1
 fi
 "$scratch/build/robot_cull" "$frame" "$frame"

@@ -13,9 +13,9 @@
 #include <thread>
 #include <vector>
 
-#include "tests/support/child_process.h"
-#include "tests/support/test_server.h"
-#include "tools/health/health_check.h"
+#include "support/child_process.h"
+#include "support/test_server.h"
+#include "health/health_check.h"
 
 namespace pointcull::testing {
 namespace {

@@ -10,9 +10,9 @@
 #include <set>
 #include <thread>
 
-#include "tests/support/test_server.h"
-#include "tools/sim/simulation.h"
-#include "tools/sim/synthetic_scene.h"
+#include "support/test_server.h"
+#include "sim/simulation.h"
+#include "sim/synthetic_scene.h"
 
 namespace pointcull::testing {
 namespace {

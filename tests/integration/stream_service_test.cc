@@ -11,13 +11,13 @@
 #include <limits>
 #include <thread>
 
-#include "client_sdk/src/decoder_launcher.h"
+#include "decode/decoder_launcher.h"
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
 #include "pointcull/pcd_io.h"
-#include "tests/support/test_data.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/synthetic_scene.h"
+#include "support/test_data.h"
+#include "support/test_server.h"
+#include "sim/synthetic_scene.h"
 
 namespace pointcull::testing {
 namespace {
@@ -98,7 +98,7 @@ TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
 // The in-process server's decoder helpers: the decoder launcher's children (the test binary
 // starts one), or this process's own if it is not running. Each thread lists the children it forked.
 std::set<int> ChildProcesses() {
-  const pid_t launcher = detail::LauncherPid();
+  const pid_t launcher = sandbox::LauncherPid();
   const std::string tasks = launcher > 0 ? "/proc/" + std::to_string(launcher) + "/task" : "/proc/self/task";
   std::set<int> children;
   for (const auto& task : std::filesystem::directory_iterator(tasks)) {

@@ -6,11 +6,11 @@
 #include <set>
 
 #include "pointcull/culler.h"
-#include "service/core/frame_pipeline.h"
-#include "service/core/svm_classifier.h"
-#include "service/models/default_model.h"
-#include "tests/support/test_server.h"
-#include "tools/sim/simulation.h"
+#include "core/frame_pipeline.h"
+#include "core/svm_classifier.h"
+#include "models/default_model.h"
+#include "support/test_server.h"
+#include "sim/simulation.h"
 
 namespace pointcull::testing {
 namespace {

@@ -1,4 +1,4 @@
-#include "tests/support/tcp_proxy.h"
+#include "support/tcp_proxy.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>

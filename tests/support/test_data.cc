@@ -1,4 +1,4 @@
-#include "tests/support/test_data.h"
+#include "support/test_data.h"
 
 #include <cstdlib>
 #include <cstring>

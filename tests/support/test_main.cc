@@ -4,10 +4,10 @@
 
 #include <cstdio>
 
-#include "pointcull/codec.h"
+#include "decode/decode_sandbox.h"
 
 int main(int argc, char** argv) {
-  if (pointcull::Status launcher = pointcull::StartDecoderLauncher(); !launcher.ok()) {
+  if (pointcull::Status launcher = pointcull::sandbox::StartDecoderLauncher(); !launcher.ok()) {
     std::fprintf(stderr, "tests: %s\n", launcher.message().c_str());
     return 1;
   }

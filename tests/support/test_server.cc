@@ -1,4 +1,4 @@
-#include "tests/support/test_server.h"
+#include "support/test_server.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "tests/support/test_deadlines.h"
+#include "support/test_deadlines.h"
 
 namespace pointcull::testing {
 

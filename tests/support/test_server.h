@@ -14,8 +14,8 @@
 
 #include "pointcull/codec.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
-#include "service/grpc/grpc_server.h"
-#include "service/server_config.h"
+#include "grpc/grpc_server.h"
+#include "server_config.h"
 
 namespace pointcull::testing {
 

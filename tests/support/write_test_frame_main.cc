@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "pointcull/pcd_io.h"
-#include "tools/sim/synthetic_scene.h"
+#include "sim/synthetic_scene.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -1,5 +1,7 @@
 #include "pointcull/codec.h"
 
+#include "decode/decode_sandbox.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -12,8 +14,8 @@
 
 #include "pointcull/payload_header.h"
 #include "pointcull/pcd_io.h"
-#include "tests/support/test_data.h"
-#include "tests/support/test_deadlines.h"
+#include "support/test_data.h"
+#include "support/test_deadlines.h"
 
 namespace pointcull {
 namespace {
@@ -210,9 +212,13 @@ TEST(CodecRealDataTest, RealFramesRoundTripThroughDraco) {
     ASSERT_GT(finite.size(), 1000U) << file;
     auto payload = EncodePayload(finite, EncodeOptions{.codec = Codec::kDraco});
     ASSERT_TRUE(payload.ok()) << file << ": " << payload.status().ToString();
-    DecodeLimits limits;
-    limits.draco_timeout_ms = testing::kTestDracoTimeoutMs;
-    auto decoded = DecodePayload(*payload, limits);
+    // In this process (the wire library's own decoder) and in the server's sandbox: same cloud.
+    auto decoded = DecodePayload(*payload, DecodeLimits{});
+    sandbox::SandboxLimits contained;
+    contained.draco_timeout_ms = testing::kTestDracoTimeoutMs;
+    auto helper_decoded = sandbox::DecodeUntrustedPayload(*payload, DecodeLimits{}, contained);
+    ASSERT_TRUE(helper_decoded.ok()) << file << ": " << helper_decoded.status().ToString();
+    EXPECT_EQ(helper_decoded->size(), finite.size()) << file;
     ASSERT_TRUE(decoded.ok()) << file << ": " << decoded.status().ToString();
     EXPECT_EQ(decoded->size(), finite.size()) << file;
     EXPECT_LT(payload->size(), finite.RawBytes() / 3) << file;
@@ -265,10 +271,10 @@ TEST(CodecTest, ADracoStreamThatWouldKeepTheDecoderBusyIsCutAtTheDeadline) {
   std::vector<std::uint8_t> payload(kPayloadHeaderBytes);
   WritePayloadHeader(header, payload);
   payload.insert(payload.end(), body.begin(), body.end());
-  DecodeLimits limits;
-  limits.draco_timeout_ms = 200;
+  sandbox::SandboxLimits contained;
+  contained.draco_timeout_ms = 200;
   const auto start = std::chrono::steady_clock::now();
-  auto decoded = DecodePayload(payload, limits);
+  auto decoded = sandbox::DecodeUntrustedPayload(payload, DecodeLimits{}, contained);
   const auto took = std::chrono::steady_clock::now() - start;
   ASSERT_FALSE(decoded.ok());
   EXPECT_EQ(decoded.status().code(), ErrorCode::kCorrupt) << decoded.status().message();

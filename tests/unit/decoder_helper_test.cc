@@ -18,11 +18,12 @@
 #include <new>
 #include <vector>
 
-#include "client_sdk/src/contained_decode.h"
-#include "client_sdk/src/decoder_launcher.h"
+#include "decode/contained_decode.h"
+#include "decode/decoder_launcher.h"
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -159,7 +160,12 @@ TEST(DecoderHelperTest, AMisbehavingDecoderCostsOnlyItsFrameAndItsHelper) {
     const std::vector<pid_t> before = IdleHelperPids(kKey);
     ASSERT_EQ(before.size(), 1U) << c.what;
     const auto start = std::chrono::steady_clock::now();
-    const Status failed = DecodeContained("test", c.decoder, kBody, 5, Limits(), kKey, out);
+    // The allocation case gets a small address-space allowance: what is checked is that the
+    // helper's allocator refuses at its limit, and filling 256 MB took 0.7-1.1 s on a loaded
+    // 2-core machine, past the 1000 ms deadline that the endless-loop case checks.
+    ContainmentLimits limits = Limits();
+    if (c.decoder == AllocatesWithoutBound) limits.memory_mb = 64;
+    const Status failed = DecodeContained("test", c.decoder, kBody, 5, limits, kKey, out);
     EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10)) << c.what;
     EXPECT_EQ(failed.code(), c.code) << c.what << ": " << failed.ToString();
     EXPECT_NE(failed.message().find(c.message), std::string::npos) << c.what << ": " << failed.ToString();
@@ -266,4 +272,4 @@ TEST(DecoderHelperDeathTest, ALauncherThatDiesCostsNoIdleHelpersFrame) {
 }
 
 }  // namespace
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox

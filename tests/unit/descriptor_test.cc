@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "service/core/covariance_descriptor.h"
-#include "service/core/spd_log.h"
+#include "core/covariance_descriptor.h"
+#include "core/spd_log.h"
 
 namespace pointcull::service {
 namespace {

@@ -8,8 +8,8 @@
 #include "pointcull/frame_filter.h"
 #include "pointcull/pcd_io.h"
 #include "pointcull/scene_entropy.h"
-#include "tests/support/test_data.h"
-#include "tools/reference/pcl_reference.h"
+#include "support/test_data.h"
+#include "reference/pcl_reference.h"
 
 namespace pointcull {
 namespace {

@@ -3,12 +3,12 @@
 
 #include <fstream>
 
-#include "service/core/frame_pipeline.h"
-#include "service/core/svm_classifier.h"
-#include "service/core/svm_training.h"
-#include "service/core/training_data.h"
-#include "service/models/default_model.h"
-#include "tools/sim/simulation.h"
+#include "core/frame_pipeline.h"
+#include "core/svm_classifier.h"
+#include "core/svm_training.h"
+#include "core/training_data.h"
+#include "models/default_model.h"
+#include "sim/simulation.h"
 
 namespace pointcull::service {
 namespace {

@@ -1,4 +1,4 @@
-#include "service/grpc/protocol_rules.h"
+#include "grpc/protocol_rules.h"
 
 #include <gtest/gtest.h>
 

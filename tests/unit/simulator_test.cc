@@ -5,9 +5,9 @@
 #include <cstring>
 #include <numeric>
 
-#include "tools/sim/renderer.h"
-#include "tools/sim/scene.h"
-#include "tools/sim/simulation.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
+#include "sim/simulation.h"
 
 namespace pointcull::sim {
 namespace {

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "service/core/threshold_controller.h"
-#include "service/core/tracker.h"
+#include "core/threshold_controller.h"
+#include "core/tracker.h"
 
 namespace pointcull::service {
 namespace {

@@ -7,6 +7,7 @@
 #include <random>
 #include <tuple>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
 #include "pointcull/frame_filter.h"
 #include "pointcull/payload_header.h"
@@ -220,15 +221,19 @@ TEST(PclOctreeCodecTest, RoundTripsThroughTheIsolatedDecoder) {
 TEST(PclOctreeCodecTest, ACraftedStreamThatWouldHangOrCrashPclIsContained) {
   auto good = EncodePayload(Surface(3000, 7), EncodeOptions{.codec = Codec::kPclOctree});
   ASSERT_TRUE(good.ok());
-  DecodeLimits limits;
+  // As the server decodes it: PCL runs in a helper.
+  sandbox::SandboxLimits limits;
   limits.pcl_octree_timeout_ms = 500;
+  auto decode = [&](const std::vector<std::uint8_t>& p) {
+    return sandbox::DecodeUntrustedPayload(p, DecodeLimits{}, limits);
+  };
   // Cut after the frame identifier: PCL's own reader would spin at EOF forever; ours throws there.
   std::vector<std::uint8_t> cut(good->begin(), good->begin() + kPayloadHeaderBytes + 400);
   auto header = ParsePayloadHeader(*good, DecodeLimits{});
   ASSERT_TRUE(header.ok());
   SetBody(cut, *header);
   const auto start = std::chrono::steady_clock::now();
-  auto decoded = DecodePayload(cut, limits);
+  auto decoded = decode(cut);
   EXPECT_FALSE(decoded.ok());
   EXPECT_EQ(decoded.status().code(), ErrorCode::kTruncated) << decoded.status().ToString();
   EXPECT_NE(decoded.status().message().find("ends inside its frame"), std::string::npos) << decoded.status().ToString();
@@ -241,12 +246,12 @@ TEST(PclOctreeCodecTest, ACraftedStreamThatWouldHangOrCrashPclIsContained) {
     junk[i] = static_cast<std::uint8_t>(rng());
   }
   Reseal(junk);
-  EXPECT_FALSE(DecodePayload(junk, limits).ok());
+  EXPECT_FALSE(decode(junk).ok());
 
   std::vector<std::uint8_t> no_identifier = *good;
   no_identifier[kPayloadHeaderBytes] = 'X';
   Reseal(no_identifier);
-  EXPECT_EQ(DecodePayload(no_identifier, limits).status().code(), ErrorCode::kCorrupt);
+  EXPECT_EQ(decode(no_identifier).status().code(), ErrorCode::kCorrupt);
 }
 
 // What PCL would trust in its frame header is checked before a helper sees the frame: each damage

@@ -22,8 +22,8 @@
 #include "pointcull/object_guard.h"
 #include "pointcull/pcd_io.h"
 #include "pointcull/scene_entropy.h"
-#include "tools/bench/bench_support.h"
-#include "tools/reference/pcl_reference.h"
+#include "bench/bench_support.h"
+#include "reference/pcl_reference.h"
 
 namespace pointcull {
 namespace {

@@ -15,8 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
-#include "tools/bench/bench_support.h"
+#include "bench/bench_support.h"
 
 namespace {
 
@@ -42,21 +43,21 @@ std::vector<std::uint8_t> DracoFrame() {
 
 // Runs in the configuration's child.
 Row Measure(bool launcher, std::size_t ballast_mb, int frames) {
-  if (launcher && !pointcull::StartDecoderLauncher().ok()) std::exit(3);
+  if (launcher && !pointcull::sandbox::StartDecoderLauncher().ok()) std::exit(3);
   std::vector<char> ballast(ballast_mb << 20);
   for (std::size_t i = 0; i < ballast.size(); i += 4096) ballast[i] = static_cast<char>(i);  // resident
   const std::vector<std::uint8_t> frame = DracoFrame();
   Row row{0, 0, 0, 0};
   auto time_frames = [&](std::uint32_t idle, std::uint64_t key) {
-    pointcull::DecodeLimits limits;
-    limits.idle_decoder_helpers = idle;
+    pointcull::sandbox::SandboxLimits sandbox;
+    sandbox.idle_helpers = idle;
     std::vector<double> ms;
     for (int i = 0; i < frames; ++i) {
       const auto start = Clock::now();
-      if (!pointcull::DecodePayload(frame, limits, key).ok()) ++row.failures;
+      if (!pointcull::sandbox::DecodeUntrustedPayload(frame, pointcull::DecodeLimits{}, sandbox, key).ok()) ++row.failures;
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     }
-    pointcull::RetireDecoderHelpers(key);
+    pointcull::sandbox::RetireDecoderHelpers(key);
     return ms;
   };
   const std::vector<double> fresh = time_frames(0, 1);

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "pointcull/session.h"
-#include "service/grpc/grpc_server.h"
-#include "tools/bench/bench_support.h"
-#include "tools/sim/simulation.h"
+#include "grpc/grpc_server.h"
+#include "bench/bench_support.h"
+#include "sim/simulation.h"
 
 int main(int argc, char** argv) {
   int frames = 120;

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "tools/bench/bench_support.h"
-#include "tools/sim/simulation.h"
+#include "bench/bench_support.h"
+#include "sim/simulation.h"
 
 int main(int argc, char** argv) {
   int frames = 31;

@@ -22,14 +22,14 @@
 #include "pointcull/codec.h"
 #include "pointcull/frame_filter.h"
 #include "pointcull/pcd_io.h"
-#include "service/core/frame_pipeline.h"
-#include "service/core/frame_processor.h"
-#include "service/core/normals.h"
-#include "service/core/svm_classifier.h"
-#include "service/core/svm_training.h"
-#include "service/models/default_model.h"
-#include "tools/bench/bench_support.h"
-#include "tools/reference/pcl_reference.h"
+#include "core/frame_pipeline.h"
+#include "core/frame_processor.h"
+#include "core/normals.h"
+#include "core/svm_classifier.h"
+#include "core/svm_training.h"
+#include "models/default_model.h"
+#include "bench/bench_support.h"
+#include "reference/pcl_reference.h"
 
 namespace pointcull {
 namespace {

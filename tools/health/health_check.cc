@@ -1,4 +1,4 @@
-#include "tools/health/health_check.h"
+#include "health/health_check.h"
 
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "tools/health/health_check.h"
+#include "health/health_check.h"
 
 namespace {
 bool ReadFile(const char* path, std::string& out) {

@@ -25,8 +25,8 @@
 #include "pointcull/codec.h"
 #include "pointcull/frame_filter.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
-#include "tools/bench/bench_support.h"
-#include "tools/sim/simulation.h"
+#include "bench/bench_support.h"
+#include "sim/simulation.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "tools/paper_bench/frame_truth.h"
+#include "paper_bench/frame_truth.h"
 
 #include <cmath>
 #include <limits>

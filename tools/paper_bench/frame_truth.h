@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "pointcull/session.h"
-#include "tools/sim/renderer.h"
-#include "tools/sim/scene.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
 
 namespace pointcull::paper_bench {
 

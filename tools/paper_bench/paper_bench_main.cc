@@ -13,13 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
 #include "pointcull/pcd_io.h"
-#include "service/grpc/grpc_server.h"
-#include "tools/bench/bench_support.h"
-#include "tools/paper_bench/policy_run.h"
-#include "tools/paper_bench/table_report.h"
-#include "tools/sim/simulation.h"
+#include "grpc/grpc_server.h"
+#include "bench/bench_support.h"
+#include "paper_bench/policy_run.h"
+#include "paper_bench/table_report.h"
+#include "sim/simulation.h"
 
 namespace {
 
@@ -197,7 +198,7 @@ void PrintTargets(const std::vector<SetRuns>& sets, double seconds) {
 
 int main(int argc, char** argv) {
   // As pointcull-server does, before any thread: the in-process server's Draco helpers fork from it.
-  if (Status launcher = StartDecoderLauncher(); !launcher.ok()) std::cerr << "pointcull-bench: " << launcher.message() << "\n";
+  if (Status launcher = sandbox::StartDecoderLauncher(); !launcher.ok()) std::cerr << "pointcull-bench: " << launcher.message() << "\n";
   Args a;
   if (!Parse(argc, argv, a)) return 2;
   const auto started = std::chrono::steady_clock::now();

@@ -1,4 +1,4 @@
-#include "tools/paper_bench/policies.h"
+#include "paper_bench/policies.h"
 
 namespace pointcull::paper_bench {
 

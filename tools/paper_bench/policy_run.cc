@@ -1,4 +1,4 @@
-#include "tools/paper_bench/policy_run.h"
+#include "paper_bench/policy_run.h"
 
 #include <cmath>
 #include <limits>

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "pointcull/point_cloud.h"
-#include "tools/paper_bench/frame_truth.h"
-#include "tools/paper_bench/policies.h"
+#include "paper_bench/frame_truth.h"
+#include "paper_bench/policies.h"
 
 namespace pointcull::paper_bench {
 

@@ -1,4 +1,4 @@
-#include "tools/paper_bench/table_report.h"
+#include "paper_bench/table_report.h"
 
 #include <algorithm>
 #include <cmath>

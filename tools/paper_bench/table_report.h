@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/paper_bench/policy_run.h"
+#include "paper_bench/policy_run.h"
 
 namespace pointcull::paper_bench {
 

@@ -1,4 +1,4 @@
-#include "tools/reference/pcl_reference.h"
+#include "reference/pcl_reference.h"
 
 #include <pcl/common/common.h>
 #include <pcl/compression/octree_pointcloud_compression.h>

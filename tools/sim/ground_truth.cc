@@ -1,4 +1,4 @@
-#include "tools/sim/ground_truth.h"
+#include "sim/ground_truth.h"
 
 #include <fstream>
 #include <sstream>

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "pointcull/status.h"
-#include "tools/sim/renderer.h"
-#include "tools/sim/scene.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
 
 namespace pointcull::sim {
 

@@ -1,4 +1,4 @@
-#include "tools/sim/png_writer.h"
+#include "sim/png_writer.h"
 
 #include <algorithm>
 #include <array>

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "pointcull/status.h"
-#include "tools/sim/renderer.h"
+#include "sim/renderer.h"
 
 namespace pointcull::sim {
 

@@ -1,4 +1,4 @@
-#include "tools/sim/renderer.h"
+#include "sim/renderer.h"
 
 #include <algorithm>
 #include <cmath>

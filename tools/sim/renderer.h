@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "pointcull/point_cloud.h"
-#include "tools/sim/scene.h"
+#include "sim/scene.h"
 
 namespace pointcull::sim {
 

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <string>
 
-#include "tools/sim/ground_truth.h"
-#include "tools/sim/png_writer.h"
-#include "tools/sim/simulation.h"
+#include "sim/ground_truth.h"
+#include "sim/png_writer.h"
+#include "sim/simulation.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "tools/sim/simulation.h"
+#include "sim/simulation.h"
 
 namespace pointcull::sim {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "tools/sim/renderer.h"
-#include "tools/sim/scene.h"
-#include "tools/sim/trajectory.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
+#include "sim/trajectory.h"
 
 namespace pointcull::sim {
 

@@ -1,4 +1,4 @@
-#include "tools/sim/synthetic_scene.h"
+#include "sim/synthetic_scene.h"
 
 #include <algorithm>
 #include <cmath>

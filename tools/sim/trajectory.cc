@@ -1,4 +1,4 @@
-#include "tools/sim/trajectory.h"
+#include "sim/trajectory.h"
 
 #include <cmath>
 #include <numbers>

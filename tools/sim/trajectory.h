@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "tools/sim/renderer.h"
+#include "sim/renderer.h"
 
 namespace pointcull::sim {
 

@@ -11,7 +11,7 @@
 
 #include "pointcull/pcd_io.h"
 #include "pointcull/session.h"
-#include "tools/sim/simulation.h"
+#include "sim/simulation.h"
 
 namespace {
 

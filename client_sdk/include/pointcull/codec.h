@@ -2,8 +2,8 @@
 #define POINTCULL_CODEC_H_
 
 /// \file
-/// Frame payload encoding and decoding. The wire format belongs to the SDK: the server links this
-/// same code to decode what robots send. Every payload starts with a PayloadHeader
+/// Frame payload encoding and decoding (libpointcull_wire). The wire format belongs to the SDK:
+/// the server links this same library to decode what robots send. Every payload starts with a PayloadHeader
 /// (payload_header.h); decoding validates the header, the checksum and the limits before any codec
 /// sees a byte.
 
@@ -12,6 +12,7 @@
 #include <span>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
@@ -26,9 +27,9 @@ enum class Codec : std::uint8_t {
 };
 
 /// "raw", "draco", "pcl_octree", "voxel", or "unknown".
-const char* CodecName(Codec codec);
+POINTCULL_EXPORT const char* CodecName(Codec codec);
 /// Parses CodecName's output. kInvalidArgument for anything else.
-Result<Codec> ParseCodec(const char* name);
+POINTCULL_EXPORT Result<Codec> ParseCodec(const char* name);
 
 /// PCL octree compression profiles (pcl::io::*_ONLINE_COMPRESSION_WITH_COLOR).
 enum class PclOctreeProfile { kLowRes, kMedRes, kHighRes };
@@ -70,55 +71,38 @@ struct DecodeLimits {
   /// Largest ratio of decoded bytes (16 a point) to body bytes; guards against decompression bombs.
   /// A legitimate Draco frame sits near 5-10.
   std::uint32_t max_expansion_ratio = 256;
-  /// PCL's octree decoder crashes or allocates without bound on crafted input, so it runs in a
-  /// helper process with this wall-clock limit and a memory limit (`pcl_octree_memory_mb` above
-  /// this process's size); a helper that overruns either is killed and the frame is corrupt.
-  std::uint32_t pcl_octree_timeout_ms = 2000;
-  std::uint32_t pcl_octree_memory_mb = 512;
-  /// Draco's kd-tree decoder does as much work as its stream asks (160 crafted bytes: 9 s of CPU),
-  /// so past the header checks it too runs in a helper, with these limits.
-  std::uint32_t draco_timeout_ms = 250;
-  std::uint32_t draco_memory_mb = 512;
-  /// Helper processes are reused for payloads of the same isolation key (DecodePayload), so a
-  /// frame costs a socket round trip, not a fork; this many idle ones are kept in all, the least
-  /// recently used retired first. 0 forks a fresh helper for every frame.
-  std::uint32_t idle_decoder_helpers = 16;
 };
 
 /// Encodes `cloud` as header + body. Non-finite points are an error (kNonFinitePoint): filter
 /// them first (RemoveNonFinite). Thread-safety: safe to call concurrently.
-Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const EncodeOptions& options);
+POINTCULL_EXPORT Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const EncodeOptions& options);
 
-/// Decodes a payload that came from the network. Never crashes, hangs or allocates past `limits`
-/// on hostile input: it returns a specific error instead. Decoded clouds contain only finite points.
-/// Draco and PCL octree payloads decode in helper processes that only payloads with the same
-/// `isolation_key` share: give each untrusted sender its own key (the server uses one per robot
-/// stream), so bytes that corrupt a helper without killing it never meet another sender's frame.
-/// Thread-safety: safe to call concurrently.
-Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
-                                 std::uint64_t isolation_key = 0);
+/// One codec's body decoder: `body` follows a header whose sizes, limits and checksum were
+/// checked; at most `point_count` points come back.
+using BodyDecoder = Status (*)(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out);
 
-/// What this process's Draco and PCL octree decoder helpers have done since it started: a rise in
-/// the ended counts is hostile or broken payloads at work (each cost only its frame and helper).
-struct DecoderHelperCounts {
-  std::uint64_t started = 0;          ///< helpers forked, by the launcher or by this process
-  std::uint64_t crashed = 0;          ///< died by themselves: a signal, or an exit
-  std::uint64_t missed_deadline = 0;  ///< killed for running past the codec's timeout
-  std::uint64_t out_of_protocol = 0;  ///< killed for an answer that broke the helper protocol
-  bool operator==(const DecoderHelperCounts&) const = default;
+/// Where the body decoders of Draco and PCL octree run. Past the checks this library makes, both
+/// still trust their stream (PCL's resizes vectors to sizes read from it; Draco's kd-tree decoder
+/// decodes as many points as it says: 160 crafted bytes, 9 s of CPU), so a process that decodes
+/// bytes from the network runs them where a hostile stream costs only its frame: pointcull-server
+/// runs them in helper processes. Thread-safety: Run may be called concurrently.
+class POINTCULL_EXPORT BodyDecoderRunner {
+ public:
+  virtual ~BodyDecoderRunner();
+  /// Runs `decoder` (the codec's own, from this library) on `body`; its Status, or the runner's
+  /// reason why the decode was cut (kCorrupt).
+  virtual Status Run(Codec codec, BodyDecoder decoder, std::span<const std::uint8_t> body,
+                     std::uint32_t point_count, PointCloud& out) const = 0;
 };
-DecoderHelperCounts DecoderHelperCountsNow();
 
-/// Starts the decoder launcher: a small process, a copy of this one as it is now, that forks the
-/// Draco and PCL octree helpers from then on. Call it first thing in main, before any thread
-/// starts (it refuses otherwise): a helper forked from a busy multi-threaded process costs a copy
-/// of its page tables and may inherit a lock another thread held. Without it helpers are forked
-/// from the decoding process itself, which works but is slower to replace a helper.
-Status StartDecoderLauncher();
-
-/// Ends the idle decoder helpers of `isolation_key` now (its sender is gone) instead of when the
-/// pool needs their place.
-void RetireDecoderHelpers(std::uint64_t isolation_key);
+/// Decodes a payload. Never crashes, hangs or allocates past `limits` in this library's own
+/// decoders (RAW, voxel) on hostile input: it returns a specific error instead. Draco and PCL
+/// octree bodies go through `untrusted_runner` when given and run in this process otherwise, which
+/// is right for payloads this program made (tests, replays of its own recordings) and wrong for
+/// bytes from the network. Decoded clouds contain only finite points.
+/// Thread-safety: safe to call concurrently.
+POINTCULL_EXPORT Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
+                                                  const BodyDecoderRunner* untrusted_runner = nullptr);
 
 }  // namespace pointcull
 

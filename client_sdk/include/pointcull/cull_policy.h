@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "pointcull/export.h"
 #include "pointcull/status.h"
 
 namespace pointcull {
@@ -29,8 +30,8 @@ enum class CullMode {
 };
 
 /// "delta", "delta_previous", "absolute", "send_all".
-const char* CullModeName(CullMode mode);
-Result<CullMode> ParseCullMode(const char* name);
+POINTCULL_EXPORT const char* CullModeName(CullMode mode);
+POINTCULL_EXPORT Result<CullMode> ParseCullMode(const char* name);
 
 struct CullPolicyOptions {
   CullMode mode = CullMode::kDelta;
@@ -51,7 +52,7 @@ enum class CullVerdict {
 /// Thread-safety: Decide() from one thread (the sensor thread); SetThreshold()/threshold() from any
 /// thread. A threshold set while a Decide() runs takes effect from the next frame: Decide() reads the
 /// threshold once.
-class CullPolicy {
+class POINTCULL_EXPORT CullPolicy {
  public:
   explicit CullPolicy(const CullPolicyOptions& options = {});
 

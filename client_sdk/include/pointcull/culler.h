@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/codec.h"
 #include "pointcull/cull_policy.h"
 #include "pointcull/frame_filter.h"
@@ -79,7 +80,7 @@ struct CullerCounters {
 
 /// Thread-safety: Process() from one thread at a time (the sensor thread). SetThreshold(),
 /// threshold() and counters() from any thread; a threshold update lands between frames.
-class Culler {
+class POINTCULL_EXPORT Culler {
  public:
   /// kInvalidArgument when an option is out of range.
   static Result<std::unique_ptr<Culler>> Create(const CullerOptions& options);

@@ -16,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
@@ -49,7 +50,7 @@ struct FilterOptions {
 };
 
 /// Validates options: sizes positive, range ordered, etc.
-Status ValidateFilterOptions(const FilterOptions& options);
+POINTCULL_EXPORT Status ValidateFilterOptions(const FilterOptions& options);
 
 struct FilterStats {
   std::uint32_t input_points = 0;
@@ -75,7 +76,7 @@ struct FilteredFrame {
 
 /// Reusable filter: keeps its buffers between frames so steady-state filtering does not allocate.
 /// Thread-safety: not thread-safe; use one FrameFilter per thread.
-class FrameFilter {
+class POINTCULL_EXPORT FrameFilter {
  public:
   explicit FrameFilter(const FilterOptions& options = {});
   ~FrameFilter();

@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/point_cloud.h"
 
 namespace pointcull {
@@ -31,7 +32,7 @@ struct ObjectGuardOptions {
 };
 
 /// Reusable counter (keeps its buffers between frames). Thread-safety: one per thread.
-class ObjectCounter {
+class POINTCULL_EXPORT ObjectCounter {
  public:
   explicit ObjectCounter(const ObjectGuardOptions& options = {});
   ~ObjectCounter();

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <span>
 
+#include "pointcull/export.h"
 #include "pointcull/codec.h"
 #include "pointcull/status.h"
 
@@ -34,16 +35,16 @@ struct PayloadHeader {
 };
 
 /// Writes `header` into the first kPayloadHeaderBytes of `out` (which must be that large).
-void WritePayloadHeader(const PayloadHeader& header, std::span<std::uint8_t> out);
+POINTCULL_EXPORT void WritePayloadHeader(const PayloadHeader& header, std::span<std::uint8_t> out);
 
 /// Parses and checks a header against the payload length and `limits`: magic, version, codec,
 /// reserved flags, truncation, trailing bytes, point limit, expansion ratio. Does not check the CRC
 /// (VerifyPayloadChecksum does) so callers can report the first problem precisely.
-Result<PayloadHeader> ParsePayloadHeader(std::span<const std::uint8_t> payload,
-                                         const DecodeLimits& limits);
+POINTCULL_EXPORT Result<PayloadHeader> ParsePayloadHeader(std::span<const std::uint8_t> payload,
+                                                          const DecodeLimits& limits);
 
 /// CRC-32 (IEEE 802.3, as zlib) of `bytes`.
-std::uint32_t Crc32(std::span<const std::uint8_t> bytes);
+POINTCULL_EXPORT std::uint32_t Crc32(std::span<const std::uint8_t> bytes);
 
 }  // namespace pointcull
 

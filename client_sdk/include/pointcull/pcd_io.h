@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
@@ -17,12 +18,12 @@ namespace pointcull {
 /// Loads x y z and rgb/rgba of a PCD file; an organized file stays organized (NaN pixels kept).
 /// When `labels` is given and the file has a `label` field, fills one label per point (else
 /// clears it). Thread-safety: safe to call concurrently.
-Result<PointCloud> LoadPcd(const std::string& path, std::vector<std::uint32_t>* labels = nullptr);
+POINTCULL_EXPORT Result<PointCloud> LoadPcd(const std::string& path, std::vector<std::uint32_t>* labels = nullptr);
 
 /// Writes `cloud` as a binary_compressed PCD file, with a `label` field when `labels` is given
 /// (one per point). Thread-safety: safe to call concurrently for distinct paths.
-Status SavePcd(const std::string& path, const PointCloud& cloud,
-               const std::vector<std::uint32_t>* labels = nullptr);
+POINTCULL_EXPORT Status SavePcd(const std::string& path, const PointCloud& cloud,
+                                const std::vector<std::uint32_t>* labels = nullptr);
 
 }  // namespace pointcull
 

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "pointcull/export.h"
+
 namespace pointcull {
 
 /// One point: metres in the sensor frame (z forward) and 8-bit colour.
@@ -44,7 +46,7 @@ struct PointCloud {
 };
 
 /// Makes an unorganized cloud of the finite points of `cloud`, in their order.
-PointCloud RemoveNonFinite(const PointCloud& cloud);
+POINTCULL_EXPORT PointCloud RemoveNonFinite(const PointCloud& cloud);
 
 }  // namespace pointcull
 

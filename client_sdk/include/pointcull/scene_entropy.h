@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <span>
 
+#include "pointcull/export.h"
+
 namespace pointcull {
 
 enum class LogBase {
@@ -19,8 +21,8 @@ enum class LogBase {
 /// Entropy of `voxel_counts` (zeros are ignored). 0 for no points. With `parallel`, the sum is an
 /// OpenMP reduction (worth it only for large grids; the result can differ in the last bits).
 /// Thread-safety: pure function.
-double SceneEntropy(std::span<const std::uint32_t> voxel_counts, LogBase base = LogBase::kNats,
-                    bool parallel = false);
+POINTCULL_EXPORT double SceneEntropy(std::span<const std::uint32_t> voxel_counts, LogBase base = LogBase::kNats,
+                                     bool parallel = false);
 
 }  // namespace pointcull
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "pointcull/export.h"
 #include "pointcull/culler.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
@@ -117,7 +118,7 @@ struct SubmitInfo {
 /// Thread-safety: Submit() from one thread at a time (the sensor thread). Everything else may be
 /// called from any thread. Callbacks run on the session's network thread: keep them short, and do
 /// not call Stop() or destroy the session from inside one.
-class Session {
+class POINTCULL_EXPORT Session {
  public:
   /// Validates the options and starts connecting in the background (Start does not wait for the
   /// service to answer: frames queue until it does). Thread-safety: any thread.

@@ -9,6 +9,8 @@
 #include <utility>
 #include <variant>
 
+#include "pointcull/export.h"
+
 namespace pointcull {
 
 /// What went wrong. The frame-level codes map one to one to the wire's FrameErrorCode.
@@ -30,11 +32,11 @@ enum class ErrorCode {
 };
 
 /// Stable, lower-case name of a code, e.g. "truncated".
-const char* ErrorCodeName(ErrorCode code);
+POINTCULL_EXPORT const char* ErrorCodeName(ErrorCode code);
 
 /// An error code and a message for humans. Default-constructed Status is OK.
 /// Thread-safety: a value type; distinct objects may be used from distinct threads freely.
-class Status {
+class POINTCULL_EXPORT Status {
  public:
   Status() = default;
   Status(ErrorCode code, std::string message) : code_(code), message_(std::move(message)) {}

@@ -1,6 +1,6 @@
 #include "pointcull/culler.h"
 
-#include "pointcull/detail/micros.h"
+#include "pointcull_internal/micros.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_UNINITIALIZED_VECTOR_H_
-#define POINTCULL_CLIENT_SDK_SRC_UNINITIALIZED_VECTOR_H_
+#ifndef POINTCULL_CLIENT_SDK_WIRE_UNINITIALIZED_VECTOR_H_
+#define POINTCULL_CLIENT_SDK_WIRE_UNINITIALIZED_VECTOR_H_
 
 // A std::vector whose resize() leaves new elements of trivial types uninitialised, for the codec's
 // scratch arrays that are written in full before they are read: zero-filling them cost ~1.5 MB of
@@ -37,4 +37,4 @@ using UninitializedVector = std::vector<T, DefaultInitAllocator<T>>;
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_UNINITIALIZED_VECTOR_H_
+#endif  // POINTCULL_CLIENT_SDK_WIRE_UNINITIALIZED_VECTOR_H_

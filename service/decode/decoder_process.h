@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
-#define POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
+#ifndef POINTCULL_SERVICE_DECODE_DECODER_PROCESS_H_
+#define POINTCULL_SERVICE_DECODE_DECODER_PROCESS_H_
 
 // One helper process that runs a decoder which is not safe on hostile bytes (contained_decode.h).
 // It is forked from this process or from the launcher (a copy of this process made at start-up),
@@ -15,11 +15,11 @@
 #include <span>
 #include <string>
 
-#include "decoder_helper_main.h"
+#include "decode/decoder_helper_main.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 
 class DecoderProcess {
  public:
@@ -60,6 +60,6 @@ class DecoderProcess {
   std::uint32_t decodes_ = 0;
 };
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_DECODER_PROCESS_H_
+#endif  // POINTCULL_SERVICE_DECODE_DECODER_PROCESS_H_

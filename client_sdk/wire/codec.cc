@@ -5,8 +5,6 @@
 #include <string>
 
 #include "codec_bodies.h"
-#include "contained_decode.h"
-#include "decoder_launcher.h"
 #include "pointcull/payload_header.h"
 
 namespace pointcull {
@@ -80,8 +78,10 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
   return out;
 }
 
+BodyDecoderRunner::~BodyDecoderRunner() = default;
+
 Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
-                                 std::uint64_t isolation_key) {
+                                 const BodyDecoderRunner* untrusted_runner) {
   Result<PayloadHeader> header = ParsePayloadHeader(payload, limits);
   if (!header.ok()) return header.status();
   const std::span<const std::uint8_t> body = payload.subspan(kPayloadHeaderBytes);
@@ -96,10 +96,10 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   try {
     switch (header->codec) {
       case Codec::kRaw: status = detail::DecodeRawBody(body, *header, cloud); break;
-      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, limits, isolation_key, cloud); break;
+      case Codec::kDraco: status = detail::DecodeDracoBody(body, *header, untrusted_runner, cloud); break;
       case Codec::kVoxel: status = detail::DecodeVoxelBody(body, *header, cloud); break;
       case Codec::kPclOctree:
-        status = detail::DecodePclOctreeBody(body, *header, limits, isolation_key, cloud);
+        status = detail::DecodePclOctreeBody(body, *header, untrusted_runner, cloud);
         break;
       default:
         status = Status(ErrorCode::kCodecMismatch,
@@ -120,9 +120,5 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   }
   return cloud;
 }
-
-Status StartDecoderLauncher() { return detail::StartLauncher(); }
-
-void RetireDecoderHelpers(std::uint64_t isolation_key) { detail::RetireHelpers(isolation_key); }
 
 }  // namespace pointcull

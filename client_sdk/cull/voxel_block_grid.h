@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_VOXEL_BLOCK_GRID_H_
-#define POINTCULL_CLIENT_SDK_SRC_VOXEL_BLOCK_GRID_H_
+#ifndef POINTCULL_CLIENT_SDK_CULL_VOXEL_BLOCK_GRID_H_
+#define POINTCULL_CLIENT_SDK_CULL_VOXEL_BLOCK_GRID_H_
 
 // Voxel lookup in two levels: a hash of 4x4x4-voxel blocks, each a small dense table of voxel
 // indices. Consecutive pixels of a frame walk through neighbouring voxels, which share a block, so
@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "pointcull/detail/voxel_index_map.h"
+#include "pointcull_internal/voxel_index_map.h"
 
 namespace pointcull::detail {
 
@@ -67,4 +67,4 @@ class VoxelBlockGrid {
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_VOXEL_BLOCK_GRID_H_
+#endif  // POINTCULL_CLIENT_SDK_CULL_VOXEL_BLOCK_GRID_H_

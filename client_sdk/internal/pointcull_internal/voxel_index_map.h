@@ -1,5 +1,5 @@
-#ifndef POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_
-#define POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_
+#ifndef POINTCULL_INTERNAL_VOXEL_INDEX_MAP_H_
+#define POINTCULL_INTERNAL_VOXEL_INDEX_MAP_H_
 
 // Not public API (shared by the SDK filter and the service's neighbour search).
 // An open-addressing hash map from packed voxel keys to dense indices, cleared in O(1) between
@@ -115,4 +115,4 @@ class VoxelIndexMap {
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_DETAIL_VOXEL_INDEX_MAP_H_
+#endif  // POINTCULL_INTERNAL_VOXEL_INDEX_MAP_H_

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "plane_fit.h"
-#include "pointcull/detail/micros.h"
+#include "pointcull_internal/micros.h"
 #include "voxel_block_grid.h"
 
 namespace pointcull {

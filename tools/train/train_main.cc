@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "pointcull/pcd_io.h"
-#include "service/core/frame_pipeline.h"
-#include "service/core/svm_training.h"
-#include "service/core/training_data.h"
-#include "tools/sim/simulation.h"
+#include "core/frame_pipeline.h"
+#include "core/svm_training.h"
+#include "core/training_data.h"
+#include "sim/simulation.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
-#define POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
+#ifndef POINTCULL_SERVICE_DECODE_DECODER_LAUNCHER_H_
+#define POINTCULL_SERVICE_DECODE_DECODER_LAUNCHER_H_
 
 // The launcher: a small process forked at start-up (StartDecoderLauncher, before any thread
 // exists) whose only job is to fork decoder helpers on request and to reap them.
@@ -24,7 +24,7 @@
 
 #include "pointcull/status.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 
 struct LaunchedHelper {
   pid_t pid;
@@ -46,6 +46,6 @@ Result<int> EndLaunchedHelper(pid_t pid);
 /// The launcher's pid, or -1 (for tests).
 pid_t LauncherPid();
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_DECODER_LAUNCHER_H_
+#endif  // POINTCULL_SERVICE_DECODE_DECODER_LAUNCHER_H_

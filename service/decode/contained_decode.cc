@@ -1,11 +1,11 @@
-#include "contained_decode.h"
+#include "decode/contained_decode.h"
 
 #include <list>
 #include <memory>
 #include <mutex>
 #include <utility>
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 namespace {
 
 // A helper is replaced after this many decodes even when it behaved: whatever state a long life
@@ -98,4 +98,4 @@ void RetireHelpers(std::uint64_t isolation_key) { Pool().Retire(isolation_key); 
 
 std::vector<pid_t> IdleHelperPids(std::uint64_t isolation_key) { return Pool().Pids(isolation_key); }
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox

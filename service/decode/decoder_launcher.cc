@@ -1,4 +1,4 @@
-#include "decoder_launcher.h"
+#include "decode/decoder_launcher.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -16,9 +16,9 @@
 #include <set>
 #include <string>
 
-#include "decoder_helper_main.h"
+#include "decode/decoder_helper_main.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 namespace {
 
 // A launch is one fork of a small process, an end one waitpid of a killed one: milliseconds. A
@@ -271,4 +271,4 @@ Result<int> EndLaunchedHelper(pid_t pid) {
   return answer->wstatus;
 }
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox

@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
-#define POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
+#ifndef POINTCULL_CLIENT_SDK_WIRE_RANS_CODER_H_
+#define POINTCULL_CLIENT_SDK_WIRE_RANS_CODER_H_
 
 // A static-model range asymmetric numeral system (rANS) coder with 16-bit renormalisation.
 //
@@ -226,4 +226,4 @@ class RansDecoder {
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_RANS_CODER_H_
+#endif  // POINTCULL_CLIENT_SDK_WIRE_RANS_CODER_H_

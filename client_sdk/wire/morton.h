@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_MORTON_H_
-#define POINTCULL_CLIENT_SDK_SRC_MORTON_H_
+#ifndef POINTCULL_CLIENT_SDK_WIRE_MORTON_H_
+#define POINTCULL_CLIENT_SDK_WIRE_MORTON_H_
 
 // Morton (z-order) codes of voxel coordinates: sorted codes list an octree's leaves depth-first,
 // so neighbours in the list are neighbours in space, and a code's top bits name its ancestors.
@@ -90,4 +90,4 @@ inline void SortBitRange(UninitializedVector<std::uint64_t>& keys, int low, int 
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_MORTON_H_
+#endif  // POINTCULL_CLIENT_SDK_WIRE_MORTON_H_

@@ -1,4 +1,4 @@
-#include "decoder_helper_main.h"
+#include "decode/decoder_helper_main.h"
 
 #include <signal.h>
 #include <sys/prctl.h>
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 namespace {
 
 // Blocking, whole buffers: the helper has nothing else to do.
@@ -120,4 +120,4 @@ void RunDecoderHelper(const HelperStart& start) {
   }
 }
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox

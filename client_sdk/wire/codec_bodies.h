@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_
-#define POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_
+#ifndef POINTCULL_CLIENT_SDK_WIRE_CODEC_BODIES_H_
+#define POINTCULL_CLIENT_SDK_WIRE_CODEC_BODIES_H_
 
 // The per-codec halves behind EncodePayload/DecodePayload. Encoders append their body to `out`
 // (which already holds the header's space); decoders get a body whose header has been checked
@@ -21,9 +21,10 @@ Status DecodeRawBody(std::span<const std::uint8_t> body, const PayloadHeader& he
 
 Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);
-// Draco and PCL octree decode in helper processes reused only within `isolation_key`.
+// Draco and PCL octree check what they can of their stream, then run their decoder through
+// `runner` when given (it trusts its stream: see BodyDecoderRunner), in this process otherwise.
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out);
+                       const BodyDecoderRunner* runner, PointCloud& out);
 
 Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out);
@@ -33,8 +34,8 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
 Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
                            std::vector<std::uint8_t>& out);
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                           const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out);
+                           const BodyDecoderRunner* runner, PointCloud& out);
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_CODEC_BODIES_H_
+#endif  // POINTCULL_CLIENT_SDK_WIRE_CODEC_BODIES_H_

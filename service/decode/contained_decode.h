@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_CONTAINED_DECODE_H_
-#define POINTCULL_CLIENT_SDK_SRC_CONTAINED_DECODE_H_
+#ifndef POINTCULL_SERVICE_DECODE_CONTAINED_DECODE_H_
+#define POINTCULL_SERVICE_DECODE_CONTAINED_DECODE_H_
 
 // Runs a third-party decoder that is not safe on hostile bytes in a helper process
 // (decoder_process.h) with an address-space limit and a wall-clock deadline. A helper that
@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "decoder_process.h"
+#include "decode/decoder_process.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 
 struct ContainmentLimits {
   std::uint32_t timeout_ms = 2000;  // wall clock: sending, decoding and answering
@@ -44,6 +44,6 @@ void RetireHelpers(std::uint64_t isolation_key);
 /// The idle helpers of `isolation_key`, for tests.
 std::vector<pid_t> IdleHelperPids(std::uint64_t isolation_key);
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_CONTAINED_DECODE_H_
+#endif  // POINTCULL_SERVICE_DECODE_CONTAINED_DECODE_H_

@@ -1,4 +1,4 @@
-#include "decoder_process.h"
+#include "decode/decoder_process.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -15,10 +15,10 @@
 #include <optional>
 #include <utility>
 
-#include "decoder_launcher.h"
-#include "pointcull/codec.h"
+#include "decode/decoder_launcher.h"
+#include "decode/decode_sandbox.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -198,13 +198,9 @@ Status DecoderProcess::Decode(const std::string& name, UnsafeDecoder decoder, st
   return Status();
 }
 
-}  // namespace pointcull::detail
-
-namespace pointcull {
-
 DecoderHelperCounts DecoderHelperCountsNow() {
-  const detail::Counts& c = detail::HelperCounts();
+  const Counts& c = HelperCounts();
   return DecoderHelperCounts{c.started.load(), c.crashed.load(), c.missed_deadline.load(), c.out_of_protocol.load()};
 }
 
-}  // namespace pointcull
+}  // namespace pointcull::sandbox

@@ -1,5 +1,5 @@
-#ifndef POINTCULL_DETAIL_MICROS_H_
-#define POINTCULL_DETAIL_MICROS_H_
+#ifndef POINTCULL_INTERNAL_MICROS_H_
+#define POINTCULL_INTERNAL_MICROS_H_
 
 // Not public API: the stage timers shared by the SDK and the service.
 
@@ -22,4 +22,4 @@ inline std::uint32_t MicrosSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_DETAIL_MICROS_H_
+#endif  // POINTCULL_INTERNAL_MICROS_H_

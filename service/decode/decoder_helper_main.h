@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_DECODER_HELPER_MAIN_H_
-#define POINTCULL_CLIENT_SDK_SRC_DECODER_HELPER_MAIN_H_
+#ifndef POINTCULL_SERVICE_DECODE_DECODER_HELPER_MAIN_H_
+#define POINTCULL_SERVICE_DECODE_DECODER_HELPER_MAIN_H_
 
 // What a decoder helper process runs (decoder_process.h): requests in, Status or points out, on
 // one socket, until the other side closes it. Shared by the two ways a helper is forked: from the
@@ -10,13 +10,16 @@
 #include <cstdint>
 #include <span>
 
+#include "pointcull/codec.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
-namespace pointcull::detail {
+namespace pointcull::sandbox {
 
 /// Decodes `body` (which declares `point_count` points) into `out`; runs only in a helper.
-using UnsafeDecoder = Status (*)(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out);
+// The wire library's body decoder type: helpers are forked from this binary, so a pointer to one
+// means the same function in the helper.
+using UnsafeDecoder = BodyDecoder;
 
 /// What the parent sends before each body. Parent and helper are one binary image (fork without
 /// exec), so the decoder's address means the same function on both sides.
@@ -52,6 +55,6 @@ std::uint64_t CurrentAddressSpace();
 /// the socket's descriptor.
 int KeepOnlySocket(int fd);
 
-}  // namespace pointcull::detail
+}  // namespace pointcull::sandbox
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_DECODER_HELPER_MAIN_H_
+#endif  // POINTCULL_SERVICE_DECODE_DECODER_HELPER_MAIN_H_

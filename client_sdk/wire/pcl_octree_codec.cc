@@ -1,7 +1,15 @@
-// PCL octree compression behind the payload header. Encoding is PCL's own. Decoding is contained
-// (contained_decode.h): PCL's decoder resizes vectors to sizes read from the stream and divides by
-// frequencies read from the stream.
+// PCL octree compression behind the payload header; encoder and decoder are PCL's own. PCL's
+// decoder resizes vectors to sizes read from the stream and divides by frequencies read from it:
+// a process that decodes network bytes runs it through a BodyDecoderRunner (the server's
+// helpers).
+//
+// PCL's templates are instantiated here rather than taken from libpcl_io, which links VTK (29 of
+// its 67 shared libraries): the robot's wire library then needs only libpcl_common and
+// libpcl_octree. Same PCL code, same bytes.
+#define PCL_NO_PRECOMPILE
 #include <pcl/compression/octree_pointcloud_compression.h>
+#include <pcl/io/impl/entropy_range_coder.hpp>
+#include <pcl/io/impl/octree_pointcloud_compression.hpp>
 #include <pcl/point_types.h>
 
 #include <algorithm>
@@ -11,7 +19,6 @@
 #include <string>
 
 #include "codec_bodies.h"
-#include "contained_decode.h"
 #include "pointcull/pcl_adapter.h"
 
 namespace pointcull::detail {
@@ -86,7 +93,7 @@ Status CheckPclOctreeFrameHeader(std::span<const std::uint8_t> body, std::uint32
   return Status();
 }
 
-// PCL itself, in a helper process. Its reads past the end of the stream would loop forever
+// PCL itself (in a helper process on the server). Its reads past the end of the stream would loop forever
 // (syncToHeader reads one byte at a time until it sees an identifier, and ignores EOF): the stream
 // throws at EOF instead, and the helper answers that as a corrupt frame.
 Status DecodePclOctreeStream(std::span<const std::uint8_t> body, std::uint32_t /*point_count*/, PointCloud& out) {
@@ -121,12 +128,10 @@ Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options
 }
 
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                           const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out) {
+                           const BodyDecoderRunner* runner, PointCloud& out) {
   if (Status s = CheckPclOctreeFrameHeader(body, header.point_count); !s.ok()) return s;
-  const ContainmentLimits containment{limits.pcl_octree_timeout_ms, limits.pcl_octree_memory_mb,
-                                      limits.idle_decoder_helpers};
-  return DecodeContained("PCL octree", DecodePclOctreeStream, body, header.point_count, containment, isolation_key,
-                         out);
+  if (runner != nullptr) return runner->Run(Codec::kPclOctree, DecodePclOctreeStream, body, header.point_count, out);
+  return DecodePclOctreeStream(body, header.point_count, out);
 }
 
 }  // namespace pointcull::detail

@@ -1,5 +1,5 @@
-#ifndef POINTCULL_CLIENT_SDK_SRC_PLANE_FIT_H_
-#define POINTCULL_CLIENT_SDK_SRC_PLANE_FIT_H_
+#ifndef POINTCULL_CLIENT_SDK_CULL_PLANE_FIT_H_
+#define POINTCULL_CLIENT_SDK_CULL_PLANE_FIT_H_
 
 // RANSAC for the dominant plane of a set of weighted points (voxel centroids weighted by their point
 // counts, so the plane that holds the most *points* wins, as it would on the raw frame).
@@ -30,4 +30,4 @@ std::optional<std::array<float, 4>> FitDominantPlane(std::span<const WeightedPoi
 
 }  // namespace pointcull::detail
 
-#endif  // POINTCULL_CLIENT_SDK_SRC_PLANE_FIT_H_
+#endif  // POINTCULL_CLIENT_SDK_CULL_PLANE_FIT_H_

@@ -12,7 +12,6 @@
 #include <string>
 
 #include "codec_bodies.h"
-#include "contained_decode.h"
 
 namespace pointcull::detail {
 namespace {
@@ -187,7 +186,7 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point
 }  // namespace
 
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
-                       const DecodeLimits& limits, std::uint64_t isolation_key, PointCloud& out) {
+                       const BodyDecoderRunner* runner, PointCloud& out) {
   if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
   const int color_bits = body[0];
   if (color_bits < 1 || color_bits > 8) {
@@ -195,9 +194,9 @@ Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& 
                                            " colour bits (1..8)");
   }
   if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
-  // Past the header checks Draco still trusts its stream (see contained_decode.h): it runs contained.
-  const ContainmentLimits containment{limits.draco_timeout_ms, limits.draco_memory_mb, limits.idle_decoder_helpers};
-  return DecodeContained("draco", DecodeDracoStream, body, header.point_count, containment, isolation_key, out);
+  // Past the header checks Draco still trusts its stream (BodyDecoderRunner).
+  if (runner != nullptr) return runner->Run(Codec::kDraco, DecodeDracoStream, body, header.point_count, out);
+  return DecodeDracoStream(body, header.point_count, out);
 }
 
 }  // namespace pointcull::detail
