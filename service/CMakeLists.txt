@@ -1,4 +1,12 @@
 # The cloud service: a pure-C++ core, the gRPC front end, metrics, and the server executable.
+
+# Every program's flag parser: the SDK's Status and the standard library, nothing heavier, so the
+# smallest tool can link it.
+add_library(pointcull_flags STATIC flags/flag_table.cc)
+add_library(pointcull::flags ALIAS pointcull_flags)
+target_include_directories(pointcull_flags PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(pointcull_flags PUBLIC pointcull::client_sdk PRIVATE pointcull_warnings)
+
 add_library(pointcull_service_core STATIC
   core/worker_pool.cc
   core/frame_processor.cc
@@ -20,7 +28,7 @@ add_library(pointcull::service_core ALIAS pointcull_service_core)
 target_include_directories(pointcull_service_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
   PUBLIC pointcull::client_sdk Threads::Threads Eigen3::Eigen
-  PRIVATE pointcull_warnings LibSVM::LibSVM OpenMP::OpenMP_CXX)
+  PRIVATE pointcull_warnings pointcull::flags LibSVM::LibSVM OpenMP::OpenMP_CXX)
 
 # The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
 set(_default_model "${CMAKE_CURRENT_SOURCE_DIR}/models/default-sim6.model")

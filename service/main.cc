@@ -46,7 +46,8 @@ int Run(int argc, char** argv) {
   }
   auto config = pointcull::service::ParseServerConfig(args, [](const char* n) { return std::getenv(n); });
   if (!config.ok()) {
-    std::cerr << "pointcull-server: " << config.status().message() << "\n";
+    std::cerr << "pointcull-server: " << config.status().message()
+              << "\nrun 'pointcull-server --help' for the flags\n";
     return 2;
   }
   if (config->show_help) {

@@ -16,6 +16,7 @@ add_executable(pointcull_unit_tests
   unit/codec_test.cc
   unit/decoder_helper_test.cc
   unit/server_config_test.cc
+  unit/flag_table_test.cc
   unit/protocol_rules_test.cc
   unit/worker_pool_test.cc
   unit/scene_entropy_test.cc
@@ -32,7 +33,7 @@ add_executable(pointcull_unit_tests
   unit/model_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
-  pointcull::sim pointcull_default_model LibSVM::LibSVM
+  pointcull::sim pointcull::flags pointcull_default_model LibSVM::LibSVM
   GTest::gtest pointcull_warnings)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
