@@ -75,5 +75,5 @@ target_link_libraries(pointcull-server PRIVATE pointcull::service_grpc pointcull
 install(TARGETS pointcull-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(pointcull-train train_main.cc)
-target_link_libraries(pointcull-train PRIVATE pointcull::service_core pointcull::sim pointcull_warnings)
+target_link_libraries(pointcull-train PRIVATE pointcull::flags pointcull::service_core pointcull::sim pointcull_warnings)
 install(TARGETS pointcull-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "service/flags/codec_choices.h"
 #include "service/flags/flag_table.h"
 
 namespace pointcull::service {
@@ -53,9 +54,7 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
   t.Int("decoder-helpers", &c.decoder_helpers, 0u, kU32Max,
         "idle Draco/PCL decoder processes kept for reuse, one stream each (0 = fork per frame)")
       .Env("POINTCULL_DECODER_HELPERS");
-  t.EnumList("codecs", &c.codecs,
-             {{"raw", Codec::kRaw}, {"draco", Codec::kDraco}, {"voxel", Codec::kVoxel}, {"pcl_octree", Codec::kPclOctree}},
-             "codecs to decode")
+  t.EnumList("codecs", &c.codecs, flags::CodecChoices(), "codecs to decode")
       .Env("POINTCULL_CODECS");
   t.Real("shutdown-grace", &c.shutdown_grace_seconds, 0, kAnyNonNegative, "seconds SIGTERM waits for streams")
       .Env("POINTCULL_SHUTDOWN_GRACE");

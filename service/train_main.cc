@@ -1,15 +1,16 @@
 // pointcull-train: trains the covariance-descriptor SVM and writes a model file.
 //   pointcull-train --views DIR --out MODEL     DIR/<label>/*.pcd, one object per file
 //   pointcull-train --sim N --out MODEL         N simulated views around each of the six objects
-// Options: --folds K (5), --seed S (1), --model-id ID, --version TEXT, --min-range M,
-//          --holdout-sim N (evaluate on N held-out simulated views per object)
+// Options: see Parse() or --help.
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "service/core/frame_pipeline.h"
 #include "service/core/svm_training.h"
 #include "service/core/training_data.h"
+#include "service/flags/flag_table.h"
 #include "tools/sim/simulation.h"
 
 namespace {
@@ -30,13 +32,31 @@ struct Args {
   float min_range = 0.8F;
 };
 
-void Usage() {
-  std::printf(
-      "usage: pointcull-train (--views DIR | --sim N) --out MODEL [--folds K] [--seed S]\n"
-      "                       [--model-id ID] [--version TEXT] [--min-range M] [--holdout-sim N]\n"
-      "  --views DIR      labelled views: DIR/<label>/*.pcd, one object per file\n"
-      "  --sim N          N simulated views (one revolution) around each of the six objects\n"
-      "  --holdout-sim N  also classify N held-out simulated views per object and report\n");
+constexpr const char* kAbout =
+    "usage: pointcull-train (--views DIR | --sim N) --out MODEL [--folds K] [--seed S]\n"
+    "                       [--model-id ID] [--version TEXT] [--min-range M] [--holdout-sim N]\n"
+    "Trains the covariance-descriptor SVM (grid search over C and gamma, K-fold cross-validation)\n"
+    "on labelled views and writes a model file.\n";
+
+// Returns the exit status when the program should stop now (--help, a bad command line).
+std::optional<int> Parse(int argc, char** argv, Args& a) {
+  pointcull::flags::FlagTable t("pointcull-train", kAbout);
+  t.String("views", &a.views, "labelled views: DIR/<label>/*.pcd, one object per file").ValueName("DIR");
+  t.Int("sim", &a.sim, 1, 10000, "N simulated views (one revolution) around each of the six objects")
+      .DefaultText("");
+  t.String("out", &a.out, "model file to write").ValueName("MODEL").Required();
+  t.Int("folds", &a.folds, 2, 100, "cross-validation folds").ValueName("K");
+  t.Int("seed", &a.seed, std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(),
+        "seed of the folds, the SVM and the simulated views")
+      .ValueName("S");
+  t.String("model-id", &a.model_id, "model id written into the model").ValueName("ID");
+  t.String("version", &a.version, "model version written into the model");
+  t.Real("min-range", &a.min_range, 0, 3.5, "nearest depth the frame filter keeps, m").ValueName("M");
+  t.Int("holdout-sim", &a.holdout_sim, 0, 10000,
+        "also classify N held-out simulated views per object and report (0 = none; with --sim)");
+  if (auto exit_code = t.ParseCommandLine(argc, argv)) return exit_code;
+  if (a.views.empty() == (a.sim == 0)) return t.UsageError("give --views DIR or --sim N (one of them)");
+  return std::nullopt;
 }
 
 void Progress(const char* what, int done, int total) {
@@ -81,40 +101,7 @@ std::vector<TrainingSample> SimulatedSamples(int frames, double phase, std::uint
 
 int main(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (f == "--help" || f == "-h") {
-      Usage();
-      return 0;
-    } else if (f == "--views") {
-      a.views = value();
-    } else if (f == "--out") {
-      a.out = value();
-    } else if (f == "--sim") {
-      a.sim = std::atoi(value().c_str());
-    } else if (f == "--holdout-sim") {
-      a.holdout_sim = std::atoi(value().c_str());
-    } else if (f == "--folds") {
-      a.folds = std::atoi(value().c_str());
-    } else if (f == "--seed") {
-      a.seed = std::strtoull(value().c_str(), nullptr, 10);
-    } else if (f == "--model-id") {
-      a.model_id = value();
-    } else if (f == "--version") {
-      a.version = value();
-    } else if (f == "--min-range") {
-      a.min_range = static_cast<float>(std::atof(value().c_str()));
-    } else {
-      std::fprintf(stderr, "pointcull-train: unknown argument '%s'\n", f.c_str());
-      Usage();
-      return 2;
-    }
-  }
-  if (a.out.empty() || (a.views.empty() == (a.sim <= 0)) || a.folds < 2) {
-    Usage();
-    return 2;
-  }
+  if (auto exit_code = Parse(argc, argv, a)) return *exit_code;
 
   pointcull::FilterOptions filter_options;
   filter_options.min_range_m = a.min_range;

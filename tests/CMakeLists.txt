@@ -95,3 +95,18 @@ set_tests_properties(SoakTest.TwentySessionsThirtySeconds PROPERTIES
   LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
   ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3;SOAK_FPS=${_soak_fps}"
   PASS_REGULAR_EXPRESSION "soak: clean")
+
+# A real tool on the flag table: a malformed number is refused with exit status 2 and a message
+# naming the flag (atoi read "abc" as 0 and rendered the default lap), and --help exits 0 with
+# the generated list. The exit status is echoed so the expression checks it too; a '.' stands for
+# the message's ';', which would split the expression into alternatives that each pass alone.
+add_test(NAME FlagTableToolTest.SimRefusesMalformedFrames
+  COMMAND bash -c "$<TARGET_FILE:pointcull-sim> --set A --out '${CMAKE_CURRENT_BINARY_DIR}/flag_tool_test_out' --frames abc 2>&1; echo \"exit=$?\"")
+set_tests_properties(FlagTableToolTest.SimRefusesMalformedFrames PROPERTIES
+  LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "pointcull-sim: --frames: 'abc' is not a number. expected a whole number in \\[1, 10000\\]\nrun 'pointcull-sim --help' for the flags\nexit=2\n")
+add_test(NAME FlagTableToolTest.SimHelpListsItsFlags
+  COMMAND bash -c "$<TARGET_FILE:pointcull-sim> --help 2>&1; echo \"exit=$?\"")
+set_tests_properties(FlagTableToolTest.SimHelpListsItsFlags PROPERTIES
+  LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "--set NAME.*--out DIR.*--frames N.*--laps L.*--seed S.*--png FILE.*--no-noise.*--help, -h.*\nexit=0\n")

@@ -13,17 +13,17 @@ target_include_directories(pointcull_sim PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk PRIVATE pointcull_warnings)
 
 add_executable(pointcull-sim sim/sim_main.cc)
-target_link_libraries(pointcull-sim PRIVATE pointcull::sim pointcull_warnings)
+target_link_libraries(pointcull-sim PRIVATE pointcull::flags pointcull::sim pointcull_warnings)
 install(TARGETS pointcull-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(pointcull-stream stream_client/stream_client_main.cc)
-target_link_libraries(pointcull-stream PRIVATE pointcull::sim pointcull::proto pointcull_warnings)
+target_link_libraries(pointcull-stream PRIVATE pointcull::flags pointcull::sim pointcull::proto pointcull_warnings)
 
 add_library(pointcull_health_check STATIC health/health_check.cc)
 target_include_directories(pointcull_health_check PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcull_warnings)
 add_executable(pointcull-health health/health_main.cc)
-target_link_libraries(pointcull-health PRIVATE pointcull_health_check pointcull_warnings)
+target_link_libraries(pointcull-health PRIVATE pointcull::flags pointcull_health_check pointcull_warnings)
 install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Stock-PCL yardsticks for benchmarks and parity tests (PCL stays inside this one .cc).
@@ -35,21 +35,21 @@ target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk ${PCL
   PRIVATE pointcull_warnings)
 
 add_executable(pointcull-filter-bench bench/filter_bench_main.cc)
-target_link_libraries(pointcull-filter-bench PRIVATE pointcull_pcl_reference pointcull_warnings)
+target_link_libraries(pointcull-filter-bench PRIVATE pointcull::flags pointcull_pcl_reference pointcull_warnings)
 
 add_executable(pointcull-sim-bench bench/sim_bench_main.cc)
-target_link_libraries(pointcull-sim-bench PRIVATE pointcull::sim pointcull_warnings)
+target_link_libraries(pointcull-sim-bench PRIVATE pointcull::flags pointcull::sim pointcull_warnings)
 
 add_executable(pointcull-vision-bench bench/vision_bench_main.cc)
-target_link_libraries(pointcull-vision-bench PRIVATE pointcull::service_core pointcull_default_model
+target_link_libraries(pointcull-vision-bench PRIVATE pointcull::flags pointcull::service_core pointcull_default_model
   pointcull_pcl_reference pointcull_warnings)
 
 add_executable(pointcull-helper-bench bench/helper_bench_main.cc)
 target_include_directories(pointcull-helper-bench PRIVATE "${PROJECT_SOURCE_DIR}")
-target_link_libraries(pointcull-helper-bench PRIVATE pointcull::client_sdk pointcull_warnings)
+target_link_libraries(pointcull-helper-bench PRIVATE pointcull::flags pointcull::client_sdk pointcull_warnings)
 
 add_executable(pointcull-session-bench bench/session_bench_main.cc)
-target_link_libraries(pointcull-session-bench PRIVATE pointcull::service_grpc pointcull::sim pointcull_warnings)
+target_link_libraries(pointcull-session-bench PRIVATE pointcull::flags pointcull::service_grpc pointcull::sim pointcull_warnings)
 
 # The paper's Table I through the real stack (README's main job).
 add_library(pointcull_paper_bench STATIC
@@ -61,9 +61,9 @@ add_library(pointcull_paper_bench STATIC
 target_include_directories(pointcull_paper_bench PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_paper_bench PUBLIC pointcull::sim pointcull::client_sdk PRIVATE pointcull_warnings)
 add_executable(pointcull-bench paper_bench/paper_bench_main.cc)
-target_link_libraries(pointcull-bench PRIVATE pointcull_paper_bench pointcull::service_grpc pointcull_warnings)
+target_link_libraries(pointcull-bench PRIVATE pointcull::flags pointcull_paper_bench pointcull::service_grpc pointcull_warnings)
 install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(pointcull-load load/load_main.cc)
-target_link_libraries(pointcull-load PRIVATE pointcull::sim pointcull::proto gRPC::grpc++ pointcull_warnings)
+target_link_libraries(pointcull-load PRIVATE pointcull::flags pointcull::sim pointcull::proto gRPC::grpc++ pointcull_warnings)
 install(TARGETS pointcull-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,9 +14,12 @@ namespace {
 
 // Why a text that is not fully an integer was refused: "1.5" deserves a better word than junk.
 std::string NotAnInteger(std::string_view text, const char* stopped_at) {
-  double ignored = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ignored);
-  if (ec == std::errc() && end == text.data() + text.size()) return "is not a whole number";
+  double real = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), real);
+  if (ec == std::errc() && end == text.data() + text.size()) {
+    // "1e3" is whole, only not in the digits asked for; "2.5" and "inf" are not whole at all.
+    return std::isfinite(real) && std::trunc(real) == real ? "is not in plain decimal digits" : "is not a whole number";
+  }
   if (stopped_at == text.data()) return "is not a number";
   return Cat({"has trailing characters '", std::string_view(stopped_at, text.data() + text.size() - stopped_at), "'"});
 }
@@ -96,8 +99,10 @@ std::string DescribeSigned(std::int64_t min, std::int64_t max, bool plural) {
 }
 
 std::string DescribeUnsigned(std::uint64_t min, std::uint64_t max, bool plural) {
+  // "[0, 64]" reads better than "<= 64": 0 is where unsigned numbers start anyway.
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
   return Cat({plural ? "whole numbers" : "a whole number",
-              Bounds(std::to_string(min), std::to_string(max), min != 0, max != std::numeric_limits<std::uint64_t>::max())});
+              Bounds(std::to_string(min), std::to_string(max), min != 0 || max != kMax, max != kMax)});
 }
 
 std::string DescribeReal(double min, double max) {
@@ -222,6 +227,13 @@ Flag& FlagTable::Switch(std::string name, bool* target, std::string help) {
                      [target](std::string_view v) { return ReadBool(v, target); }, std::move(help));
   f.kind_ = Flag::Kind::kSwitch;
   return f;
+}
+
+Flag& FlagTable::Choice(std::string name, std::string* target, const std::vector<std::string>& names,
+                        std::string help) {
+  std::vector<std::pair<std::string, std::string>> choices;
+  for (const std::string& n : names) choices.emplace_back(n, n);
+  return Enum(std::move(name), target, std::move(choices), std::move(help));
 }
 
 Flag& FlagTable::Repeated(std::string name, std::vector<std::string>* target, std::string help) {

@@ -182,6 +182,9 @@ class FlagTable {
                     std::move(help));
   }
 
+  /// Enum over text: one of `names`, stored as declared (`--set a` stores "A").
+  Flag& Choice(std::string name, std::string* target, const std::vector<std::string>& names, std::string help);
+
   /// A comma-separated, non-empty list of whole numbers, each in [min, max] ("1,2,4,8"); it
   /// replaces the target's default list.
   template <std::integral T>

@@ -151,6 +151,7 @@ TEST_F(FlagTableTest, MalformedNumbers) {
     EXPECT_NE(m.find("expected a whole number in [1, 1000]"), std::string::npos) << m;
   }
   EXPECT_NE(Error({"--frames=2.5"}, "--frames").find("is not a whole number"), std::string::npos);
+  EXPECT_NE(Error({"--frames=1e2"}, "--frames").find("is not in plain decimal digits"), std::string::npos);
   EXPECT_NE(Error({"--fps=fast"}, "--fps").find("is not a number"), std::string::npos);
   EXPECT_EQ(t_.frames, 31);  // nothing was stored
 }
@@ -222,7 +223,7 @@ TEST_F(FlagTableTest, UsageListsEveryFlagWithItsDefaultRangeAndVariable) {
   }
   for (const char* detail : {"(env TOOL_FRAMES)", "frames a lap", "N: a whole number in [1, 1000]; default: 31",
                              "X: a number in [0.5, 100]; default: 10", "default: 0.03",
-                             "N: a whole number; default: 1", "one of red, green, blue; default: red",
+                             "N: a whole number; default: 1", "N: a whole number in [1, 5000]; default: 100", "one of red, green, blue; default: red",
                              "default: 1,2,4", "default: green", "default: out-dir", "may be given more than once"}) {
     EXPECT_NE(usage.find(detail), std::string::npos) << detail << "\n" << usage;
   }

@@ -22,6 +22,8 @@
 #include "pointcull/object_guard.h"
 #include "pointcull/pcd_io.h"
 #include "pointcull/scene_entropy.h"
+#include "service/flags/codec_choices.h"
+#include "service/flags/flag_table.h"
 #include "tools/bench/bench_support.h"
 #include "tools/reference/pcl_reference.h"
 
@@ -35,6 +37,14 @@ struct Args {
   std::string only;
   EncodeOptions encode;
 };
+
+constexpr const char* kAbout =
+    "usage: pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference]\n"
+    "                              [--only speed|codec|quality]\n"
+    "                              [--draco-step M] [--color-bits N] [--speed S]\n"
+    "The SDK's decision (filter + voxelize + entropy + decide) and codecs on the real VGA frames,\n"
+    "beside the same work done with stock PCL, and filter quality on the mOSD scenes; exits 1\n"
+    "when a target is missed.\n";
 
 const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
                                           "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
@@ -239,35 +249,27 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   pointcull::Args a;
   std::string data_flag;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if (f == "--data" && i + 1 < argc) {
-      data_flag = argv[++i];
-    } else if (f == "--reps" && i + 1 < argc) {
-      a.reps = std::max(1, std::atoi(argv[++i]));
-    } else if (f == "--skip-reference") {
-      a.reference = false;
-    } else if (f == "--draco-step" && i + 1 < argc) {
-      a.encode.draco_position_step_m = std::atof(argv[++i]);
-    } else if (f == "--codec" && i + 1 < argc) {
-      a.encode.codec = *pointcull::ParseCodec(argv[++i]);
-    } else if (f == "--offset-bits" && i + 1 < argc) {
-      a.encode.voxel_offset_bits = std::atoi(argv[++i]);
-    } else if (f == "--voxel-color-bits" && i + 1 < argc) {
-      a.encode.voxel_color_bits = std::atoi(argv[++i]);
-    } else if (f == "--color-bits" && i + 1 < argc) {
-      a.encode.draco_color_bits = std::atoi(argv[++i]);
-    } else if (f == "--speed" && i + 1 < argc) {
-      a.encode.draco_encode_speed = a.encode.draco_decode_speed = std::atoi(argv[++i]);
-    } else if (f == "--only" && i + 1 < argc) {
-      a.only = argv[++i];
-    } else {
-      std::cout << "usage: pointcull-filter-bench [--data DIR] [--reps N] [--skip-reference]\n"
-                   "                              [--only speed|codec|quality]\n"
-                   "                              [--draco-step M] [--color-bits N] [--speed S]\n";
-      return f == "--help" ? 0 : 2;
-    }
-  }
+  bool skip_reference = false;
+  int speed = a.encode.draco_encode_speed;
+  pointcull::flags::FlagTable flags("pointcull-filter-bench", pointcull::kAbout);
+  flags.String("data", &data_flag, "test data directory (real/ and real/mosd/ under it)")
+      .ValueName("DIR")
+      .Env("POINTCULL_DATA_DIR")
+      .DefaultText("../shared/data");
+  flags.Int("reps", &a.reps, 1, 100000, "timed runs per frame");
+  flags.Switch("skip-reference", &skip_reference, "leave out the stock PCL pipeline");
+  flags.Choice("only", &a.only, {"speed", "codec", "quality"}, "run one table").DefaultText("all three");
+  flags.Enum("codec", &a.encode.codec, pointcull::flags::CodecChoices(), "codec of the codec table");
+  flags.Real("draco-step", &a.encode.draco_position_step_m, 0, 10,
+             "Draco position step, m (0 = the fixed bit count)")
+      .ValueName("M");
+  flags.Int("offset-bits", &a.encode.voxel_offset_bits, 0, 4, "voxel codec: position bits per axis in a voxel");
+  flags.Int("voxel-color-bits", &a.encode.voxel_color_bits, 1, 8, "voxel codec: bits per colour channel");
+  flags.Int("color-bits", &a.encode.draco_color_bits, 1, 8, "Draco: bits per colour channel");
+  flags.Int("speed", &speed, 0, 10, "Draco encoder and decoder speed (0 = smallest, 10 = fastest)").ValueName("S");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
+  a.reference = !skip_reference;
+  a.encode.draco_encode_speed = a.encode.draco_decode_speed = speed;
   a.data = pointcull::bench::DataDir(data_flag);
   if (!std::filesystem::exists(a.data + "/real")) {
     std::cerr << "pointcull-filter-bench: no real data at " << a.data << " (use --data)\n";

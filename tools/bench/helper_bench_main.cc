@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "pointcull/codec.h"
+#include "service/flags/flag_table.h"
 #include "tools/bench/bench_support.h"
 
 namespace {
@@ -72,18 +73,15 @@ Row Measure(bool launcher, std::size_t ballast_mb, int frames) {
 int main(int argc, char** argv) {
   int frames = 200;
   std::vector<std::size_t> ballasts = {0, 256, 1024};
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "--frames" && i + 1 < argc) {
-      frames = std::atoi(argv[++i]);
-    } else if (flag == "--ballast-mb" && i + 1 < argc) {
-      ballasts.clear();
-      for (const std::string& b : pointcull::bench::SplitList(argv[++i])) ballasts.push_back(std::stoul(b));
-    } else {
-      std::fprintf(stderr, "usage: pointcull-helper-bench [--frames N] [--ballast-mb 0,256,1024]\n");
-      return 2;
-    }
-  }
+  pointcull::flags::FlagTable flags("pointcull-helper-bench",
+                                    "usage: pointcull-helper-bench [--frames N] [--ballast-mb 0,256,1024]\n"
+                                    "Times a fresh Draco decoder helper, forked by the decoding process itself and\n"
+                                    "by the decoder launcher, as that process holds more heap.\n");
+  flags.Int("frames", &frames, 1, 100000, "Draco frames decoded per row");
+  flags.IntList("ballast-mb", &ballasts, std::size_t{0}, std::size_t{65536},
+                "touched heap the decoding process holds, MB (one pair of rows each)")
+      .ValueName("MB,...");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
   std::printf("one Draco frame (3,000 points) per fresh helper, %d frames per row\n\n", frames);
   std::printf("| helpers forked by | process heap | fresh helper + decode p50 | p99 | reused helper p50 | failed |\n");
   std::printf("| --- | --- | --- | --- | --- | --- |\n");

@@ -3,11 +3,11 @@
 // Starts an in-process pointcull server on loopback; frames are simulated set A views.
 //   pointcull-session-bench [--frames N] [--delay-ms D]
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "pointcull/session.h"
+#include "service/flags/flag_table.h"
 #include "service/grpc/grpc_server.h"
 #include "tools/bench/bench_support.h"
 #include "tools/sim/simulation.h"
@@ -15,17 +15,14 @@
 int main(int argc, char** argv) {
   int frames = 120;
   std::vector<unsigned> delays = {0, 100};
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if (f == "--frames" && i + 1 < argc) {
-      frames = std::max(10, std::atoi(argv[++i]));
-    } else if (f == "--delay-ms" && i + 1 < argc) {
-      delays = {static_cast<unsigned>(std::atoi(argv[++i]))};
-    } else {
-      std::printf("usage: pointcull-session-bench [--frames N] [--delay-ms D]\n");
-      return f == "--help" ? 0 : 2;
-    }
-  }
+  pointcull::flags::FlagTable flags("pointcull-session-bench",
+                                    "usage: pointcull-session-bench [--frames N] [--delay-ms D]\n"
+                                    "Times Session::Submit() on the sensor thread against an in-process server\n"
+                                    "that answers after each delay in turn, with the frames dropped meanwhile.\n");
+  flags.Int("frames", &frames, 10, 100000, "frames submitted per delay");
+  flags.IntList("delay-ms", &delays, 0u, 60000u, "the server's delay before each frame, ms (one run each)")
+      .ValueName("D,...");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
   // Pre-render the frames so the loop measures Submit() alone.
   const auto lap = pointcull::sim::TestRunCapture(pointcull::sim::ObjectSet::kA);
   std::vector<pointcull::PointCloud> clouds;

@@ -1,25 +1,23 @@
 // pointcull-sim-bench: time to render one simulated VGA frame, per set and for training views.
 // Target: under 50 ms a frame on one core. Prints a table; exits 1 when the target is missed.
 //   pointcull-sim-bench [--frames N]
+#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "service/flags/flag_table.h"
 #include "tools/bench/bench_support.h"
 #include "tools/sim/simulation.h"
 
 int main(int argc, char** argv) {
   int frames = 31;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if (f == "--frames" && i + 1 < argc) {
-      frames = std::max(1, std::atoi(argv[++i]));
-    } else {
-      std::printf("usage: pointcull-sim-bench [--frames N]\n");
-      return f == "--help" ? 0 : 2;
-    }
-  }
+  pointcull::flags::FlagTable flags("pointcull-sim-bench",
+                                    "usage: pointcull-sim-bench [--frames N]\n"
+                                    "Times the rendering of simulated VGA frames, per set and for training views;\n"
+                                    "exits 1 when the median is 50 ms a frame or more.\n");
+  flags.Int("frames", &frames, 1, 10000, "frames rendered per capture (at most the capture's own)");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
   using pointcull::sim::Capture;
   std::vector<Capture> captures = {pointcull::sim::TestRunCapture(pointcull::sim::ObjectSet::kA),
                                    pointcull::sim::TestRunCapture(pointcull::sim::ObjectSet::kB),

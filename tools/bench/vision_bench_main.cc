@@ -27,6 +27,7 @@
 #include "service/core/normals.h"
 #include "service/core/svm_classifier.h"
 #include "service/core/svm_training.h"
+#include "service/flags/flag_table.h"
 #include "service/models/default_model.h"
 #include "tools/bench/bench_support.h"
 #include "tools/reference/pcl_reference.h"
@@ -333,21 +334,21 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   pointcull::Args a;
   std::string data;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if (f == "--data" && i + 1 < argc) {
-      data = argv[++i];
-    } else if (f == "--reps" && i + 1 < argc) {
-      a.reps = std::max(1, std::atoi(argv[++i]));
-    } else if (f == "--verbose") {
-      a.verbose = true;
-    } else if (f == "--only" && i + 1 < argc) {
-      a.only = argv[++i];
-    } else {
-      std::printf("usage: pointcull-vision-bench [--data DIR] [--reps N] [--only speed|segmentation|real-model]\n");
-      return f == "--help" ? 0 : 2;
-    }
-  }
+  pointcull::flags::FlagTable flags("pointcull-vision-bench",
+                                    "usage: pointcull-vision-bench [--data DIR] [--reps N]\n"
+                                    "                              [--only speed|throughput|segmentation|real-model]\n"
+                                    "The server's vision pipeline measured on the real frames and mOSD scenes;\n"
+                                    "exits 1 when a target is missed.\n");
+  flags.String("data", &data, "test data directory (real/ and real/mosd/ under it)")
+      .ValueName("DIR")
+      .Env("POINTCULL_DATA_DIR")
+      .DefaultText("../shared/data");
+  flags.Int("reps", &a.reps, 1, 100000, "timed runs per frame");
+  flags.Switch("verbose", &a.verbose, "list every object segmentation missed");
+  flags.Choice("only", &a.only, {"speed", "throughput", "segmentation", "real-model"},
+               "run one table (throughput: the speed table's two-session line alone)")
+      .DefaultText("all");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
   a.data = pointcull::bench::DataDir(data);
   if (!std::filesystem::exists(a.data + "/real")) {
     std::fprintf(stderr, "pointcull-vision-bench: no real data at %s (use --data)\n", a.data.c_str());

@@ -14,10 +14,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -25,12 +25,15 @@
 #include "pointcull/codec.h"
 #include "pointcull/frame_filter.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
+#include "service/flags/codec_choices.h"
+#include "service/flags/flag_table.h"
 #include "tools/bench/bench_support.h"
 #include "tools/sim/simulation.h"
 
 namespace {
 
 using namespace pointcull;
+using pointcull::flags::CodecChoices;
 using Clock = std::chrono::steady_clock;
 
 struct Args {
@@ -41,8 +44,8 @@ struct Args {
   double seconds = 5;
   double budget_ms = 50;
   bool strict = false;
-  int flooders = 0;
-  double drain_seconds = 1;  // how long answers still due may take after the last frame  // extra robots sending as fast as their stream takes frames
+  int flooders = 0;          // extra robots sending as fast as their stream takes frames
+  double drain_seconds = 1;  // how long answers still due may take after the last frame
 };
 
 struct EncodedFrame {
@@ -194,61 +197,43 @@ StepResult RunStep(const std::string& target, const std::vector<EncodedFrame>& f
   return result;
 }
 
-std::vector<int> ParseList(const std::string& s) {
-  std::vector<int> out;
-  for (const std::string& p : pointcull::bench::SplitList(s)) out.push_back(std::atoi(p.c_str()));
-  return out;
+constexpr const char* kAbout =
+    "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
+    "                     [--budget-ms 50] [--flooders K] [--drain-seconds 1] [--strict]\n"
+    "                     [--codec voxel|draco|pcl_octree|raw]\n"
+    "N sessions at F frames/s each (simulated set A frames, voxel-encoded unless --codec) per\n"
+    "step; prints achieved frames/s and p50/p99 server latency (arrival to result) and round\n"
+    "trip, and the knee: the largest step within the p99 budget that keeps up with the offered\n"
+    "load.\n";
+
+// Returns the exit status when the program should stop now (--help, a bad command line).
+std::optional<int> Parse(int argc, char** argv, Args& a) {
+  pointcull::flags::FlagTable flags("pointcull-load", kAbout);
+  flags.String("target", &a.target, "pointcull-server (or balancer) address").ValueName("HOST:PORT").Required();
+  flags.IntList("sessions", &a.sessions, 1, 10000, "robot sessions of each step, in order").ValueName("N,...");
+  flags.Real("fps", &a.fps, 0.01, 1000, "frames per second each session sends").ValueName("F");
+  flags.Real("seconds", &a.seconds, 0.1, 86400, "length of a step").ValueName("S");
+  flags.Real("budget-ms", &a.budget_ms, 0.1, 60000, "p99 server latency a step may reach and still count")
+      .ValueName("MS");
+  flags.Int("flooders", &a.flooders, 0, 10000,
+            "K more robots send as fast as their streams take frames (isolation:\n"
+            "the table's latencies stay the paced robots'; a flood line follows each row)")
+      .ValueName("K");
+  flags.Real("drain-seconds", &a.drain_seconds, 0, 3600,
+             "how long answers still due may take after a step's last frame")
+      .ValueName("S");
+  flags.Enum("codec", &a.codec, CodecChoices(), "codec of the frames sent");
+  flags.Switch("strict", &a.strict, "exit 1 when any step had an error or a frame left unanswered (soak runs)");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return exit_code;
+  if (a.target.empty()) return flags.UsageError("--target is empty");
+  return std::nullopt;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (f == "--target" && (v = next())) {
-      a.target = v;
-    } else if (f == "--sessions" && (v = next())) {
-      a.sessions = ParseList(v);
-    } else if (f == "--fps" && (v = next())) {
-      a.fps = std::atof(v);
-    } else if (f == "--seconds" && (v = next())) {
-      a.seconds = std::atof(v);
-    } else if (f == "--budget-ms" && (v = next())) {
-      a.budget_ms = std::atof(v);
-    } else if (f == "--flooders" && (v = next())) {
-      a.flooders = std::max(0, std::atoi(v));
-    } else if (f == "--drain-seconds" && (v = next())) {
-      a.drain_seconds = std::max(0.0, std::atof(v));
-    } else if (f == "--codec" && (v = next())) {
-      auto codec = ParseCodec(v);
-      if (!codec.ok()) {
-        std::cerr << "pointcull-load: " << codec.status().message() << "\n";
-        return 2;
-      }
-      a.codec = *codec;
-    } else if (f == "--strict") {
-      a.strict = true;
-    } else {
-      std::cout << "usage: pointcull-load --target HOST:PORT [--sessions 1,2,4,...] [--fps F] [--seconds S]\n"
-                   "                     [--budget-ms 50] [--flooders K] [--drain-seconds 1] [--strict]\n"
-                   "                     [--codec voxel|draco|pcl_octree|raw]\n"
-                   "N sessions at F frames/s each (simulated set A frames, voxel-encoded unless --codec) per\n"
-                   "step; prints achieved frames/s and p50/p99 server latency (arrival to result) and round\n"
-                   "trip, and\n"
-                   "the knee: the largest step within the p99 budget that keeps up with the offered load.\n"
-                   "--flooders K: K more robots send as fast as their streams take frames (isolation:\n"
-                   "  the table's latencies stay the paced robots'; a flood line follows each row).\n"
-                   "--strict: exit 1 when any step had an error or a frame left unanswered (soak runs).\n";
-      return f == "--help" ? 0 : 2;
-    }
-  }
-  if (a.target.empty() || a.fps <= 0 || a.seconds <= 0 || a.sessions.empty()) {
-    std::cerr << "pointcull-load: --target is required (see --help)\n";
-    return 2;
-  }
+  if (auto exit_code = Parse(argc, argv, a)) return *exit_code;
   const std::vector<EncodedFrame> frames = RobotFrames(a.codec);
   std::printf("pointcull-load: %zu distinct frames (set A, %u..%u points, %s), %.1f frames/s per session, %.0f s a step\n",
               frames.size(), frames.front().points, frames.back().points, CodecName(a.codec), a.fps, a.seconds);

@@ -5,16 +5,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pointcull/codec.h"
 #include "pointcull/pcd_io.h"
+#include "service/flags/flag_table.h"
 #include "service/grpc/grpc_server.h"
 #include "tools/bench/bench_support.h"
 #include "tools/paper_bench/policy_run.h"
@@ -39,67 +40,50 @@ struct Args {
   bool progress = true;
 };
 
-void Usage() {
-  std::cout << "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--frames-per-lap N] [--out DIR]\n"
-               "                       [--target HOST:PORT] [--initial-threshold NATS] [--no-progress]\n"
-               "                       [--threshold-delta NATS] [--threshold-max NATS] (in-process server)\n"
-               "                       [--object-link M] [--object-min-points N] (paper_loop's object guard)\n"
-               "       pointcull-bench --replay DIR [--out DIR] [--target HOST:PORT]\n"
-               "Runs six frame-selection policies on the same captured frames through a real\n"
-               "pointcull-server (in-process on a loopback port unless --target names one) and\n"
-               "prints the paper's Table I per set: frames sent, accuracy (a frame is correct when\n"
-               "every object in it carries its true label among the labels in effect), savings and\n"
-               "bytes on the wire. Writes DIR/frames.csv, DIR/summary.csv and DIR/set_<S>.png.\n"
-               "--replay DIR streams the PCD files of DIR in file-name order instead (no accuracy:\n"
-               "no ground truth) and lists the labels of every frame paper_loop sent.\n"
-               "Deterministic for a seed: each frame is answered before the next is captured.\n";
-}
+constexpr const char* kAbout =
+    "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--frames-per-lap N] [--out DIR]\n"
+    "                       [--target HOST:PORT] [--initial-threshold NATS] [--no-progress]\n"
+    "                       [--threshold-delta NATS] [--threshold-max NATS] (in-process server)\n"
+    "                       [--object-link M] [--object-min-points N] (paper_loop's object guard)\n"
+    "       pointcull-bench --replay DIR [--out DIR] [--target HOST:PORT]\n"
+    "Runs six frame-selection policies on the same captured frames through a real\n"
+    "pointcull-server (in-process on a loopback port unless --target names one) and\n"
+    "prints the paper's Table I per set: frames sent, accuracy (a frame is correct when\n"
+    "every object in it carries its true label among the labels in effect), savings and\n"
+    "bytes on the wire. Writes DIR/frames.csv, DIR/summary.csv and DIR/set_<S>.png.\n"
+    "--replay DIR streams the PCD files of DIR in file-name order instead (no accuracy:\n"
+    "no ground truth) and lists the labels of every frame paper_loop sent.\n"
+    "Deterministic for a seed: each frame is answered before the next is captured.\n";
 
-bool Parse(int argc, char** argv, Args& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (f == "--help" || f == "-h") {
-      Usage();
-      std::exit(0);
-    } else if (f == "--sets" && (v = next())) {
-      a.sets = bench::SplitList(v);
-    } else if (f == "--seeds" && (v = next())) {
-      a.seeds = std::atoi(v);
-    } else if (f == "--frames-per-lap" && (v = next())) {
-      a.frames_per_lap = std::atoi(v);
-    } else if (f == "--out" && (v = next())) {
-      a.out = v;
-    } else if (f == "--target" && (v = next())) {
-      a.target = v;
-    } else if (f == "--replay" && (v = next())) {
-      a.replay = v;
-    } else if (f == "--initial-threshold" && (v = next())) {
-      a.initial_threshold = std::atof(v);
-    } else if (f == "--threshold-delta" && (v = next())) {
-      a.threshold_delta = std::atof(v);
-    } else if (f == "--object-link" && (v = next())) {
-      a.object_guard.link_m = static_cast<float>(std::atof(v));
-    } else if (f == "--object-min-points" && (v = next())) {
-      a.object_guard.min_points = static_cast<std::uint32_t>(std::atoi(v));
-    } else if (f == "--threshold-max" && (v = next())) {
-      a.threshold_max = std::atof(v);
-    } else if (f == "--no-progress") {
-      a.progress = false;
-    } else {
-      std::cerr << "pointcull-bench: bad argument '" << f << "'\n";
-      Usage();
-      return false;
-    }
-  }
-  for (const std::string& s : a.sets) {
-    if (!sim::ParseSet(s)) {
-      std::cerr << "pointcull-bench: unknown set '" << s << "' (A, B or C)\n";
-      return false;
-    }
-  }
-  return a.seeds >= 1 && a.frames_per_lap >= 2 && a.initial_threshold >= 0 && a.object_guard.link_m > 0;
+// Returns the exit status when the program should stop now (--help, a bad command line).
+std::optional<int> Parse(int argc, char** argv, Args& a) {
+  flags::FlagTable t("pointcull-bench", kAbout);
+  t.EnumList<std::string>("sets", &a.sets, {{"A", "A"}, {"B", "B"}, {"C", "C"}}, "object sets to run")
+      .ValueName("SET,...");
+  t.Int("seeds", &a.seeds, 1, 1000, "seeds per set (1..N): each renders its own frames");
+  t.Int("frames-per-lap", &a.frames_per_lap, 2, 10000, "frames of the robot's lap around a set");
+  t.String("out", &a.out, "directory for the CSV files and plots").ValueName("DIR");
+  t.String("target", &a.target, "a running pointcull-server (default: one in process on a loopback port)")
+      .ValueName("HOST:PORT");
+  t.String("replay", &a.replay, "stream the PCD files of DIR in file-name order instead of simulated sets")
+      .ValueName("DIR");
+  t.Real("initial-threshold", &a.initial_threshold, 0, 100, "entropy threshold the sessions start with, nats")
+      .ValueName("NATS");
+  t.Real("threshold-delta", &a.threshold_delta, 0, 100, "the in-process server's Algorithm 2 step, nats")
+      .ValueName("NATS")
+      .DefaultText("the server's");
+  t.Real("threshold-max", &a.threshold_max, 0, 100, "the in-process server's threshold ceiling, nats")
+      .ValueName("NATS")
+      .DefaultText("the server's");
+  t.Real("object-link", &a.object_guard.link_m, 0.001, 1, "paper_loop's object guard: cell edge that links voxels, m")
+      .ValueName("M");
+  t.Int("object-min-points", &a.object_guard.min_points, 0u, 1000000u,
+        "paper_loop's object guard: smallest piece that counts as an object, points");
+  bool no_progress = false;
+  t.Switch("no-progress", &no_progress, "no progress line on stderr");
+  if (auto exit_code = t.ParseCommandLine(argc, argv)) return exit_code;
+  a.progress = !no_progress;
+  return std::nullopt;
 }
 
 std::vector<CapturedFrame> RenderSet(sim::ObjectSet set, int seed, int frames_per_lap) {
@@ -199,7 +183,7 @@ int main(int argc, char** argv) {
   // As pointcull-server does, before any thread: the in-process server's Draco helpers fork from it.
   if (Status launcher = StartDecoderLauncher(); !launcher.ok()) std::cerr << "pointcull-bench: " << launcher.message() << "\n";
   Args a;
-  if (!Parse(argc, argv, a)) return 2;
+  if (auto exit_code = Parse(argc, argv, a)) return *exit_code;
   const auto started = std::chrono::steady_clock::now();
   std::unique_ptr<service::GrpcServer> server;
   if (a.target.empty()) {

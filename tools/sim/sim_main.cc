@@ -1,79 +1,57 @@
-// pointcull-sim: writes simulated Xtion frames with ground truth.
-//   pointcull-sim --set A|B|C|train [--frames N] [--laps L] [--seed S] --out DIR [--png FILE]
-// Sets: one test run around the set (N frames a lap, speed changes and pauses). train: one
-// revolution of N frames around each of the six objects alone, in DIR/<class>/.
+// pointcull-sim: writes simulated Xtion frames with ground truth (flags: kAbout and the table).
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 
+#include "service/flags/flag_table.h"
 #include "tools/sim/ground_truth.h"
 #include "tools/sim/png_writer.h"
 #include "tools/sim/simulation.h"
 
 namespace {
 
-void Usage() {
-  std::printf(
-      "usage: pointcull-sim --set A|B|C|train --out DIR [--frames N] [--laps L] [--seed S]\n"
-      "                     [--png FILE] [--no-noise]\n"
-      "  --set     A (box, coffee can, shoe), B (coffee can, water heater, paper roll, shuttle),\n"
-      "            C (all six, close together), or train (one revolution around each object)\n"
-      "  --frames  frames per lap (sets, default 31) or per revolution (train, default 36)\n"
-      "  --laps    laps around the set (default 1)\n"
-      "  --seed    noise seed (default 1); the same seed gives the same frames\n"
-      "  --out     directory for frame_NNNN.pcd (label = object id) + frame_NNNN.txt\n"
-      "  --png     also write the first frame's colour and label images side by side\n");
-}
+constexpr const char* kAbout =
+    "usage: pointcull-sim --set A|B|C|train --out DIR [--frames N] [--laps L] [--seed S]\n"
+    "                     [--png FILE] [--no-noise]\n"
+    "Writes simulated Xtion frames with ground truth: a test run around an object set (N frames\n"
+    "a lap, speed changes and pauses), or train: one revolution of N frames around each of the six\n"
+    "objects alone, in DIR/<class>/.\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string set, out, png;
-  int frames = 0, laps = 1;
+  int frames = 0;  // 0: the set's own (31 a lap, 36 a revolution)
+  int laps = 1;
   std::uint64_t seed = 1;
-  bool noise = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (f == "--help" || f == "-h") {
-      Usage();
-      return 0;
-    } else if (f == "--set") {
-      set = value();
-    } else if (f == "--out") {
-      out = value();
-    } else if (f == "--png") {
-      png = value();
-    } else if (f == "--frames") {
-      frames = std::atoi(value().c_str());
-    } else if (f == "--laps") {
-      laps = std::atoi(value().c_str());
-    } else if (f == "--seed") {
-      seed = std::strtoull(value().c_str(), nullptr, 10);
-    } else if (f == "--no-noise") {
-      noise = false;
-    } else {
-      std::fprintf(stderr, "pointcull-sim: unknown argument '%s'\n", f.c_str());
-      Usage();
-      return 2;
-    }
-  }
-  if (set.empty() || out.empty() || laps < 1 || frames < 0) {
-    Usage();
-    return 2;
-  }
+  bool no_noise = false;
+  pointcull::flags::FlagTable flags("pointcull-sim", kAbout);
+  flags.Choice("set", &set, {"A", "B", "C", "train"},
+               "A (box, coffee can, shoe), B (coffee can, water heater, paper roll, shuttle),\n"
+               "C (all six, close together), or train (one revolution around each object)")
+      .Required();
+  flags.String("out", &out, "directory for frame_NNNN.pcd (label = object id) + frame_NNNN.txt")
+      .ValueName("DIR")
+      .Required();
+  flags.Int("frames", &frames, 1, 10000, "frames per lap (sets) or per revolution (train)")
+      .DefaultText("31 (sets), 36 (train)");
+  flags.Int("laps", &laps, 1, 1000, "laps around the set").ValueName("L");
+  flags.Int("seed", &seed, std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max(),
+            "noise seed; the same seed gives the same frames")
+      .ValueName("S");
+  flags.String("png", &png, "also write the first frame's colour and label images side by side").ValueName("FILE");
+  flags.Switch("no-noise", &no_noise, "render without sensor noise");
+  if (auto exit_code = flags.ParseCommandLine(argc, argv)) return *exit_code;
   pointcull::sim::SensorModel sensor;
-  sensor.noise = noise;
+  sensor.noise = !no_noise;
   std::vector<pointcull::sim::Capture> captures;
   if (set == "train") {
     captures = pointcull::sim::TrainingCaptures(frames > 0 ? frames : 36);
-  } else if (auto s = pointcull::sim::ParseSet(set)) {
-    captures = {pointcull::sim::TestRunCapture(*s, laps, frames > 0 ? frames : 31)};
   } else {
-    std::fprintf(stderr, "pointcull-sim: unknown set '%s'\n", set.c_str());
-    return 2;
+    captures = {pointcull::sim::TestRunCapture(*pointcull::sim::ParseSet(set), laps, frames > 0 ? frames : 31)};
   }
   const auto start = std::chrono::steady_clock::now();
   int written = 0;

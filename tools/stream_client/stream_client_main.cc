@@ -3,14 +3,16 @@
 // stream to a pointcull-server, whose results and threshold updates are printed as they arrive.
 // This is the README's demo.
 #include <chrono>
-#include <cstdlib>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pointcull/pcd_io.h"
 #include "pointcull/session.h"
+#include "service/flags/codec_choices.h"
+#include "service/flags/flag_table.h"
 #include "tools/sim/simulation.h"
 
 namespace {
@@ -24,46 +26,23 @@ struct Args {
   std::vector<std::string> pcd_files;
 };
 
-void Usage() {
-  std::cout << "usage: pointcull-stream [--target host:port] [--set A|B|C] [--frames N]\n"
-               "                        [--codec voxel|draco|raw] [--robot-id ID] [--pcd FILE ...]\n"
-               "Culls the frames of a simulated robot's lap around an object set (or the given\n"
-               "PCD files in turn), streams the ones the culler sends on one SDK session and prints\n"
-               "each result. --frames N stops (or wraps around) after N frames.\n";
-}
+constexpr const char* kAbout =
+    "usage: pointcull-stream [--target host:port] [--set A|B|C] [--frames N] [--robot-id ID]\n"
+    "                        [--codec voxel|draco|raw|pcl_octree] [--pcd FILE ...]\n"
+    "Culls the frames of a simulated robot's lap around an object set (or the given\n"
+    "PCD files in turn), streams the ones the culler sends on one SDK session and prints\n"
+    "each result. --frames N stops (or wraps around) after N frames.\n";
 
-bool Parse(int argc, char** argv, Args& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (f == "--help" || f == "-h") {
-      Usage();
-      std::exit(0);
-    } else if (f == "--target" && (v = next())) {
-      a.target = v;
-    } else if (f == "--robot-id" && (v = next())) {
-      a.robot_id = v;
-    } else if (f == "--set" && (v = next())) {
-      a.set = v;
-    } else if (f == "--frames" && (v = next())) {
-      a.frames = std::atoi(v);
-    } else if (f == "--pcd" && (v = next())) {
-      a.pcd_files.emplace_back(v);
-    } else if (f == "--codec" && (v = next())) {
-      auto c = pointcull::ParseCodec(v);
-      if (!c.ok()) {
-        std::cerr << c.status().message() << "\n";
-        return false;
-      }
-      a.codec = *c;
-    } else {
-      std::cerr << "pointcull-stream: bad argument '" << f << "'\n";
-      Usage();
-      return false;
-    }
-  }
-  return a.frames >= 0 && pointcull::sim::ParseSet(a.set).has_value();
+// Returns the exit status when the program should stop now (--help, a bad command line).
+std::optional<int> Parse(int argc, char** argv, Args& a) {
+  pointcull::flags::FlagTable flags("pointcull-stream", kAbout);
+  flags.String("target", &a.target, "pointcull-server address").ValueName("HOST:PORT");
+  flags.String("robot-id", &a.robot_id, "robot id the session starts with").ValueName("ID");
+  flags.Choice("set", &a.set, {"A", "B", "C"}, "object set the simulated robot drives around");
+  flags.Int("frames", &a.frames, 0, 1000000, "frames to submit (0 = the whole lap, or every PCD file once)");
+  flags.Enum("codec", &a.codec, pointcull::flags::CodecChoices(), "codec of the frames sent");
+  flags.Repeated("pcd", &a.pcd_files, "stream this PCD file instead of simulated frames").ValueName("FILE");
+  return flags.ParseCommandLine(argc, argv);
 }
 
 // Frames from PCD files in turn, or the simulated robot's test run around an object set.
@@ -98,7 +77,7 @@ class FrameSource {
 
 int main(int argc, char** argv) {
   Args a;
-  if (!Parse(argc, argv, a)) return 2;
+  if (auto exit_code = Parse(argc, argv, a)) return *exit_code;
   pointcull::SessionOptions options;
   options.target = a.target;
   options.robot_id = a.robot_id;
