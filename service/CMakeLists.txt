@@ -3,6 +3,13 @@
 # "metrics/..."): the project root is no include path, so nothing here can include tools/ or
 # the SDK's sources.
 
+# Every program's flag parser: the SDK's Status and the standard library, nothing heavier, so the
+# smallest tool can link it.
+add_library(pointcull_flags STATIC flags/flag_table.cc)
+add_library(pointcull::flags ALIAS pointcull_flags)
+target_include_directories(pointcull_flags PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(pointcull_flags PUBLIC pointcull::wire PRIVATE pointcull_warnings)
+
 # Draco and PCL octree decoders in helper processes (server only: robots never link it).
 add_library(pointcull_decode STATIC
   decode/decoder_helper_main.cc
@@ -36,7 +43,7 @@ add_library(pointcull::service_core ALIAS pointcull_service_core)
 target_include_directories(pointcull_service_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
   PUBLIC pointcull::wire pointcull::cull pointcull::decode pointcull_internal Threads::Threads Eigen3::Eigen
-  PRIVATE pointcull_warnings LibSVM::LibSVM OpenMP::OpenMP_CXX)
+  PRIVATE pointcull_warnings pointcull::flags LibSVM::LibSVM OpenMP::OpenMP_CXX)
 
 # The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
 set(_default_model "${CMAKE_CURRENT_SOURCE_DIR}/models/default-sim6.model")
