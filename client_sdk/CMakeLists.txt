@@ -24,6 +24,7 @@ add_library(pointcull_client_sdk SHARED
   src/object_guard.cc
   src/culler.cc
   src/session.cc
+  src/wire_errors.cc
 )
 add_library(pointcull::client_sdk ALIAS pointcull_client_sdk)
 set_target_properties(pointcull_client_sdk PROPERTIES

@@ -248,8 +248,10 @@ Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb) {
   Result<Answer> answer = Exchange(s, Command{Op::kLaunch, memory_mb, 0}, &fd);
   if (!answer.ok()) return answer.status();
   if (answer->pid > 0 && fd < 0) {
-    // Forked, but its socket did not arrive (this process is out of descriptors): end it.
-    Exchange(s, Command{Op::kEnd, 0, answer->pid}, nullptr);
+    // Forked, but its socket did not arrive (this process is out of descriptors): end it. Best
+    // effort: if that fails too, Exchange() has already stopped the broken launcher; the error
+    // worth returning is the missing socket.
+    (void)Exchange(s, Command{Op::kEnd, 0, answer->pid}, nullptr);
     return Status(ErrorCode::kInternal, "a decoder helper's socket did not arrive (out of descriptors?)");
   }
   if (answer->pid <= 0) {

@@ -10,6 +10,7 @@
 
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "pointcull/version.h"
+#include "wire_errors.h"
 
 namespace pointcull {
 namespace {
@@ -22,13 +23,50 @@ struct PendingFrame {
   int resends = 0;
 };
 
-const char* ReasonName(v1::ThresholdChangeReason r) {
-  switch (r) {
-    case v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH: return "label_mismatch";
-    case v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH: return "label_match";
-    case v1::THRESHOLD_CHANGE_REASON_SESSION_START: return "session_start";
-    default: return "unspecified";
+// StreamCode promises grpc::StatusCode's values, so a status converts by a cast.
+static_assert(static_cast<int>(StreamCode::kOk) == grpc::StatusCode::OK);
+static_assert(static_cast<int>(StreamCode::kCancelled) == grpc::StatusCode::CANCELLED);
+static_assert(static_cast<int>(StreamCode::kUnknown) == grpc::StatusCode::UNKNOWN);
+static_assert(static_cast<int>(StreamCode::kInvalidArgument) == grpc::StatusCode::INVALID_ARGUMENT);
+static_assert(static_cast<int>(StreamCode::kDeadlineExceeded) == grpc::StatusCode::DEADLINE_EXCEEDED);
+static_assert(static_cast<int>(StreamCode::kNotFound) == grpc::StatusCode::NOT_FOUND);
+static_assert(static_cast<int>(StreamCode::kAlreadyExists) == grpc::StatusCode::ALREADY_EXISTS);
+static_assert(static_cast<int>(StreamCode::kPermissionDenied) == grpc::StatusCode::PERMISSION_DENIED);
+static_assert(static_cast<int>(StreamCode::kResourceExhausted) == grpc::StatusCode::RESOURCE_EXHAUSTED);
+static_assert(static_cast<int>(StreamCode::kFailedPrecondition) == grpc::StatusCode::FAILED_PRECONDITION);
+static_assert(static_cast<int>(StreamCode::kAborted) == grpc::StatusCode::ABORTED);
+static_assert(static_cast<int>(StreamCode::kOutOfRange) == grpc::StatusCode::OUT_OF_RANGE);
+static_assert(static_cast<int>(StreamCode::kUnimplemented) == grpc::StatusCode::UNIMPLEMENTED);
+static_assert(static_cast<int>(StreamCode::kInternal) == grpc::StatusCode::INTERNAL);
+static_assert(static_cast<int>(StreamCode::kUnavailable) == grpc::StatusCode::UNAVAILABLE);
+static_assert(static_cast<int>(StreamCode::kDataLoss) == grpc::StatusCode::DATA_LOSS);
+static_assert(static_cast<int>(StreamCode::kUnauthenticated) == grpc::StatusCode::UNAUTHENTICATED);
+
+// The outcome of one connection attempt.
+struct Attempt {
+  bool accepted = false;
+  // Unset when the caller's Stop() ended the attempt: that is not an error to report.
+  std::optional<SessionError> error;
+};
+
+SessionError MakeError(StreamCode code, std::string message, SessionErrorPhase phase) {
+  SessionError e;
+  e.code = code;
+  e.message = std::move(message);
+  e.phase = phase;
+  e.will_retry = !StreamCodeIsPermanent(code);
+  return e;
+}
+
+const char* ChannelStateName(grpc_connectivity_state state) {
+  switch (state) {
+    case GRPC_CHANNEL_IDLE: return "IDLE";
+    case GRPC_CHANNEL_CONNECTING: return "CONNECTING";
+    case GRPC_CHANNEL_READY: return "READY";
+    case GRPC_CHANNEL_TRANSIENT_FAILURE: return "TRANSIENT_FAILURE";
+    case GRPC_CHANNEL_SHUTDOWN: return "SHUTDOWN";
   }
+  return "unknown";
 }
 
 v1::CullMode ToWire(CullMode m) {
@@ -47,7 +85,14 @@ FrameResultInfo FromWire(const v1::FrameResult& r) {
   info.threshold = r.entropy_threshold();
   info.server_us = r.timings().total_us();
   info.decoded_points = r.decoded_point_count();
-  if (r.has_error()) info.error = v1::FrameErrorCode_Name(r.error().code()) + ": " + r.error().message();
+  if (r.has_error()) {
+    const ErrorCode code = detail::FrameErrorFromWire(r.error().code());
+    // kInternal for a code this build cannot name: keep the wire's number for whoever reads it.
+    const bool known = code != ErrorCode::kInternal || r.error().code() == v1::FRAME_ERROR_INTERNAL;
+    info.error = Status(code, known ? r.error().message()
+                                    : "frame error code " + std::to_string(r.error().code()) + ": " +
+                                          r.error().message());
+  }
   for (const auto& o : r.objects()) {
     ObjectLabel l;
     l.track_id = o.track_id();
@@ -63,6 +108,66 @@ FrameResultInfo FromWire(const v1::FrameResult& r) {
 }
 
 }  // namespace
+
+const char* ThresholdChangeReasonName(ThresholdChangeReason reason) {
+  switch (reason) {
+    case ThresholdChangeReason::kUnspecified: return "unspecified";
+    case ThresholdChangeReason::kLabelMismatch: return "label_mismatch";
+    case ThresholdChangeReason::kLabelMatch: return "label_match";
+    case ThresholdChangeReason::kSessionStart: return "session_start";
+  }
+  return "unspecified";
+}
+
+const char* StreamCodeName(StreamCode code) {
+  switch (code) {
+    case StreamCode::kOk: return "OK";
+    case StreamCode::kCancelled: return "CANCELLED";
+    case StreamCode::kUnknown: return "UNKNOWN";
+    case StreamCode::kInvalidArgument: return "INVALID_ARGUMENT";
+    case StreamCode::kDeadlineExceeded: return "DEADLINE_EXCEEDED";
+    case StreamCode::kNotFound: return "NOT_FOUND";
+    case StreamCode::kAlreadyExists: return "ALREADY_EXISTS";
+    case StreamCode::kPermissionDenied: return "PERMISSION_DENIED";
+    case StreamCode::kResourceExhausted: return "RESOURCE_EXHAUSTED";
+    case StreamCode::kFailedPrecondition: return "FAILED_PRECONDITION";
+    case StreamCode::kAborted: return "ABORTED";
+    case StreamCode::kOutOfRange: return "OUT_OF_RANGE";
+    case StreamCode::kUnimplemented: return "UNIMPLEMENTED";
+    case StreamCode::kInternal: return "INTERNAL";
+    case StreamCode::kUnavailable: return "UNAVAILABLE";
+    case StreamCode::kDataLoss: return "DATA_LOSS";
+    case StreamCode::kUnauthenticated: return "UNAUTHENTICATED";
+  }
+  return "UNKNOWN";
+}
+
+const char* SessionErrorPhaseName(SessionErrorPhase phase) {
+  switch (phase) {
+    case SessionErrorPhase::kConnect: return "connect";
+    case SessionErrorPhase::kStart: return "start";
+    case SessionErrorPhase::kStream: return "stream";
+  }
+  return "stream";
+}
+
+std::string SessionError::ToString() const {
+  return std::string(StreamCodeName(code)) + " at " + SessionErrorPhaseName(phase) + ": " + message +
+         (will_retry ? " (will retry)" : " (failed)");
+}
+
+bool StreamCodeIsPermanent(StreamCode code) {
+  switch (code) {
+    case StreamCode::kUnauthenticated:     // the token is unknown: the same token is refused again
+    case StreamCode::kPermissionDenied:    // the token or session id belongs to another robot
+    case StreamCode::kInvalidArgument:     // the options (robot id, threshold, codec) are refused
+    case StreamCode::kFailedPrecondition:  // the SDK broke the protocol: it would break it again
+    case StreamCode::kUnimplemented:       // the target does not serve pointcull.v1 at all
+      return true;
+    default:
+      return false;
+  }
+}
 
 struct Session::Impl {
   SessionOptions options;
@@ -84,6 +189,10 @@ struct Session::Impl {
   std::function<void(const FrameResultInfo&)> on_result;
   std::function<void(const ThresholdChange&)> on_threshold;
   std::function<void(std::uint64_t)> on_lost;
+  std::function<void(const SessionError&)> on_error;
+  // Set once, with failure, when a permanent refusal ended the network thread.
+  bool failed = false;
+  std::optional<SessionError> last_error;
   SessionCounters counters;
   std::uint64_t next_sequence = 0;
   std::uint64_t last_acknowledged = 0;
@@ -91,9 +200,13 @@ struct Session::Impl {
   std::mt19937_64 rng{std::random_device{}()};
 
   void NetworkLoop();
-  bool RunStream();
+  Attempt RunStream();
   void ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>* stream);
-  void Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock);
+  // Counts `frames` lost, then (unlocked) reports `error` to OnError, if given, and each frame to
+  // OnFrameLost, in that order: the reason comes before what it cost.
+  void Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock,
+            const std::optional<SessionError>& error = std::nullopt);
+  Status FailedStatus() const;  // requires mu
 };
 
 Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
@@ -143,12 +256,25 @@ Session::~Session() { Stop(); }
 SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture,
                               SubmitInfo* info) {
   Impl& s = *impl_;
+  auto refuse = [&s, info] {
+    if (info != nullptr) {
+      *info = SubmitInfo{};
+      info->error = s.FailedStatus();
+    }
+    return SubmitOutcome::kError;
+  };
+  {
+    // A failed session never sends again: culling would only spend the sensor thread's time.
+    std::lock_guard<std::mutex> lock(s.mu);
+    if (s.failed) return refuse();
+  }
   CullResult r = s.culler->Process(frame, capture);
   std::unique_lock<std::mutex> lock(s.mu);
+  if (s.failed) return refuse();  // failed while the culler ran: nothing would take the frame
   const std::uint64_t sequence = ++s.next_sequence;
   if (info != nullptr) {
     *info = SubmitInfo{sequence, r.entropy, r.threshold, r.forced, r.raw_bytes,
-                       r.outcome == CullOutcome::kEncoded ? r.payload.size() : 0, r.error.message()};
+                       r.outcome == CullOutcome::kEncoded ? r.payload.size() : 0, r.error};
   }
   ++s.counters.captured;
   s.counters.raw_bytes += r.raw_bytes;
@@ -199,24 +325,35 @@ void Session::Impl::NetworkLoop() {
       if (!first) ++counters.reconnects;
     }
     first = false;
-    const bool accepted = RunStream();
+    const Attempt attempt = RunStream();
     std::unique_lock<std::mutex> lock(mu);
     counters.connected = false;
+    // An attempt that ends while Stop() runs is Stop()'s doing, whatever status it carries.
+    std::optional<SessionError> error = stopping ? std::nullopt : attempt.error;
+    if (error) {
+      last_error = error;
+      // Set under the same lock that empties the queue: no Submit() can queue behind it.
+      if (!error->will_retry) failed = true;
+    }
     // Frames the broken stream did not answer: resend (ahead of newer frames, in order) or lose.
     std::deque<PendingFrame> lost;
     while (!in_flight.empty()) {
       PendingFrame f = std::move(in_flight.back());
       in_flight.pop_back();
-      if (!stopping && f.resends < options.max_resends) {
+      if (!stopping && !failed && f.resends < options.max_resends) {
         ++f.resends;
         queue.push_front(std::move(f));
       } else {
         lost.push_front(std::move(f));
       }
     }
-    Lose(lost, lock);
-    if (stopping) return;
-    if (accepted) backoff = options.reconnect_initial_backoff;
+    if (failed) {
+      for (PendingFrame& f : queue) lost.push_back(std::move(f));
+      queue.clear();
+    }
+    Lose(lost, lock, error);
+    if (stopping || failed) return;
+    if (attempt.accepted) backoff = options.reconnect_initial_backoff;
     std::uniform_real_distribution<double> jitter(1.0 - options.reconnect_jitter, 1.0 + options.reconnect_jitter);
     const auto wait = std::chrono::milliseconds(static_cast<long long>(backoff.count() * jitter(rng)));
     cv.wait_for(lock, wait, [this] { return stopping; });
@@ -224,25 +361,39 @@ void Session::Impl::NetworkLoop() {
   }
 }
 
-void Session::Impl::Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock) {
-  if (frames.empty()) return;
+void Session::Impl::Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock,
+                         const std::optional<SessionError>& error) {
+  if (frames.empty() && !error) return;
   counters.lost += frames.size();
-  auto callback = on_lost;
+  auto lost_callback = on_lost;
+  auto error_callback = error ? on_error : nullptr;
   lock.unlock();
-  if (callback) {
-    for (const PendingFrame& f : frames) callback(f.sequence);
+  if (error_callback) error_callback(*error);
+  if (lost_callback) {
+    for (const PendingFrame& f : frames) lost_callback(f.sequence);
   }
   lock.lock();
   cv.notify_all();
 }
 
-bool Session::Impl::RunStream() {
-  if (!channel->WaitForConnected(std::chrono::system_clock::now() + options.connect_timeout)) return false;
+Status Session::Impl::FailedStatus() const {
+  return Status(ErrorCode::kSessionFailed,
+                last_error ? last_error->ToString() : std::string("the session has failed"));
+}
+
+Attempt Session::Impl::RunStream() {
+  if (!channel->WaitForConnected(std::chrono::system_clock::now() + options.connect_timeout)) {
+    return Attempt{false, MakeError(StreamCode::kUnavailable,
+                                    "no connection to " + options.target + " within " +
+                                        std::to_string(options.connect_timeout.count()) + " ms (channel " +
+                                        ChannelStateName(channel->GetState(false)) + ")",
+                                    SessionErrorPhase::kConnect)};
+  }
   grpc::ClientContext context;
   if (!options.bearer_token.empty()) context.AddMetadata("authorization", "Bearer " + options.bearer_token);
   {
     std::lock_guard<std::mutex> lock(mu);
-    if (stopping) return false;
+    if (stopping) return Attempt{};
     current = &context;
     stream_broken = false;
   }
@@ -265,7 +416,18 @@ bool Session::Impl::RunStream() {
   st->add_supported_codecs(static_cast<v1::Codec>(options.culler.encode.codec));
   st->set_sdk_version(POINTCULL_VERSION_STRING);
   v1::StreamResponse response;
-  bool accepted = stream->Write(start) && stream->Read(&response) && response.has_accepted();
+  const bool wrote = stream->Write(start);
+  const bool read = wrote && stream->Read(&response);
+  const bool accepted = read && response.has_accepted();
+  // A first message other than SessionAccepted breaks the protocol; the stream is still open, so
+  // it is cancelled, and its status (CANCELLED, ours) would only hide what happened.
+  std::optional<SessionError> violation;
+  if (read && !accepted) {
+    // UNKNOWN retries: one misbehaving replica does not speak for the others.
+    violation = MakeError(StreamCode::kUnknown, "the server's first message was not SessionAccepted",
+                          SessionErrorPhase::kStart);
+    context.TryCancel();
+  }
   if (accepted) {
     std::lock_guard<std::mutex> lock(mu);
     session_id = response.accepted().session_id();
@@ -275,13 +437,18 @@ bool Session::Impl::RunStream() {
   std::thread reader;
   if (accepted) reader = std::thread([this, s = stream.get()] { ReadLoop(s); });
   // Writer: one frame at a time from the queue, up to the in-flight limit.
+  bool stopped = false;
   while (accepted) {
     std::unique_lock<std::mutex> lock(mu);
     cv.wait(lock, [this] {
       return stopping || stream_broken ||
              (!queue.empty() && in_flight.size() < options.max_in_flight_frames);
     });
-    if (stopping || stream_broken) break;
+    if (stopping) {
+      stopped = true;
+      break;
+    }
+    if (stream_broken) break;
     PendingFrame f = std::move(queue.front());
     queue.pop_front();
     auto request = f.request;
@@ -294,12 +461,23 @@ bool Session::Impl::RunStream() {
     ++counters.sent;
     counters.wire_bytes += bytes;
   }
-  context.TryCancel();
+  // Only Stop() cancels an accepted stream. The stream ended by itself otherwise (the reader saw
+  // its end, or a write failed, which only a finished stream does): a cancel racing the server's
+  // status could replace that status, the one thing worth reporting, with CANCELLED.
+  if (stopped) context.TryCancel();
   if (reader.joinable()) reader.join();
-  stream->Finish();
+  if (!wrote) {
+    // Finish() wants the reads drained; a stream that took no write has ended, so this is quick.
+    while (stream->Read(&response)) {
+    }
+  }
+  const grpc::Status status = stream->Finish();
   std::lock_guard<std::mutex> lock(mu);
   current = nullptr;
-  return accepted;
+  if (stopping) return Attempt{accepted, std::nullopt};
+  if (violation) return Attempt{false, violation};
+  return Attempt{accepted, MakeError(static_cast<StreamCode>(status.error_code()), status.error_message(),
+                                     accepted ? SessionErrorPhase::kStream : SessionErrorPhase::kStart)};
 }
 
 void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>* stream) {
@@ -307,9 +485,12 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
   while (stream->Read(&response)) {
     if (response.has_threshold_update()) {
       const auto& u = response.threshold_update();
-      if (options.apply_threshold_updates) culler->SetThreshold(u.threshold());
-      ThresholdChange change{u.threshold(), u.previous_threshold(), ReasonName(u.reason()),
-                             u.caused_by_sequence()};
+      // A negative or non-finite threshold breaks the protocol: the culler refuses it and keeps
+      // its own, and the update is neither counted nor reported as applied. Unapplied updates
+      // (apply_threshold_updates false) are reported as the server sent them.
+      if (options.apply_threshold_updates && !culler->SetThreshold(u.threshold()).ok()) continue;
+      ThresholdChange change{u.threshold(), u.previous_threshold(),
+                             detail::ThresholdChangeReasonFromWire(u.reason()), u.caused_by_sequence()};
       std::function<void(const ThresholdChange&)> callback;
       {
         std::lock_guard<std::mutex> lock(mu);
@@ -324,7 +505,7 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
         std::lock_guard<std::mutex> lock(mu);
         ++counters.acknowledged;
         last_acknowledged = std::max(last_acknowledged, info.sequence);
-        if (info.error.empty()) labels = info.objects;
+        if (info.error.ok()) labels = info.objects;
         polled.push_back(info);
         if (polled.size() > kMaxPolledResults) polled.pop_front();
         callback = on_result;
@@ -362,6 +543,10 @@ void Session::OnFrameLost(std::function<void(std::uint64_t)> callback) {
   std::lock_guard<std::mutex> lock(impl_->mu);
   impl_->on_lost = std::move(callback);
 }
+void Session::OnError(std::function<void(const SessionError&)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_error = std::move(callback);
+}
 
 std::optional<FrameResultInfo> Session::PollResult() {
   std::lock_guard<std::mutex> lock(impl_->mu);
@@ -381,6 +566,16 @@ SessionCounters Session::counters() const {
   SessionCounters c = impl_->counters;
   c.threshold = impl_->culler->threshold();
   return c;
+}
+
+bool Session::failed() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->failed;
+}
+
+std::optional<SessionError> Session::last_error() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->last_error;
 }
 
 std::string Session::replica_id() const {

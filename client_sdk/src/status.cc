@@ -18,6 +18,7 @@ const char* ErrorCodeName(ErrorCode code) {
     case ErrorCode::kIo: return "io";
     case ErrorCode::kInternal: return "internal";
     case ErrorCode::kRateLimited: return "rate_limited";
+    case ErrorCode::kSessionFailed: return "session_failed";
   }
   return "unknown";
 }

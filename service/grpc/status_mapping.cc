@@ -23,7 +23,9 @@ v1::FrameErrorCode ToFrameErrorCode(ErrorCode code) {
     case ErrorCode::kSizeLimit: return v1::FRAME_ERROR_SIZE_LIMIT;
     case ErrorCode::kInvalidArgument: return v1::FRAME_ERROR_INVALID_ARGUMENT;
     case ErrorCode::kIo:
-    case ErrorCode::kInternal: return v1::FRAME_ERROR_INTERNAL;
+    case ErrorCode::kInternal:
+    case ErrorCode::kSessionFailed:  // the robot's side of a session; no frame ends with it
+      return v1::FRAME_ERROR_INTERNAL;
     case ErrorCode::kRateLimited: return v1::FRAME_ERROR_RATE_LIMITED;
   }
   return v1::FRAME_ERROR_INTERNAL;

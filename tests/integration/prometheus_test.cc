@@ -147,7 +147,7 @@ class PrometheusTest : public ::testing::Test {
     auto session = Session::Start(options);
     ASSERT_TRUE(session.ok()) << session.status().ToString();
     std::atomic<std::uint64_t> answered{0};
-    (*session)->OnResult([&](const FrameResultInfo& r) { answered += r.error.empty() ? 1 : 0; });
+    (*session)->OnResult([&](const FrameResultInfo& r) { answered += r.error.ok() ? 1 : 0; });
     const sim::Capture lap = sim::TestRunCapture(sim::ObjectSet::kA, 1, 12);
     sim::Renderer renderer;
     sim::SimFrame frame;

@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -89,6 +90,7 @@ struct SessionLog {
   std::set<std::uint64_t> lost;
   std::uint64_t queued = 0;
   int session_start_updates = 0;  // the server overriding the robot's threshold at a (re)start
+  std::vector<SessionError> errors;
 };
 
 TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
@@ -152,11 +154,15 @@ TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
     });
     (*session)->OnThresholdUpdate([log](const ThresholdChange& c) {
       std::lock_guard<std::mutex> lock(log->mu);
-      log->session_start_updates += c.reason == "session_start" ? 1 : 0;
+      log->session_start_updates += c.reason == ThresholdChangeReason::kSessionStart ? 1 : 0;
     });
     (*session)->OnFrameLost([log](std::uint64_t sequence) {
       std::lock_guard<std::mutex> lock(log->mu);
       log->lost.insert(sequence);
+    });
+    (*session)->OnError([log](const SessionError& e) {
+      std::lock_guard<std::mutex> lock(log->mu);
+      log->errors.push_back(e);
     });
     sessions.push_back(std::move(session).value());
   }
@@ -235,6 +241,22 @@ TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
     EXPECT_EQ(log.session_start_updates, 0) << "robot " << s << " did not resume with its threshold";
     results += answered;
     lost += log.lost.size();
+    // Every stream end was reported, none failed the session: a killed or draining replica is
+    // something a session outlives.
+    EXPECT_FALSE(sessions[i]->failed()) << "robot " << s;
+    for (const SessionError& e : log.errors) EXPECT_TRUE(e.will_retry) << "robot " << s << ": " << e.ToString();
+    if (c.reconnects == 0) {
+      EXPECT_TRUE(log.errors.empty()) << "robot " << s << " never reconnected: " << log.errors.front().ToString();
+    }
+    if (before_kill[i] == "replica-0") {
+      EXPECT_FALSE(log.errors.empty()) << "robot " << s << ": the kill was reported";
+    }
+    if (after_kill[i] == "replica-1") {
+      const bool drain_reported = std::any_of(log.errors.begin(), log.errors.end(), [](const SessionError& e) {
+        return e.code == StreamCode::kUnavailable && e.message.find("draining") != std::string::npos;
+      });
+      EXPECT_TRUE(drain_reported) << "robot " << s << ": UNAVAILABLE from the draining replica was reported";
+    }
     if (before_kill[i] == "replica-0") {
       ++killed_sessions;
       EXPECT_NE(after_kill[i], "replica-0") << "robot " << s << " moved off the killed replica";

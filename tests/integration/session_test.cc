@@ -1,15 +1,20 @@
 // pointcull::Session against a real server on loopback: a whole session, a server restart, a slow
-// server, and 50 sessions at once.
+// server, 50 sessions at once, and the errors a session reports (refusals that fail it, stream
+// ends it survives, frames the server could not process).
 #include "pointcull/session.h"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
 
+#include "service/grpc/robot_auth.h"
+#include "tests/support/child_process.h"
 #include "tests/support/test_server.h"
 #include "tools/sim/simulation.h"
 #include "tools/sim/synthetic_scene.h"
@@ -25,6 +30,40 @@ SessionOptions Options(const std::string& target, const std::string& robot) {
   o.reconnect_max_backoff = std::chrono::milliseconds(400);
   o.connect_timeout = std::chrono::milliseconds(2000);
   return o;
+}
+
+// What OnError reported, in order.
+class ErrorLog {
+ public:
+  std::function<void(const SessionError&)> Recorder() {
+    return [this](const SessionError& e) {
+      std::lock_guard<std::mutex> lock(mu_);
+      errors_.push_back(e);
+    };
+  }
+  std::vector<SessionError> errors() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return errors_;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::vector<SessionError> errors_;
+};
+
+std::string Describe(const std::vector<SessionError>& errors) {
+  std::string out;
+  for (const SessionError& e : errors) out += "\n  " + e.ToString();
+  return out;
+}
+
+// A small flat cloud that every filter keeps whole: `n` points 11 mm apart.
+PointCloud FlatCloud(int n) {
+  PointCloud cloud;
+  for (int i = 0; i < n; ++i) {
+    cloud.points.push_back(PointXYZRGB{0.011F * static_cast<float>(i % 50), 0.011F * static_cast<float>(i / 50), 1.5F});
+  }
+  return cloud;
 }
 
 // Every encoded frame ends one way: answered, lost, or dropped for congestion.
@@ -45,7 +84,7 @@ TEST(SessionTest, AFullSessionAnswersEveryFrameAndEndsOnTheServersThreshold) {
   int updates = 0;
   (*session)->OnResult([&](const FrameResultInfo& r) {
     std::lock_guard<std::mutex> lock(mu);
-    EXPECT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(r.error.ok()) << r.error.ToString();
     EXPECT_TRUE(answered.insert(r.sequence).second) << "one result per frame";
   });
   (*session)->OnThresholdUpdate([&](const ThresholdChange& c) {
@@ -94,8 +133,10 @@ TEST(SessionTest, AServerRestartIsSurvivedWithTheSameSessionAndThreshold) {
   std::atomic<int> lost{0}, session_starts{0};
   (*session)->OnFrameLost([&](std::uint64_t) { ++lost; });
   (*session)->OnThresholdUpdate([&](const ThresholdChange& c) {
-    if (c.reason == "session_start") ++session_starts;
+    if (c.reason == ThresholdChangeReason::kSessionStart) ++session_starts;
   });
+  ErrorLog errors;
+  (*session)->OnError(errors.Recorder());
   sim::SyntheticSceneOptions scene;
   scene.points_per_m2 = 20000;
   for (int k = 0; k < 10; ++k) (*session)->Submit(sim::MakeSyntheticTabletop(k, scene));
@@ -118,7 +159,19 @@ TEST(SessionTest, AServerRestartIsSurvivedWithTheSameSessionAndThreshold) {
   EXPECT_EQ(static_cast<std::uint64_t>(lost.load()), c.lost);
   ExpectAccounted(c);
   EXPECT_GE(c.acknowledged, 15U) << "frames after the restart were answered";
+  // The replica drained its stream on the way down: reported, retried, not a failure. Attempts
+  // while it was away may add connect errors; none of them fails the session either.
+  const std::vector<SessionError> seen = errors.errors();
+  ASSERT_FALSE(seen.empty()) << "the stream's end was reported";
+  EXPECT_EQ(seen.front().code, StreamCode::kUnavailable) << Describe(seen);
+  EXPECT_EQ(seen.front().phase, SessionErrorPhase::kStream) << Describe(seen);
+  EXPECT_NE(seen.front().message.find("draining"), std::string::npos) << Describe(seen);
+  for (const SessionError& e : seen) EXPECT_TRUE(e.will_retry) << e.ToString();
+  EXPECT_GE(c.reconnects, seen.size()) << "each reported end was followed by a reconnect";
+  EXPECT_FALSE((*session)->failed());
+  EXPECT_TRUE(c.connected);
   (*session)->Stop();
+  EXPECT_EQ(errors.errors().size(), seen.size()) << "Stop() itself is not reported";
 }
 
 TEST(SessionTest, ASlowServerNeverBlocksSubmitAndTheQueueBoundHolds) {
@@ -231,6 +284,252 @@ TEST(SessionTest, StopWithoutAServerReportsQueuedFramesLost) {
   EXPECT_EQ(c.acknowledged, 0U);
   EXPECT_EQ(static_cast<std::uint64_t>(lost.load()), c.lost);
   ExpectAccounted(c);
+}
+
+// The gRPC status of a refused session reaches the robot once; then the session stops connecting.
+class SessionRefusalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tokens_ = TempPath("pointcull-session-tokens");
+    std::ofstream(tokens_) << service::RobotAuthenticator::TokenFileLine("robot-a", "secret-of-a") << "\n"
+                           << service::RobotAuthenticator::TokenFileLine("robot-b", "secret-of-b") << "\n";
+  }
+  void TearDown() override { std::filesystem::remove(tokens_); }
+
+  service::ServerConfig Config(const std::string& session_key = "00112233445566778899aabbccddeeff") const {
+    service::ServerConfig c = TestServer::DefaultConfig();
+    c.auth_tokens_file = tokens_;
+    c.session_key = session_key;
+    return c;
+  }
+  static SessionOptions Robot(const std::string& target, const std::string& robot, const std::string& token) {
+    SessionOptions o = Options(target, robot);
+    o.bearer_token = token;
+    // Backoffs far below the observation window: a session that kept retrying would show it.
+    o.reconnect_initial_backoff = std::chrono::milliseconds(20);
+    o.reconnect_max_backoff = std::chrono::milliseconds(80);
+    o.culler.policy.mode = CullMode::kSendAll;
+    o.culler.filter.plane_enabled = false;  // FlatCloud() is one plane: it would be removed whole
+    o.culler.filter.outlier_enabled = false;
+    return o;
+  }
+
+  // Starts a session that the server refuses with `code`, submits frames around the refusal, and
+  // checks that it is reported once and ends the session: no reconnects over 1.5 s (some 20
+  // backoffs), failed(), the frames it held lost, Submit() refused with the reason.
+  void ExpectFailsOnce(const service::ServerConfig& config, SessionOptions options, StreamCode code,
+                       SessionErrorPhase phase, const std::string& message_part) {
+    TestServer server(config);
+    options.target = server.address();
+    auto session = Session::Start(options);
+    ASSERT_TRUE(session.ok()) << session.status().ToString();
+    ErrorLog errors;
+    std::atomic<std::uint64_t> lost{0};
+    (*session)->OnError(errors.Recorder());
+    (*session)->OnFrameLost([&](std::uint64_t) { ++lost; });
+    // Whether these are queued before the refusal depends on timing; either way each one must end
+    // as queued-then-lost or refused.
+    std::uint64_t queued = 0, refused = 0;
+    for (int k = 0; k < 3; ++k) {
+      switch ((*session)->Submit(FlatCloud(200 + k))) {
+        case SubmitOutcome::kQueued: ++queued; break;
+        case SubmitOutcome::kError: ++refused; break;
+        case SubmitOutcome::kCulled: ADD_FAILURE() << "kSendAll culls nothing"; break;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const std::vector<SessionError> seen = errors.errors();
+    ASSERT_EQ(seen.size(), 1U) << "reported exactly once:" << Describe(seen);
+    EXPECT_EQ(seen[0].code, code) << seen[0].ToString();
+    EXPECT_EQ(seen[0].phase, phase) << seen[0].ToString();
+    EXPECT_FALSE(seen[0].will_retry);
+    EXPECT_NE(seen[0].message.find(message_part), std::string::npos) << seen[0].ToString();
+    const SessionCounters c = (*session)->counters();
+    EXPECT_EQ(c.reconnects, 0U) << "a refusal that cannot heal is not retried";
+    EXPECT_FALSE(c.connected);
+    EXPECT_EQ(c.acknowledged, 0U);
+    EXPECT_TRUE((*session)->failed());
+    ASSERT_TRUE((*session)->last_error().has_value());
+    EXPECT_EQ((*session)->last_error()->code, code);
+    EXPECT_EQ(lost.load(), queued) << "every frame it held is reported lost";
+    EXPECT_EQ(c.lost, queued);
+    EXPECT_EQ(queued + refused, 3U);
+    EXPECT_TRUE((*session)->Flush(std::chrono::milliseconds(100))) << "nothing is outstanding";
+
+    SubmitInfo info;
+    EXPECT_EQ((*session)->Submit(FlatCloud(300), std::chrono::steady_clock::now(), &info), SubmitOutcome::kError);
+    EXPECT_EQ(info.error.code(), ErrorCode::kSessionFailed);
+    EXPECT_NE(info.error.message().find(StreamCodeName(code)), std::string::npos) << info.error.ToString();
+    EXPECT_EQ((*session)->counters().captured, c.captured) << "a refused Submit() is not counted";
+    (*session)->Stop();
+    EXPECT_EQ(errors.errors().size(), 1U) << "Stop() after a failure reports nothing more";
+  }
+
+  std::string tokens_;
+};
+
+TEST_F(SessionRefusalTest, AWrongTokenIsReportedOnceAsUnauthenticatedAndFailsTheSession) {
+  ExpectFailsOnce(Config(), Robot("", "robot-a", "secret-of-c"), StreamCode::kUnauthenticated,
+                  SessionErrorPhase::kStart, "not one this server knows");
+}
+
+TEST_F(SessionRefusalTest, AnotherRobotsTokenIsReportedOnceAsPermissionDeniedAndFailsTheSession) {
+  ExpectFailsOnce(Config(), Robot("", "robot-b", "secret-of-a"), StreamCode::kPermissionDenied,
+                  SessionErrorPhase::kStart, "belongs to robot 'robot-a'");
+}
+
+TEST_F(SessionRefusalTest, NoCodecInCommonIsReportedOnceAsInvalidArgumentAndFailsTheSession) {
+  service::ServerConfig config = Config();
+  config.codecs = {Codec::kRaw};
+  SessionOptions options = Robot("", "robot-a", "secret-of-a");
+  options.culler.encode.codec = Codec::kDraco;
+  ExpectFailsOnce(config, options, StreamCode::kInvalidArgument, SessionErrorPhase::kStart, "no codec in common");
+}
+
+TEST_F(SessionRefusalTest, AResumeThatTheNextReplicaRefusesFailsTheSessionAndLosesWhatItHeld) {
+  // The session starts on one replica; the one that takes the port over has another session key,
+  // so the session id was not issued by anyone it trusts.
+  const int port = FreeLoopbackPort();
+  service::ServerConfig first = Config();
+  first.listen_address = "127.0.0.1:" + std::to_string(port);
+  auto server = std::make_unique<TestServer>(first);
+  auto session = Session::Start(Robot(server->address(), "robot-a", "secret-of-a"));
+  ASSERT_TRUE(session.ok());
+  ErrorLog errors;
+  std::atomic<std::uint64_t> lost{0};
+  (*session)->OnError(errors.Recorder());
+  (*session)->OnFrameLost([&](std::uint64_t) { ++lost; });
+  ASSERT_EQ((*session)->Submit(FlatCloud(200)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  const std::uint64_t answered = (*session)->counters().acknowledged;
+  EXPECT_EQ(answered, 1U);
+
+  server.reset();
+  // Queued while no replica is there: the session holds them when the refusal comes.
+  std::uint64_t queued = 0;
+  for (int k = 0; k < 3; ++k) queued += (*session)->Submit(FlatCloud(210 + k)) == SubmitOutcome::kQueued ? 1 : 0;
+  EXPECT_EQ(queued, 3U);
+  service::ServerConfig stranger = first;
+  stranger.session_key = "ffeeddccbbaa99887766554433221100";
+  server = std::make_unique<TestServer>(stranger);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!(*session)->failed() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE((*session)->failed()) << Describe(errors.errors());
+  const std::uint64_t reconnects = (*session)->counters().reconnects;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::vector<SessionError> seen = errors.errors();
+  ASSERT_GE(seen.size(), 2U) << Describe(seen);
+  EXPECT_EQ(seen.front().code, StreamCode::kUnavailable) << "the first replica drained:" << Describe(seen);
+  for (std::size_t i = 0; i + 1 < seen.size(); ++i) EXPECT_TRUE(seen[i].will_retry) << seen[i].ToString();
+  EXPECT_EQ(seen.back().code, StreamCode::kPermissionDenied) << Describe(seen);
+  EXPECT_EQ(seen.back().phase, SessionErrorPhase::kStart);
+  EXPECT_FALSE(seen.back().will_retry);
+  EXPECT_NE(seen.back().message.find("was not issued to robot 'robot-a'"), std::string::npos) << seen.back().ToString();
+  const SessionCounters c = (*session)->counters();
+  EXPECT_EQ(c.reconnects, reconnects) << "no attempt after the refusal";
+  EXPECT_EQ(lost.load(), queued);
+  EXPECT_EQ(c.lost, queued);
+  EXPECT_EQ(c.acknowledged, answered);
+  ExpectAccounted(c);
+  EXPECT_EQ((*session)->Submit(FlatCloud(220)), SubmitOutcome::kError);
+  (*session)->Stop();
+}
+
+TEST(SessionErrorTest, ConnectTimeoutsAreReportedAndRetried) {
+  SessionOptions options = Options("127.0.0.1:" + std::to_string(FreeLoopbackPort()), "robot-alone");
+  options.connect_timeout = std::chrono::milliseconds(100);
+  options.reconnect_initial_backoff = std::chrono::milliseconds(20);
+  options.reconnect_max_backoff = std::chrono::milliseconds(40);
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  ErrorLog errors;
+  (*session)->OnError(errors.Recorder());
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  const SessionCounters c = (*session)->counters();
+  (*session)->Stop();
+  const std::vector<SessionError> seen = errors.errors();
+  ASSERT_GE(seen.size(), 2U) << "every failed attempt is reported:" << Describe(seen);
+  for (const SessionError& e : seen) {
+    EXPECT_EQ(e.code, StreamCode::kUnavailable) << e.ToString();
+    EXPECT_EQ(e.phase, SessionErrorPhase::kConnect) << e.ToString();
+    EXPECT_TRUE(e.will_retry);
+    EXPECT_NE(e.message.find(options.target), std::string::npos) << e.ToString();
+  }
+  // One report an attempt: the first attempt is not a reconnect, and one may have ended after
+  // the counters were read (an attempt cut short by Stop() is not reported).
+  EXPECT_LE(seen.size(), c.reconnects + 2);
+  EXPECT_FALSE((*session)->failed());
+}
+
+TEST(SessionErrorTest, FramesOverTheRateLimitAreAnsweredWithRateLimited) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_frames_per_second = 5;
+  TestServer server(config);
+  SessionOptions options = Options(server.address(), "robot-flooding");
+  options.culler.policy.mode = CullMode::kSendAll;
+  options.culler.filter.plane_enabled = false;
+  options.culler.filter.outlier_enabled = false;
+  options.max_queued_frames = 16;
+  options.max_in_flight_frames = 16;
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  std::mutex mu;
+  std::vector<FrameResultInfo> results;
+  (*session)->OnResult([&](const FrameResultInfo& r) {
+    std::lock_guard<std::mutex> lock(mu);
+    results.push_back(r);
+  });
+  for (int k = 0; k < 14; ++k) ASSERT_EQ((*session)->Submit(FlatCloud(200 + k)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  (*session)->Stop();
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_EQ(results.size(), 14U);
+  int ok = 0, limited = 0;
+  for (const FrameResultInfo& r : results) {
+    if (r.error.ok()) {
+      ++ok;
+      EXPECT_GT(r.decoded_points, 0U);
+    } else {
+      EXPECT_EQ(r.error.code(), ErrorCode::kRateLimited) << "frame " << r.sequence << ": " << r.error.ToString();
+      EXPECT_NE(r.error.message().find("frames/s"), std::string::npos) << r.error.ToString();
+      EXPECT_TRUE(r.objects.empty());
+      ++limited;
+    }
+  }
+  EXPECT_GE(ok, 5) << "the burst is processed";
+  EXPECT_GE(limited, 1) << "14 frames in well under a second exceed 5 frames/s";
+  EXPECT_FALSE((*session)->failed()) << "a frame error is not a session error";
+}
+
+TEST(SessionErrorTest, AFrameOverTheServersPointLimitIsAnsweredWithTooManyPoints) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_points_per_frame = 100;
+  TestServer server(config);
+  SessionOptions options = Options(server.address(), "robot-many");
+  options.culler.policy.mode = CullMode::kSendAll;
+  options.culler.filter.plane_enabled = false;
+  options.culler.filter.outlier_enabled = false;
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  ErrorLog errors;
+  (*session)->OnError(errors.Recorder());
+  ASSERT_EQ((*session)->Submit(FlatCloud(60)), SubmitOutcome::kQueued);
+  ASSERT_EQ((*session)->Submit(FlatCloud(400)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  std::optional<FrameResultInfo> small = (*session)->PollResult();
+  std::optional<FrameResultInfo> large = (*session)->PollResult();
+  ASSERT_TRUE(small.has_value());
+  ASSERT_TRUE(large.has_value());
+  EXPECT_TRUE(small->error.ok()) << small->error.ToString();
+  EXPECT_EQ(small->decoded_points, 60U);
+  EXPECT_EQ(large->error.code(), ErrorCode::kTooManyPoints) << large->error.ToString();
+  EXPECT_FALSE(large->error.message().empty());
+  EXPECT_EQ(large->decoded_points, 0U);
+  EXPECT_TRUE((*session)->counters().connected) << "the session goes on";
+  (*session)->Stop();
+  EXPECT_TRUE(errors.errors().empty()) << Describe(errors.errors());
 }
 
 }  // namespace

@@ -80,8 +80,9 @@ TEST(CullPolicyTest, ThresholdSetFromAnotherThreadIsAppliedWhole) {
   CullPolicy policy({.mode = CullMode::kAbsolute, .initial_threshold = 0.0});
   const std::set<double> allowed = {0.0, 0.25, 0.5, 0.75};
   std::atomic<bool> stop{false};
+  std::atomic<int> refused{0};
   std::thread server([&] {
-    for (int i = 0; !stop.load(); ++i) policy.SetThreshold(0.25 * (i % 3 + 1));
+    for (int i = 0; !stop.load(); ++i) refused += policy.SetThreshold(0.25 * (i % 3 + 1)).ok() ? 0 : 1;
   });
   Clock::time_point t{};
   for (int i = 0; i < 200000; ++i) {
@@ -91,6 +92,7 @@ TEST(CullPolicyTest, ThresholdSetFromAnotherThreadIsAppliedWhole) {
   }
   stop = true;
   server.join();
+  EXPECT_EQ(refused.load(), 0);
   ASSERT_TRUE(policy.SetThreshold(0.75).ok());
   EXPECT_EQ(policy.Decide(0.6, t), C);
 }

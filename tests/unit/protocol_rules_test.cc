@@ -5,6 +5,9 @@
 #include <cmath>
 #include <set>
 
+#include "client_sdk/src/wire_errors.h"
+#include "service/grpc/status_mapping.h"
+
 namespace pointcull::service {
 namespace {
 
@@ -124,6 +127,36 @@ TEST(ProtocolRulesTest, SessionIdsAreHexAndDistinct) {
     ids.insert(id);
   }
   EXPECT_EQ(ids.size(), 1000U);
+}
+
+// Each wire FrameErrorCode has an SDK ErrorCode of its own, and the server's mapping sends that
+// code back as the same wire value: a robot sees exactly the error the server meant.
+TEST(FrameErrorMappingTest, EveryWireCodeHasItsOwnSdkCodeAndMapsBack) {
+  const google::protobuf::EnumDescriptor* codes = v1::FrameErrorCode_descriptor();
+  std::set<ErrorCode> seen;
+  for (int i = 0; i < codes->value_count(); ++i) {
+    const auto wire = static_cast<v1::FrameErrorCode>(codes->value(i)->number());
+    if (wire == v1::FRAME_ERROR_UNSPECIFIED) continue;
+    const ErrorCode sdk = detail::FrameErrorFromWire(wire);
+    EXPECT_NE(sdk, ErrorCode::kOk) << codes->value(i)->name();
+    EXPECT_TRUE(seen.insert(sdk).second) << codes->value(i)->name() << " shares " << ErrorCodeName(sdk);
+    EXPECT_EQ(ToFrameErrorCode(sdk), wire) << codes->value(i)->name() << " -> " << ErrorCodeName(sdk);
+  }
+  // No server sends these; an SDK that meets one still reports a failed frame.
+  EXPECT_EQ(detail::FrameErrorFromWire(v1::FRAME_ERROR_UNSPECIFIED), ErrorCode::kInternal);
+  EXPECT_EQ(detail::FrameErrorFromWire(static_cast<v1::FrameErrorCode>(999)), ErrorCode::kInternal);
+}
+
+TEST(FrameErrorMappingTest, EveryThresholdChangeReasonHasItsOwnSdkReason) {
+  const google::protobuf::EnumDescriptor* reasons = v1::ThresholdChangeReason_descriptor();
+  std::set<std::string> names;
+  for (int i = 0; i < reasons->value_count(); ++i) {
+    const auto wire = static_cast<v1::ThresholdChangeReason>(reasons->value(i)->number());
+    const ThresholdChangeReason sdk = detail::ThresholdChangeReasonFromWire(wire);
+    EXPECT_EQ(static_cast<int>(sdk), static_cast<int>(wire)) << reasons->value(i)->name();
+    EXPECT_TRUE(names.insert(ThresholdChangeReasonName(sdk)).second) << reasons->value(i)->name();
+  }
+  EXPECT_STREQ(ThresholdChangeReasonName(ThresholdChangeReason::kSessionStart), "session_start");
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ Result<PolicyRun> RunPolicy(const std::vector<CapturedFrame>& frames, Policy pol
         (*session)->Flush(std::chrono::seconds(30));
         std::lock_guard<std::mutex> lock(mu);
         const auto it = results.find(info.sequence);
-        if (it != results.end() && it->second.error.empty()) {
+        if (it != results.end() && it->second.error.ok()) {
           record.answered = true;
           for (const ObjectLabel& o : it->second.objects) record.labels.push_back(o.label);
           in_effect = LabelsByObject(frames[t].truth, it->second.objects);

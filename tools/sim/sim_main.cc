@@ -91,7 +91,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "pointcull-sim: %s\n", s.ToString().c_str());
         return 1;
       }
-      if (!png.empty() && written == 0) pointcull::sim::WriteFramePng(png, frame, 2);
+      if (!png.empty() && written == 0) {
+        if (auto s = pointcull::sim::WriteFramePng(png, frame, 2); !s.ok()) {
+          std::fprintf(stderr, "pointcull-sim: %s\n", s.ToString().c_str());
+          return 1;
+        }
+      }
       ++written;
     }
     std::printf("%s: %zu frames in %s\n", capture.name.c_str(), capture.poses.size(),

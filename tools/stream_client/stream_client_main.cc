@@ -116,16 +116,17 @@ int main(int argc, char** argv) {
       std::cout << " [" << o.track_id << " " << o.label << " " << std::fixed << std::setprecision(2)
                 << o.confidence << "]";
     }
-    if (!r.error.empty()) {
-      std::cout << "  ERROR " << r.error;
+    if (!r.error.ok()) {
+      std::cout << "  ERROR " << r.error.ToString();
       ++errors;
     }
     std::cout << "\n";
   });
   (*session)->OnThresholdUpdate([](const pointcull::ThresholdChange& c) {
     std::cout << "           threshold " << std::fixed << std::setprecision(4) << c.previous << " -> "
-              << c.threshold << " (" << c.reason << ")\n";
+              << c.threshold << " (" << pointcull::ThresholdChangeReasonName(c.reason) << ")\n";
   });
+  (*session)->OnError([](const pointcull::SessionError& e) { std::cerr << "pointcull-stream: " << e.ToString() << "\n"; });
   (*session)->OnFrameLost([](std::uint64_t s) { std::cout << "frame " << s << " lost\n"; });
 
   FrameSource source(a);
@@ -135,11 +136,13 @@ int main(int argc, char** argv) {
       std::cerr << "pointcull-stream: " << cloud.status().ToString() << "\n";
       return 1;
     }
-    const auto outcome = (*session)->Submit(*cloud);
+    pointcull::SubmitInfo info;
+    const auto outcome = (*session)->Submit(*cloud, std::chrono::steady_clock::now(), &info);
     if (outcome == pointcull::SubmitOutcome::kCulled) {
       std::cout << "frame " << std::setw(3) << (*session)->last_sequence() << "  culled\n";
     } else if (outcome == pointcull::SubmitOutcome::kError) {
-      std::cerr << "pointcull-stream: frame " << (*session)->last_sequence() << " could not be encoded\n";
+      // Either this frame could not be encoded, or the service refused the session for good.
+      std::cerr << "pointcull-stream: frame " << i << ": " << info.error.ToString() << "\n";
       return 1;
     }
     // A robot's sensor runs at its own pace; waiting here keeps the printout in frame order.

@@ -49,10 +49,15 @@ int Stream(const std::string& target, const std::vector<pointcull::PointCloud>& 
   (*session)->OnResult([](const pointcull::FrameResultInfo& r) {
     std::printf("frame %llu:", static_cast<unsigned long long>(r.sequence));
     for (const auto& o : r.objects) std::printf(" [%u %s %.2f]", o.track_id, o.label.c_str(), o.confidence);
-    std::printf("%s%s\n", r.error.empty() ? "" : " error ", r.error.c_str());
+    std::printf("%s%s\n", r.error.ok() ? "" : " error ", r.error.ok() ? "" : r.error.ToString().c_str());
   });
   (*session)->OnThresholdUpdate([](const pointcull::ThresholdChange& c) {
-    std::printf("threshold %.4f -> %.4f (%s)\n", c.previous, c.threshold, c.reason.c_str());
+    std::printf("threshold %.4f -> %.4f (%s)\n", c.previous, c.threshold,
+                pointcull::ThresholdChangeReasonName(c.reason));
+  });
+  // A wrong token or robot id fails the session (will_retry false): nothing more would be answered.
+  (*session)->OnError([](const pointcull::SessionError& e) {
+    std::fprintf(stderr, "stream: %s\n", e.ToString().c_str());
   });
   for (const auto& frame : frames) (*session)->Submit(frame);
   const bool done = (*session)->Flush(std::chrono::seconds(30));

@@ -5,7 +5,8 @@
 /// What a robot program holds: the culler, the encoder and one bidirectional stream to the
 /// service, behind a few calls. Submit() never waits for the network; results and threshold updates
 /// arrive on callbacks (or by polling); a broken stream is reconnected with backoff and the session
-/// resumed with its id and current threshold, on the same replica or another.
+/// resumed with its id and current threshold, on the same replica or another. Every stream end is
+/// reported to OnError; a refusal that retrying cannot mend (a wrong token, say) fails the session.
 
 #include <array>
 #include <chrono>
@@ -68,22 +69,97 @@ struct ObjectLabel {
   std::uint32_t point_count = 0;
 };
 
+/// The server's answer to one frame. Thread-safety: a value type.
 struct FrameResultInfo {
   std::uint64_t sequence = 0;
   std::vector<ObjectLabel> objects;
-  /// Non-empty when the server could not process the frame (code name and message).
-  std::string error;
+  /// Not ok() when the server could not process the frame: the wire's FrameErrorCode as the
+  /// ErrorCode of the same name (FRAME_ERROR_RATE_LIMITED is kRateLimited, ...; a code this SDK
+  /// does not know is kInternal) and the server's message. The session goes on either way.
+  Status error;
   double threshold = 0;  ///< the session's threshold after this frame
   std::uint32_t server_us = 0;
   std::uint32_t decoded_points = 0;  ///< points the server decoded
 };
 
+/// Why the server moved the threshold (the wire's ThresholdChangeReason).
+enum class ThresholdChangeReason {
+  kUnspecified = 0,  ///< a server that did not say (or a reason newer than this SDK)
+  kLabelMismatch,    ///< a frame's clusters disagreed with their tracks more than they agreed
+  kLabelMatch,       ///< ...agreed more than they disagreed
+  kSessionStart,     ///< set on session start or resume, e.g. clamped to the server's policy
+};
+
+/// Stable, lower-case name, e.g. "label_mismatch".
+const char* ThresholdChangeReasonName(ThresholdChangeReason reason);
+
+/// One threshold update from the server. Thread-safety: a value type.
 struct ThresholdChange {
   double threshold = 0;
   double previous = 0;
-  std::string reason;  ///< "label_mismatch", "label_match" or "session_start"
+  ThresholdChangeReason reason = ThresholdChangeReason::kUnspecified;
   std::uint64_t caused_by_sequence = 0;
 };
+
+/// How a stream ended: gRPC's status codes with grpc::StatusCode's numeric values (the public
+/// headers keep gRPC out, so this is a copy), so gRPC's documentation and an operator's runbook
+/// apply as they are.
+enum class StreamCode {
+  kOk = 0,
+  kCancelled = 1,
+  kUnknown = 2,
+  kInvalidArgument = 3,
+  kDeadlineExceeded = 4,
+  kNotFound = 5,
+  kAlreadyExists = 6,
+  kPermissionDenied = 7,
+  kResourceExhausted = 8,
+  kFailedPrecondition = 9,
+  kAborted = 10,
+  kOutOfRange = 11,
+  kUnimplemented = 12,
+  kInternal = 13,
+  kUnavailable = 14,
+  kDataLoss = 15,
+  kUnauthenticated = 16,
+};
+
+/// gRPC's name of a code, e.g. "UNAUTHENTICATED" (as gRPC's own logs print it).
+const char* StreamCodeName(StreamCode code);
+
+/// How far a connection attempt got before it ended.
+enum class SessionErrorPhase {
+  kConnect,  ///< the channel did not connect within SessionOptions::connect_timeout
+  kStart,    ///< the stream ended before SessionAccepted: the service refused the session
+  kStream,   ///< an accepted stream ended
+};
+
+/// Stable, lower-case name: "connect", "start" or "stream".
+const char* SessionErrorPhaseName(SessionErrorPhase phase);
+
+/// One connection attempt or stream that ended without the caller's Stop(); see Session::OnError.
+/// Thread-safety: a value type.
+struct SessionError {
+  /// The stream's final status code. kUnavailable for a connect timeout.
+  StreamCode code = StreamCode::kOk;
+  /// The server's message; the SDK's own for a connect timeout or a protocol violation.
+  std::string message;
+  SessionErrorPhase phase = SessionErrorPhase::kStream;
+  /// true: the session backs off and reconnects (resuming the session). false: the refusal cannot
+  /// heal by retrying, and the session has failed (Session::failed()).
+  bool will_retry = true;
+  /// e.g. "UNAUTHENTICATED at start: the bearer token is not one this server knows (failed)".
+  std::string ToString() const;
+};
+
+/// The codes after which a session stops reconnecting: UNAUTHENTICATED, PERMISSION_DENIED,
+/// INVALID_ARGUMENT, FAILED_PRECONDITION and UNIMPLEMENTED. Each says the request itself is wrong
+/// (the token, the robot or session id, the options, the protocol, the target), and a retry sends
+/// the same request again: only a person changing the configuration can mend it. Every other code
+/// (UNAVAILABLE from a draining replica or a dead link, RESOURCE_EXHAUSTED from a full replica,
+/// CANCELLED, DEADLINE_EXCEEDED, INTERNAL, ...) can pass once a replica recovers or another takes
+/// over. Thread-safety: any thread.
+bool StreamCodeIsPermanent(StreamCode code);
 
 struct SessionCounters {
   std::uint64_t captured = 0;
@@ -103,7 +179,7 @@ struct SessionCounters {
 /// What Submit() did with a frame.
 enum class SubmitOutcome { kQueued, kCulled, kError };
 
-/// The culler's view of one submitted frame.
+/// The culler's view of one submitted frame. Thread-safety: a value type.
 struct SubmitInfo {
   std::uint64_t sequence = 0;
   double entropy = 0;    ///< scene entropy, nats
@@ -111,12 +187,14 @@ struct SubmitInfo {
   bool forced = false;   ///< sent by the safety net
   std::uint64_t raw_bytes = 0;
   std::uint64_t payload_bytes = 0;  ///< 0 unless queued
-  std::string error;                ///< why, when the outcome is kError
+  /// Why, when the outcome is kError: the culler's or encoder's error, or kSessionFailed once the
+  /// session has failed (its message then is the SessionError's ToString()). ok() otherwise.
+  Status error;
 };
 
 /// Thread-safety: Submit() from one thread at a time (the sensor thread). Everything else may be
-/// called from any thread. Callbacks run on the session's network thread: keep them short, and do
-/// not call Stop() or destroy the session from inside one.
+/// called from any thread. Callbacks run on the session's network thread with no lock held: keep
+/// them short, and do not call Stop() or destroy the session from inside one.
 class Session {
  public:
   /// Validates the options and starts connecting in the background (Start does not wait for the
@@ -128,8 +206,9 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   /// Culls and encodes `frame` and queues it for sending; never blocks on the network.
+  /// Once failed(), returns kError at once without culling, numbering or counting the frame.
   /// Thread-safety: one caller at a time.
-  /// `info`, when given, receives the frame's entropy, threshold and sizes.
+  /// `info`, when given, receives the frame's entropy, threshold and sizes (or the error).
   SubmitOutcome Submit(const PointCloud& frame,
                        std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now(),
                        SubmitInfo* info = nullptr);
@@ -137,8 +216,17 @@ class Session {
   /// Callbacks; set them before the first Submit(). Thread-safety: any thread.
   void OnResult(std::function<void(const FrameResultInfo&)> callback);
   void OnThresholdUpdate(std::function<void(const ThresholdChange&)> callback);
-  /// A frame that was sent and will never be answered (after its resends).
+  /// A frame that was sent and will never be answered (after its resends), or that was waiting
+  /// when the session failed.
   void OnFrameLost(std::function<void(std::uint64_t sequence)> callback);
+  /// Every connection attempt and stream that ends without the caller's Stop(): a connect timeout,
+  /// a refusal at start (the stream ended before SessionAccepted), an accepted stream that ended
+  /// (a draining replica, a dead link, a server error). Each failed attempt is reported, with no
+  /// rate limit of its own: the reconnect backoff already spaces them out. When `will_retry` is
+  /// false (StreamCodeIsPermanent()) it is the last call: the session has failed, and the frames
+  /// it held are then reported to OnFrameLost. Runs on the network thread, with no lock held.
+  /// Thread-safety: any thread.
+  void OnError(std::function<void(const SessionError&)> callback);
 
   /// Results not yet polled, oldest first (bounded: the oldest are forgotten beyond 1024).
   /// Thread-safety: any thread.
@@ -148,6 +236,12 @@ class Session {
   std::vector<ObjectLabel> LabelsInEffect() const;
   /// Thread-safety: any thread.
   SessionCounters counters() const;
+  /// true once the service refused the session in a way retrying cannot mend (see OnError): the
+  /// session no longer connects and Submit() returns kError. Thread-safety: any thread.
+  bool failed() const;
+  /// The latest error reported to OnError (the one that failed the session, when failed()); empty
+  /// before any. Thread-safety: any thread.
+  std::optional<SessionError> last_error() const;
   /// Empty until the service accepted the session. Thread-safety: any thread.
   std::string session_id() const;
   /// The replica that accepted the current stream (it changes when a reconnect lands elsewhere).

@@ -27,14 +27,18 @@ enum class ErrorCode {
   kIo,                  ///< A file could not be read or written.
   kInternal,            ///< A bug or an exception from a dependency.
   kRateLimited,         ///< More frames per second than the session may send.
+  /// The service refused the session for good (see Session::last_error()); nothing more is sent.
+  kSessionFailed,
 };
 
 /// Stable, lower-case name of a code, e.g. "truncated".
 const char* ErrorCodeName(ErrorCode code);
 
 /// An error code and a message for humans. Default-constructed Status is OK.
+/// [[nodiscard]]: a returned Status that nobody looks at is an error nobody handles; where
+/// ignoring one is deliberate, say so with a (void) cast and a comment.
 /// Thread-safety: a value type; distinct objects may be used from distinct threads freely.
-class Status {
+class [[nodiscard]] Status {
  public:
   Status() = default;
   Status(ErrorCode code, std::string message) : code_(code), message_(std::move(message)) {}
@@ -50,10 +54,10 @@ class Status {
   std::string message_;
 };
 
-/// Either a T or a non-OK Status.
+/// Either a T or a non-OK Status. [[nodiscard]] like Status.
 /// Thread-safety: a value type, like Status.
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : state_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
   Result(Status status) : state_(std::move(status)) {  // NOLINT(google-explicit-constructor)
