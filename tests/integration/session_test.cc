@@ -315,8 +315,8 @@ class SessionRefusalTest : public ::testing::Test {
   }
 
   // Starts a session that the server refuses with `code`, submits frames around the refusal, and
-  // checks that it is reported once and ends the session: no reconnects over 1.5 s (some 20
-  // backoffs), failed(), the frames it held lost, Submit() refused with the reason.
+  // checks that it is reported once and ends the session: no reconnects in the 1.5 s after it
+  // (some 20 backoffs), failed(), the frames it held lost, Submit() refused with the reason.
   void ExpectFailsOnce(const service::ServerConfig& config, SessionOptions options, StreamCode code,
                        SessionErrorPhase phase, const std::string& message_part) {
     TestServer server(config);
@@ -336,6 +336,12 @@ class SessionRefusalTest : public ::testing::Test {
         case SubmitOutcome::kError: ++refused; break;
         case SubmitOutcome::kCulled: ADD_FAILURE() << "kSendAll culls nothing"; break;
       }
+    }
+    // Until the refusal (loopback: milliseconds; a loaded machine: longer), then 1.5 s more, some
+    // 20 backoffs, in which a session that kept retrying would reconnect and report again.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (errors.errors().empty() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     const std::vector<SessionError> seen = errors.errors();
