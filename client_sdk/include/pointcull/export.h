@@ -7,7 +7,7 @@
 /// robot's program noticing, and the loader has fewer symbols to resolve.
 
 #if defined(__GNUC__) || defined(__clang__)
-#define POINTCULL_EXPORT __attribute__((visibility("default")))
+#define POINTCULL_EXPORT [[gnu::visibility("default")]]
 #else
 #define POINTCULL_EXPORT
 #endif
