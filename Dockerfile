@@ -8,7 +8,7 @@ COPY scripts/install-deps.sh scripts/install-deps.sh
 RUN scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN POINTCULL_BUILD_DIR=/build scripts/build.sh -DPOINTCULL_BUILD_TESTS=OFF \
- && cmake --install /build --prefix /opt/pointcull
+ && cmake --install /build --prefix /opt/pointcull --component server
 
 FROM debian:bookworm AS runtime
 COPY scripts/install-deps.sh /tmp/install-deps.sh
