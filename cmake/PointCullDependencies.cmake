@@ -9,6 +9,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(draco CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(LibSVM REQUIRED)
+# The simulator's PNG images (zlib1g-dev; gRPC and PCL already depend on zlib).
+find_package(ZLIB REQUIRED)
 # PCL is large: ask only for the modules we compile against.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io octree filters sample_consensus segmentation
              search kdtree features)

@@ -10,7 +10,7 @@ set -euo pipefail
 build_packages=(
   build-essential cmake ninja-build ccache pkg-config git ca-certificates
   protobuf-compiler protobuf-compiler-grpc libprotobuf-dev libgrpc++-dev
-  libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev
+  libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
 )
 runtime_packages=(

@@ -28,6 +28,7 @@ add_executable(pointcull_unit_tests
   unit/object_guard_test.cc
   unit/voxel_codec_test.cc
   unit/simulator_test.cc
+  unit/png_writer_test.cc
   unit/descriptor_test.cc
   unit/tracking_test.cc
   unit/rim_merge_test.cc
@@ -40,7 +41,7 @@ target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointc
 # test compiles the one source it checks.
 target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_errors.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
-target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto)
+target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(pointcull_integration_tests

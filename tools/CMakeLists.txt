@@ -12,7 +12,7 @@ add_library(pointcull_sim STATIC
 )
 add_library(pointcull::sim ALIAS pointcull_sim)
 target_include_directories(pointcull_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk pointcull::pcd PRIVATE pointcull_warnings)
+target_link_libraries(pointcull_sim PUBLIC pointcull::client_sdk pointcull::pcd PRIVATE ZLIB::ZLIB pointcull_warnings)
 
 add_executable(pointcull-sim sim/sim_main.cc)
 target_link_libraries(pointcull-sim PRIVATE pointcull::flags pointcull::sim pointcull_warnings)

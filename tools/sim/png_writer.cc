@@ -1,10 +1,10 @@
 #include "sim/png_writer.h"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <array>
 #include <fstream>
-
-#include "pointcull/payload_header.h"  // Crc32: PNG chunks use the same CRC-32
 
 namespace pointcull::sim {
 namespace {
@@ -18,7 +18,7 @@ void Chunk(std::vector<std::uint8_t>& png, const char* type, const std::vector<s
   std::vector<std::uint8_t> body(type, type + 4);
   body.insert(body.end(), data.begin(), data.end());
   png.insert(png.end(), body.begin(), body.end());
-  PutU32(png, Crc32(body));
+  PutU32(png, static_cast<std::uint32_t>(crc32(0, body.data(), static_cast<uInt>(body.size()))));
 }
 
 }  // namespace
@@ -30,20 +30,14 @@ Status WritePng(const std::string& path, int width, int height, const std::vecto
     const auto row = rgb.begin() + static_cast<std::ptrdiff_t>(y) * width * 3;
     raw.insert(raw.end(), row, row + width * 3);
   }
-  std::vector<std::uint8_t> z = {0x78, 0x01};  // zlib header, no compression
-  std::uint32_t a = 1, b = 0;                  // Adler-32
-  for (std::uint8_t c : raw) a = (a + c) % 65521, b = (b + a) % 65521;
-  for (std::size_t pos = 0; pos < raw.size(); pos += 65535) {
-    const std::size_t len = std::min<std::size_t>(65535, raw.size() - pos);
-    z.push_back(pos + len == raw.size() ? 1 : 0);
-    z.push_back(static_cast<std::uint8_t>(len));
-    z.push_back(static_cast<std::uint8_t>(len >> 8));
-    z.push_back(static_cast<std::uint8_t>(~len));
-    z.push_back(static_cast<std::uint8_t>(~len >> 8));
-    z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(pos),
-             raw.begin() + static_cast<std::ptrdiff_t>(pos + len));
+  // PNG's image data is a zlib stream: zlib writes it (compressed, with its Adler-32) and the
+  // chunks' CRC-32.
+  uLongf z_size = compressBound(static_cast<uLong>(raw.size()));
+  std::vector<std::uint8_t> z(z_size);
+  if (compress2(z.data(), &z_size, raw.data(), static_cast<uLong>(raw.size()), Z_BEST_SPEED) != Z_OK) {
+    return Status(ErrorCode::kInternal, "zlib could not compress the image of " + path);
   }
-  PutU32(z, (b << 16) | a);
+  z.resize(z_size);
   std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   std::vector<std::uint8_t> ihdr;
   PutU32(ihdr, static_cast<std::uint32_t>(width));
