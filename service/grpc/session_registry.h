@@ -23,7 +23,8 @@ namespace pointcull::service {
 class Drainable {
  public:
   virtual ~Drainable() = default;
-  /// Stop reading, answer what is held, then end with UNAVAILABLE. Called at most once, with no
+  /// Stop reading, answer what is held, then end with UNAVAILABLE. May be called twice (a stream
+  /// added while a drain pass runs is told by both): calls after the first do nothing. Called with no
   /// lock of the registry's held (it may take its own lock); the stream is not removed from the
   /// registry (so not destroyed) until the call has returned.
   virtual void BeginDrain() = 0;
