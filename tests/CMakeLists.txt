@@ -31,6 +31,7 @@ add_executable(pointcull_unit_tests
   unit/png_writer_test.cc
   unit/descriptor_test.cc
   unit/tracking_test.cc
+  unit/session_pipeline_test.cc
   unit/rim_merge_test.cc
   unit/model_test.cc
 )

@@ -21,7 +21,43 @@ struct PendingFrame {
   std::uint64_t sequence = 0;
   std::shared_ptr<v1::StreamRequest> request;
   int resends = 0;
+  std::chrono::steady_clock::time_point capture{};  // as given to Submit()
+  std::uint32_t points = 0;
+  std::size_t message_bytes = 0;  // the serialized StreamRequest
 };
+
+// Why a frame cannot go to a server with `limits`, or OK.
+Status CheckServerLimits(const SessionLimits& limits, std::uint32_t points, std::size_t message_bytes) {
+  if (limits.max_points_per_frame > 0 && points > limits.max_points_per_frame) {
+    return Status(ErrorCode::kTooManyPoints,
+                  "frame of " + std::to_string(points) + " points: the server takes at most " +
+                      std::to_string(limits.max_points_per_frame) + " (ServerLimits.max_points_per_frame); not sent");
+  }
+  if (limits.max_message_bytes > 0 && message_bytes > limits.max_message_bytes) {
+    return Status(ErrorCode::kSizeLimit,
+                  "frame message of " + std::to_string(message_bytes) + " bytes: the server reads at most " +
+                      std::to_string(limits.max_message_bytes) + " (ServerLimits.max_message_bytes); not sent");
+  }
+  return Status();
+}
+
+SessionLimits FromWire(const v1::ServerLimits& l) {
+  return SessionLimits{l.max_message_bytes(), l.max_points_per_frame(), l.max_in_flight_frames(),
+                       l.max_frames_per_second()};
+}
+
+// The wall-clock time of a steady-clock `capture`, as the wire's Timestamp.
+void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out) {
+  const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
+  std::int64_t seconds = ns / 1000000000;
+  std::int64_t nanos = ns % 1000000000;
+  if (nanos < 0) {  // Timestamp's nanos are never negative
+    nanos += 1000000000;
+    --seconds;
+  }
+  out->set_seconds(seconds);
+  out->set_nanos(static_cast<std::int32_t>(nanos));
+}
 
 // StreamCode promises grpc::StatusCode's values, so a status converts by a cast.
 static_assert(static_cast<int>(StreamCode::kOk) == grpc::StatusCode::OK);
@@ -196,6 +232,8 @@ struct Session::Impl {
   SessionCounters counters;
   std::uint64_t next_sequence = 0;
   std::uint64_t last_acknowledged = 0;
+  // The limits of the server that accepted the latest stream.
+  std::optional<SessionLimits> limits;
   std::thread network;
   std::mt19937_64 rng{std::random_device{}()};
 
@@ -207,6 +245,13 @@ struct Session::Impl {
   void Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock,
             const std::optional<SessionError>& error = std::nullopt);
   Status FailedStatus() const;  // requires mu
+  // Frames that may be unanswered at once: ours, capped by the server's. Requires mu.
+  std::size_t InFlightWindow() const {
+    if (!options.respect_server_limits || !limits || limits->max_in_flight_frames == 0) {
+      return options.max_in_flight_frames;
+    }
+    return std::min<std::size_t>(options.max_in_flight_frames, limits->max_in_flight_frames);
+  }
 };
 
 Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
@@ -256,6 +301,10 @@ Session::~Session() { Stop(); }
 SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture,
                               SubmitInfo* info) {
   Impl& s = *impl_;
+  // The wire carries wall-clock time: `capture` on the system clock, read once beside the steady one.
+  const auto wall_capture = std::chrono::system_clock::now() -
+                            std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                std::chrono::steady_clock::now() - capture);
   auto refuse = [&s, info] {
     if (info != nullptr) {
       *info = SubmitInfo{};
@@ -286,10 +335,7 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
   auto request = std::make_shared<v1::StreamRequest>();
   v1::Frame* f = request->mutable_frame();
   f->set_sequence(sequence);
-  const auto since_epoch = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::system_clock::now().time_since_epoch());
-  f->mutable_capture_time()->set_seconds(since_epoch.count() / 1000000000);
-  f->mutable_capture_time()->set_nanos(static_cast<int>(since_epoch.count() % 1000000000));
+  SetWallTime(wall_capture, f->mutable_capture_time());
   f->set_codec(static_cast<v1::Codec>(s.options.culler.encode.codec));
   f->set_payload(r.payload.data(), r.payload.size());
   f->set_point_count(r.point_count);
@@ -305,7 +351,18 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
     plane->set_c(r.filter.plane[2]);
     plane->set_d(r.filter.plane[3]);
   }
-  s.queue.push_back(PendingFrame{sequence, std::move(request), 0});
+  const std::size_t message_bytes = request->ByteSizeLong();
+  if (s.options.respect_server_limits && s.limits) {
+    if (Status over = CheckServerLimits(*s.limits, r.point_count, message_bytes); !over.ok()) {
+      ++s.counters.over_limit;
+      if (info != nullptr) {
+        info->payload_bytes = 0;
+        info->error = std::move(over);
+      }
+      return SubmitOutcome::kError;
+    }
+  }
+  s.queue.push_back(PendingFrame{sequence, std::move(request), 0, capture, r.point_count, message_bytes});
   while (s.queue.size() > s.options.max_queued_frames) {
     s.queue.pop_front();  // fresh data beats old data
     ++s.counters.congestion_dropped;
@@ -432,6 +489,7 @@ Attempt Session::Impl::RunStream() {
     std::lock_guard<std::mutex> lock(mu);
     session_id = response.accepted().session_id();
     replica_id = response.accepted().replica_id();
+    limits = FromWire(response.accepted().limits());
     counters.connected = true;
   }
   std::thread reader;
@@ -441,8 +499,7 @@ Attempt Session::Impl::RunStream() {
   while (accepted) {
     std::unique_lock<std::mutex> lock(mu);
     cv.wait(lock, [this] {
-      return stopping || stream_broken ||
-             (!queue.empty() && in_flight.size() < options.max_in_flight_frames);
+      return stopping || stream_broken || (!queue.empty() && in_flight.size() < InFlightWindow());
     });
     if (stopping) {
       stopped = true;
@@ -451,6 +508,14 @@ Attempt Session::Impl::RunStream() {
     if (stream_broken) break;
     PendingFrame f = std::move(queue.front());
     queue.pop_front();
+    if (options.respect_server_limits && limits && !CheckServerLimits(*limits, f.points, f.message_bytes).ok()) {
+      // Queued before this server's limits were known: it would refuse the frame (or the stream).
+      ++counters.over_limit;
+      std::deque<PendingFrame> refused;
+      refused.push_back(std::move(f));
+      Lose(refused, lock);
+      continue;
+    }
     auto request = f.request;
     const std::size_t bytes = request->frame().payload().size();
     if (f.resends > 0) ++counters.resent;
@@ -483,6 +548,7 @@ Attempt Session::Impl::RunStream() {
 void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::StreamResponse>* stream) {
   v1::StreamResponse response;
   while (stream->Read(&response)) {
+    const auto arrived = std::chrono::steady_clock::now();
     if (response.has_threshold_update()) {
       const auto& u = response.threshold_update();
       // A negative or non-finite threshold breaks the protocol: the culler refuses it and keeps
@@ -503,6 +569,13 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
       std::function<void(const FrameResultInfo&)> callback;
       {
         std::lock_guard<std::mutex> lock(mu);
+        for (const PendingFrame& f : in_flight) {
+          if (f.sequence == info.sequence) {
+            info.capture_time = f.capture;
+            info.capture_to_result = arrived - f.capture;
+            break;
+          }
+        }
         ++counters.acknowledged;
         last_acknowledged = std::max(last_acknowledged, info.sequence);
         if (info.error.ok()) labels = info.objects;
@@ -565,7 +638,13 @@ SessionCounters Session::counters() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   SessionCounters c = impl_->counters;
   c.threshold = impl_->culler->threshold();
+  c.in_flight = impl_->in_flight.size();
   return c;
+}
+
+std::optional<SessionLimits> Session::server_limits() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->limits;
 }
 
 bool Session::failed() const {

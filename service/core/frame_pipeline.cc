@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
+#include <vector>
 
 #include "pointcull_internal/micros.h"
 #include "core/normals.h"
@@ -25,25 +27,45 @@ FilterOptions LeftoverPlaneFilter(float voxel) {
 
 }  // namespace
 
+PipelineOptions SessionPipelineOptions(const PipelineOptions& server, float voxel_size_m) {
+  PipelineOptions o = server;
+  if (!(voxel_size_m > 0) || voxel_size_m == server.voxel_size_m || !(server.voxel_size_m > 0)) return o;
+  const float edges = voxel_size_m / server.voxel_size_m;  // the session's edge in server edges
+  o.voxel_size_m = voxel_size_m;
+  o.neighbour_radius_m = std::max(server.neighbour_radius_m, server.neighbour_radius_m * edges);
+  o.segmenter.tolerance_m = std::max(server.segmenter.tolerance_m, server.segmenter.tolerance_m * edges);
+  return o;
+}
+
 FramePipeline::FramePipeline(const PipelineOptions& options, const SvmClassifier* classifier)
     : options_(options), classifier_(classifier) {}
 
 FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, const SupportPlane& support,
-                                                     StageTimes* times) const {
+                                                     StageTimes* times, const PipelineOptions& options) const {
   StageTimes local;
   StageTimes& t = times ? *times : local;
   DescribedFrame out;
   SupportPlane plane = support;
   auto start = Clock::now();
-  if (options_.remove_leftover_plane && input.size() >= 2000) {
-    // One filter per worker thread: its buffers are reused frame after frame instead of being
-    // mapped and faulted in anew (which also serialises threads on the kernel's mm lock).
-    thread_local std::unique_ptr<FrameFilter> filter;
-    thread_local float filter_voxel = 0;
-    if (!filter || filter_voxel != options_.voxel_size_m) {
-      filter = std::make_unique<FrameFilter>(LeftoverPlaneFilter(options_.voxel_size_m));
-      filter_voxel = options_.voxel_size_m;
+  if (options.remove_leftover_plane && input.size() >= 2000) {
+    // One filter per worker thread and voxel edge (sessions may differ): its buffers are reused
+    // frame after frame instead of being mapped and faulted in anew (which also serialises
+    // threads on the kernel's mm lock). A few edges are kept; a further one replaces the oldest.
+    struct CachedFilter {
+      float voxel = 0;
+      std::unique_ptr<FrameFilter> filter;
+    };
+    constexpr std::size_t kCachedFilters = 4;
+    thread_local std::vector<CachedFilter> filters;
+    auto it = std::find_if(filters.begin(), filters.end(),
+                           [&](const CachedFilter& c) { return c.voxel == options.voxel_size_m; });
+    if (it == filters.end()) {
+      if (filters.size() == kCachedFilters) filters.erase(filters.begin());
+      filters.push_back(CachedFilter{options.voxel_size_m,
+                                     std::make_unique<FrameFilter>(LeftoverPlaneFilter(options.voxel_size_m))});
+      it = filters.end() - 1;
     }
+    FrameFilter* filter = it->filter.get();
     FilteredFrame cleaned;
     filter->Apply(input, cleaned);
     if (cleaned.stats.plane_found) {
@@ -54,7 +76,7 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
   }
   const PointCloud& cloud = out.points(input);
   const Neighbourhood neighbours =
-      FindNeighbours(cloud.points, options_.voxel_size_m, options_.neighbour_radius_m);
+      FindNeighbours(cloud.points, options.voxel_size_m, options.neighbour_radius_m);
   t.segment_us = MicrosSince(start);
 
   // Normals first: the segmenter cuts concave creases with them.
@@ -63,8 +85,8 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
   t.normals_us = MicrosSince(start);
 
   start = Clock::now();
-  auto clusters = ExtractClusters(cloud.points, neighbours, options_.segmenter, normals);
-  if (plane) MergeClustersSharingARim(cloud.points, *plane, options_.rim_merge, clusters);
+  auto clusters = ExtractClusters(cloud.points, neighbours, options.segmenter, normals);
+  if (plane) MergeClustersSharingARim(cloud.points, *plane, options.rim_merge, clusters);
   t.segment_us += MicrosSince(start);
 
   start = Clock::now();
@@ -83,7 +105,7 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
 FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane& support,
                                      SessionVision& session, StageTimes& times) const {
   FrameAnalysis analysis;
-  const DescribedFrame frame = Describe(input, support, &times);
+  const DescribedFrame frame = Describe(input, support, &times, session.options);
   const PointCloud& cloud = frame.points(input);
 
   auto start = Clock::now();

@@ -19,7 +19,8 @@
 namespace pointcull::service {
 
 struct PipelineOptions {
-  /// The voxel edge frames arrive at (the SDK's default) and the neighbour search uses.
+  /// The voxel edge frames arrive at (the SDK's default) and the neighbour search uses. A session
+  /// whose robot sends another one runs at that one (SessionPipelineOptions).
   float voxel_size_m = 0.01F;
   /// Neighbours for normals and clustering lie within this distance (see voxel_neighbourhood.h).
   float neighbour_radius_m = 0.02F;
@@ -28,18 +29,28 @@ struct PipelineOptions {
   RimMergeOptions rim_merge;
   /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
   bool remove_leftover_plane = true;
+  /// Each session's tracker (SessionVision) is built with these.
   TrackerOptions tracker;
 };
+
+/// The options of a session whose frames arrive voxelized at `voxel_size_m` (0: at the server's
+/// own, `server` unchanged): the neighbour grid and the leftover-plane filter take that edge, and
+/// the neighbour radius and cluster tolerance span at least as many voxel edges as `server`'s do
+/// at its own edge (2 and 1.5 at 1 cm), so the points of neighbouring voxels stay neighbours of
+/// a coarse frame; a finer frame keeps `server`'s distances in metres. Everything else is `server`'s.
+PipelineOptions SessionPipelineOptions(const PipelineOptions& server, float voxel_size_m);
 
 /// The plane a filter removed, as the pipeline takes it.
 inline SupportPlane SupportPlaneOf(const FilterStats& stats) {
   return stats.plane_found ? SupportPlane(stats.plane) : std::nullopt;
 }
 
-/// What a session keeps between frames.
+/// What a session keeps between frames, and how its frames are analysed: `options` are the
+/// session's (SessionPipelineOptions of the pipeline's), its tracker is built with options.tracker.
 struct SessionVision {
-  SessionVision(const TrackerOptions& tracker_options, const ThresholdPolicyConfig& policy, double start)
-      : tracker(tracker_options), threshold(policy, start) {}
+  SessionVision(const PipelineOptions& session_options, const ThresholdPolicyConfig& policy, double start)
+      : options(session_options), tracker(session_options.tracker), threshold(policy, start) {}
+  PipelineOptions options;
   Tracker tracker;
   ThresholdController threshold;
 };
@@ -55,6 +66,7 @@ class FramePipeline {
   /// `classifier` may be null (no labels; Algorithm 2 then never steps). It must outlive this.
   FramePipeline(const PipelineOptions& options, const SvmClassifier* classifier);
 
+  /// Analyses one frame of `session` with the session's options (session.options).
   FrameAnalysis Analyze(const PointCloud& cloud, const SupportPlane& support, SessionVision& session,
                         StageTimes& times) const;
 
@@ -71,9 +83,13 @@ class FramePipeline {
     const PointCloud& points(const PointCloud& input) const { return plane_removed ? cleaned : input; }
   };
   /// `support`: the plane the robot removed, if any; a leftover plane the server removes itself
-  /// serves when it is absent.
+  /// serves when it is absent. With this pipeline's options, or `options` (a session's).
   DescribedFrame Describe(const PointCloud& cloud, const SupportPlane& support = std::nullopt,
-                          StageTimes* times = nullptr) const;
+                          StageTimes* times = nullptr) const {
+    return Describe(cloud, support, times, options_);
+  }
+  DescribedFrame Describe(const PointCloud& cloud, const SupportPlane& support, StageTimes* times,
+                          const PipelineOptions& options) const;
 
   const PipelineOptions& options() const { return options_; }
   const SvmClassifier* classifier() const { return classifier_; }

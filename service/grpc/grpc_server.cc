@@ -80,6 +80,7 @@ struct GrpcServer::Impl {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", config.max_frames_per_second);
     context.rate_limited_message = std::string("over this session's limit of ") + limit + " frames/s: not processed";
+    context.pipeline = pipeline.options();
     context.processor = &processor;
     context.pool = &pool;
     context.sessions = &sessions;

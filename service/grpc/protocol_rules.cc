@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "pointcull/version.h"
 
@@ -44,6 +45,18 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   if (!std::isfinite(start.entropy_threshold()) || start.entropy_threshold() < 0) {
     return absl::InvalidArgumentError("SessionStart.entropy_threshold must be finite and >= 0");
   }
+  // The robot's voxel edge sets the session's neighbour grid (SessionPipelineOptions): finer than
+  // 5 mm is below what the clustering and descriptors were made for (and quadruples the points a
+  // frame); coarser than 5 cm leaves an object a handful of points.
+  const double voxel = start.culling().voxel_size_m();
+  if (voxel != 0 && !(voxel >= kMinSessionVoxelSizeM && voxel <= kMaxSessionVoxelSizeM)) {
+    char message[160];
+    std::snprintf(message, sizeof message,
+                  "SessionStart.culling.voxel_size_m is %g m: this server processes voxel edges of "
+                  "%g to %g m (0 or unset: its default)",
+                  voxel, kMinSessionVoxelSizeM, kMaxSessionVoxelSizeM);
+    return absl::InvalidArgumentError(message);
+  }
   auto decodes = [&config](int c) {
     return std::find(config.codecs.begin(), config.codecs.end(), static_cast<Codec>(c)) !=
            config.codecs.end();
@@ -72,6 +85,8 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   a.set_entropy_threshold(threshold);
   out.robot_threshold = start.entropy_threshold();
   out.threshold_changed = threshold != start.entropy_threshold();
+  out.voxel_size_m = static_cast<float>(voxel);
+  out.acknowledged_sequence = resume ? start.last_acknowledged_sequence() : 0;
 
   v1::ServerLimits* limits = a.mutable_limits();
   limits->set_max_frames_per_second(config.max_frames_per_second);
@@ -91,10 +106,17 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   return out;
 }
 
-absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence) {
+absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequence,
+                               std::uint64_t acknowledged_sequence) {
   if (frame.codec() == v1::CODEC_UNSPECIFIED || !v1::Codec_IsValid(frame.codec())) {
     return absl::InvalidArgumentError("Frame " + std::to_string(frame.sequence()) +
                                       ": unknown codec " + std::to_string(frame.codec()));
+  }
+  if (frame.sequence() <= acknowledged_sequence) {
+    return absl::InvalidArgumentError("Frame.sequence " + std::to_string(frame.sequence()) +
+                                      " is at or below the resumed session's last_acknowledged_sequence " +
+                                      std::to_string(acknowledged_sequence) +
+                                      ": that frame was answered already");
   }
   if (frame.sequence() <= last_sequence) {
     return absl::InvalidArgumentError("Frame.sequence " + std::to_string(frame.sequence()) +

@@ -22,7 +22,8 @@ struct ServiceContext {
   /// The loaded model as SessionAccepted reports it.
   v1::ModelInfo model;
   ThresholdPolicyConfig policy;
-  TrackerOptions tracker;
+  /// The pipeline's options: each session's are made from them (SessionPipelineOptions).
+  PipelineOptions pipeline;
   const FrameProcessor* processor = nullptr;
   /// May be null (no metrics).
   ServerMetrics* metrics = nullptr;

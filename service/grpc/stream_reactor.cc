@@ -21,6 +21,14 @@ void SetVec3(v1::Vec3* v, const std::array<float, 3>& a) {
   v->set_z(a[2]);
 }
 
+// From `t` (a robot's clock) to now (this server's), seconds. In doubles: a hostile timestamp
+// (seconds near the int64 limits) cannot overflow, it only comes out absurd and counts as skew.
+double SecondsSince(const google::protobuf::Timestamp& t) {
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return now - (static_cast<double>(t.seconds()) + static_cast<double>(t.nanos()) * 1e-9);
+}
+
 // Unique per stream in this process; 0 is left to the SDK's callers that share one key.
 std::uint64_t NextDecoderIsolationKey() {
   static std::atomic<std::uint64_t> next{1};
@@ -137,7 +145,7 @@ void StreamReactor::StartSession(const v1::SessionStart& start) {
     if (!session.ok()) {
       FailLocked(session.status());
     } else if (!finish_status_) {  // not cancelled or drained meanwhile
-      AcceptLocked(*session);
+      AcceptLocked(start, *session);
     }
     AdvanceLocked(actions);
     run = ClaimOpsLocked(actions);
@@ -145,12 +153,15 @@ void StreamReactor::StartSession(const v1::SessionStart& start) {
   if (run) RunOps();
 }
 
-void StreamReactor::AcceptLocked(const AcceptedSession& session) {
+void StreamReactor::AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session) {
   started_ = true;
   threshold_ = session.accepted.entropy_threshold();
-  vision_ = std::make_unique<SessionVision>(context_.tracker, context_.policy, threshold_);
+  acknowledged_sequence_ = session.acknowledged_sequence;
+  // The session's frames are analysed at the robot's voxel edge (the server's when it sent none).
+  vision_ = std::make_unique<SessionVision>(SessionPipelineOptions(context_.pipeline, session.voxel_size_m),
+                                            context_.policy, threshold_);
   if (context_.metrics != nullptr) {
-    context_.metrics->SessionStarted(session.accepted.resumed());
+    context_.metrics->SessionStarted(session.accepted.resumed(), start.sdk_version());
     session_counted_ = true;
   }
   v1::StreamResponse accepted;
@@ -180,16 +191,23 @@ void StreamReactor::HandleRequestLocked() {
                        "Frame before SessionStart: the first message must be a SessionStart"));
         return;
       }
-      if (absl::Status s = CheckFrameMessage(request->frame(), last_sequence_); !s.ok()) {
+      if (absl::Status s = CheckFrameMessage(request->frame(), last_sequence_, acknowledged_sequence_);
+          !s.ok()) {
         FailLocked(s);
         return;
       }
       last_sequence_ = request->frame().sequence();
       if (context_.metrics != nullptr) {
         const v1::Frame& f = request->frame();
-        context_.metrics->FrameReceived(static_cast<Codec>(f.codec()), f.payload().size(),
-                                        f.culled_frames_since_last(), f.culled_raw_bytes_since_last(),
-                                        f.raw_bytes());
+        ReceivedFrame received;
+        received.codec = static_cast<Codec>(f.codec());
+        received.payload_bytes = f.payload().size();
+        received.culled_frames = f.culled_frames_since_last();
+        received.culled_raw_bytes = f.culled_raw_bytes_since_last();
+        received.raw_bytes = f.raw_bytes();
+        received.scene_entropy = f.scene_entropy();
+        received.forced = f.forced();
+        context_.metrics->FrameReceived(received);
         context_.metrics->InFlight(1);
       }
       const auto now = std::chrono::steady_clock::now();
@@ -257,11 +275,12 @@ void StreamReactor::SubmitNextLocked() {
       const v1::Plane& p = f.support_plane();
       input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};
     }
+    const google::protobuf::Timestamp* capture = f.has_capture_time() ? &f.capture_time() : nullptr;
     FrameOutcome outcome;
     if (frame->rate_limited) {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kRateLimited, context_.rate_limited_message);
-      OnProcessed(std::move(outcome), frame->arrived, started);
+      OnProcessed(std::move(outcome), frame->arrived, started, capture);
       return;
     }
     try {
@@ -270,12 +289,13 @@ void StreamReactor::SubmitNextLocked() {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kInternal, std::string("processing failed: ") + e.what());
     }
-    OnProcessed(std::move(outcome), frame->arrived, started);
+    OnProcessed(std::move(outcome), frame->arrived, started, capture);
   });
 }
 
 void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
-                                std::chrono::steady_clock::time_point started) {
+                                std::chrono::steady_clock::time_point started,
+                                const google::protobuf::Timestamp* capture_time) {
   Actions actions;
   bool run = false;
   bool delete_now = false;
@@ -313,6 +333,7 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         r->set_decoded_point_count(outcome.decoded_points);
         if (outcome.error.ok()) threshold_ = outcome.step.after;
         r->set_entropy_threshold(threshold_);
+        if (capture_time != nullptr) *r->mutable_capture_time() = *capture_time;
         if (!outcome.error.ok()) {
           r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
           r->mutable_error()->set_message(outcome.error.message());
@@ -437,6 +458,13 @@ void StreamReactor::OnWriteDone(bool ok) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     write_in_flight_ = false;
+    if (ok && context_.metrics != nullptr) {
+      // A processed frame's answer is on its way: the robot's whole wait, from its sensor on.
+      const v1::StreamResponse& written = writes_.front();
+      if (written.has_result() && !written.result().has_error() && written.result().has_capture_time()) {
+        context_.metrics->ResultWritten(SecondsSince(written.result().capture_time()));
+      }
+    }
     writes_.pop_front();
     if (!ok) {
       // The stream is broken: nothing more can be delivered.

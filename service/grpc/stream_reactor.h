@@ -69,11 +69,13 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   void HandleRequestLocked();
   // The stream's first SessionStart: token, validation and admission, called without mu_.
   void StartSession(const v1::SessionStart& start);
-  void AcceptLocked(const AcceptedSession& session);
+  void AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session);
   void FailLocked(const absl::Status& status);
   void SubmitNextLocked();
+  // `capture_time`: the frame's, echoed in its result (null when it had none); alive for the call.
   void OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
-                   std::chrono::steady_clock::time_point started);
+                   std::chrono::steady_clock::time_point started,
+                   const google::protobuf::Timestamp* capture_time);
   void EnqueueLocked(v1::StreamResponse response);
   void AdvanceLocked(Actions& actions);
   // Moves `actions` to the op queue; returns true when the caller must run RunOps().
@@ -100,6 +102,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool started_ = false;
   bool starting_ = false;  // StartSession is deciding the start; nothing else is read meanwhile
   std::uint64_t last_sequence_ = 0;
+  // A resumed session's last_acknowledged_sequence: its frames up to it were answered already.
+  std::uint64_t acknowledged_sequence_ = 0;
   double threshold_ = 0.0;
   // The session's tracker and Algorithm 2 state; touched only by the frame on the pool (frames of
   // a session are processed one at a time).

@@ -5,9 +5,13 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <cctype>
+#include <cmath>
 #include <mutex>
+#include <set>
 
 #include "decode/decode_sandbox.h"
+#include "pointcull/version.h"
 
 namespace pointcull::service {
 namespace {
@@ -17,7 +21,45 @@ prometheus::Histogram::BucketBoundaries StageBuckets() {
   return {0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2};
 }
 
+// 1 ms .. 10 s: a frame's whole way from the sensor (robot filter and encode, queue, link, server
+// queue and stages) to its answer, congestion included.
+prometheus::Histogram::BucketBoundaries CaptureBuckets() {
+  return {0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10};
+}
+
+// Scene entropy in nats: a frame of n equally filled voxels has ln n (1,000 voxels: 6.9; the
+// simulated and real frames here: 7-8.5).
+prometheus::Histogram::BucketBoundaries EntropyBuckets() {
+  return {1, 2, 3, 4, 5, 6, 6.5, 7, 7.5, 8, 8.5, 9, 10, 12};
+}
+
+constexpr std::size_t kMaxSdkVersionLabels = 16;
+
+// Up to 3 digits at s[at], as a number; advances `at`. -1 when there are none or more than 3.
+int SmallNumber(std::string_view s, std::size_t& at) {
+  int value = 0;
+  std::size_t digits = 0;
+  while (at < s.size() && std::isdigit(static_cast<unsigned char>(s[at])) != 0) {
+    if (++digits > 3) return -1;
+    value = value * 10 + (s[at++] - '0');
+  }
+  return digits == 0 ? -1 : value;
+}
+
 }  // namespace
+
+std::string SdkVersionLabel(std::string_view v) {
+  if (v.empty()) return "unknown";
+  std::size_t at = 0;
+  const int major = SmallNumber(v, at);
+  if (major < 0 || at >= v.size() || v[at] != '.') return "other";
+  ++at;
+  const int minor = SmallNumber(v, at);
+  if (minor < 0) return "other";
+  // What follows the minor version, if anything, starts a patch or pre-release part.
+  if (at < v.size() && v[at] != '.' && v[at] != '-' && v[at] != '+') return "other";
+  return std::to_string(major) + "." + std::to_string(minor);
+}
 
 struct ServerMetrics::Impl {
   explicit Impl(std::shared_ptr<prometheus::Registry> r)
@@ -65,7 +107,23 @@ struct ServerMetrics::Impl {
                           .Help("Decoder helpers ended by a payload: crashed, deadline or protocol")
                           .Register(*registry)),
         model_info(prometheus::BuildGauge().Name("pointcull_model_info")
-                       .Help("The loaded model; the value is always 1").Register(*registry)) {
+                       .Help("The loaded model; the value is always 1").Register(*registry)),
+        sdk_sessions(prometheus::BuildCounter().Name("pointcull_sdk_sessions_total")
+                         .Help("Sessions accepted, by the robot SDK's major.minor version (bounded: "
+                               "unknown, other)").Register(*registry)),
+        capture_to_result(prometheus::BuildHistogram().Name("pointcull_capture_to_result_seconds")
+                              .Help("From a frame's capture (robot clock) to its result written (server "
+                                    "clock), processed frames").Register(*registry)
+                              .Add({}, CaptureBuckets())),
+        capture_skewed(prometheus::BuildCounter().Name("pointcull_capture_time_skewed_total")
+                           .Help("Results whose capture-to-result time was negative or over 1 h: robot "
+                                 "and server clocks disagree").Register(*registry).Add({})),
+        scene_entropy(prometheus::BuildHistogram().Name("pointcull_frame_scene_entropy_nats")
+                          .Help("Scene entropy of the frames robots sent, as they computed it").Register(*registry)
+                          .Add({}, EntropyBuckets())),
+        forced_frames(prometheus::BuildCounter().Name("pointcull_frames_forced_total")
+                          .Help("Frames robots' safety nets forced out despite the entropy test")
+                          .Register(*registry).Add({})) {
     for (const char* stage : {"decode", "segment", "normals", "describe", "classify", "track"}) {
       stages.push_back(&stage_seconds.Add({{"stage", stage}}, StageBuckets()));
     }
@@ -76,6 +134,21 @@ struct ServerMetrics::Impl {
     for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
     for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
     for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
+    // This server's own SDK version and the catch-alls exist from the start too.
+    for (const std::string& version : {SdkVersionLabel(POINTCULL_VERSION_STRING), std::string("unknown"),
+                                       std::string("other")}) {
+      SdkSessions(version);
+    }
+  }
+
+  // The counter of `label`, or of "other" once kMaxSdkVersionLabels distinct versions were seen.
+  prometheus::Counter& SdkSessions(const std::string& label) {
+    std::lock_guard<std::mutex> lock(sdk_mu);
+    if (label != "unknown" && label != "other" && sdk_labels.count(label) == 0) {
+      if (sdk_labels.size() >= kMaxSdkVersionLabels) return sdk_sessions.Add({{"sdk_version", "other"}});
+      sdk_labels.insert(label);
+    }
+    return sdk_sessions.Add({{"sdk_version", label}});
   }
 
   // The sandbox counts for the whole process; the counters take what changed since the last frame
@@ -119,6 +192,13 @@ struct ServerMetrics::Impl {
   std::mutex helpers_mu;
   sandbox::DecoderHelperCounts helpers_seen = sandbox::DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;
+  prometheus::Family<prometheus::Counter>& sdk_sessions;
+  std::mutex sdk_mu;
+  std::set<std::string> sdk_labels;  // distinct major.minor labels made so far
+  prometheus::Histogram& capture_to_result;
+  prometheus::Counter& capture_skewed;
+  prometheus::Histogram& scene_entropy;
+  prometheus::Counter& forced_frames;
 };
 
 ServerMetrics::ServerMetrics(std::shared_ptr<prometheus::Registry> registry)
@@ -127,9 +207,10 @@ ServerMetrics::~ServerMetrics() = default;
 
 std::shared_ptr<prometheus::Registry> ServerMetrics::registry() const { return impl_->registry; }
 
-void ServerMetrics::SessionStarted(bool resumed) {
+void ServerMetrics::SessionStarted(bool resumed, std::string_view sdk_version) {
   impl_->sessions_active.Increment();
   impl_->sessions_started.Add({{"resumed", resumed ? "true" : "false"}}).Increment();
+  impl_->SdkSessions(SdkVersionLabel(sdk_version)).Increment();
 }
 
 void ServerMetrics::SessionEnded(const std::string& reason) {
@@ -137,13 +218,23 @@ void ServerMetrics::SessionEnded(const std::string& reason) {
   impl_->sessions_ended.Add({{"reason", reason}}).Increment();
 }
 
-void ServerMetrics::FrameReceived(Codec codec, std::size_t payload_bytes, std::uint32_t culled_frames,
-                                  std::uint64_t culled_raw_bytes, std::uint64_t raw_bytes) {
-  impl_->frames_received.Add({{"codec", CodecName(codec)}}).Increment();
-  impl_->payload_bytes.Increment(static_cast<double>(payload_bytes));
-  impl_->culled_frames.Increment(culled_frames);
-  impl_->culled_raw_bytes.Increment(static_cast<double>(culled_raw_bytes));
-  impl_->sent_raw_bytes.Increment(static_cast<double>(raw_bytes));
+void ServerMetrics::FrameReceived(const ReceivedFrame& f) {
+  impl_->frames_received.Add({{"codec", CodecName(f.codec)}}).Increment();
+  impl_->payload_bytes.Increment(static_cast<double>(f.payload_bytes));
+  impl_->culled_frames.Increment(f.culled_frames);
+  impl_->culled_raw_bytes.Increment(static_cast<double>(f.culled_raw_bytes));
+  impl_->sent_raw_bytes.Increment(static_cast<double>(f.raw_bytes));
+  // 0 is what a robot that computes no entropy sends (proto3 cannot tell it from unset).
+  if (std::isfinite(f.scene_entropy) && f.scene_entropy > 0) impl_->scene_entropy.Observe(f.scene_entropy);
+  if (f.forced) impl_->forced_frames.Increment();
+}
+
+void ServerMetrics::ResultWritten(double seconds) {
+  if (seconds >= 0 && seconds <= kMaxCaptureToResultSeconds) {
+    impl_->capture_to_result.Observe(seconds);
+  } else {
+    impl_->capture_skewed.Increment();  // NaN too: a capture time no clock can have
+  }
 }
 
 void ServerMetrics::FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us,

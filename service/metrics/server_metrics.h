@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "pointcull/codec.h"
 #include "core/frame_processor.h"
@@ -18,19 +19,44 @@ class Registry;
 
 namespace pointcull::service {
 
+/// A frame message as the metrics take it: the robot's own accounting and report.
+struct ReceivedFrame {
+  Codec codec = Codec::kRaw;
+  std::size_t payload_bytes = 0;
+  std::uint32_t culled_frames = 0;     ///< culled since the robot's previous sent frame
+  std::uint64_t culled_raw_bytes = 0;  ///< their raw bytes
+  std::uint64_t raw_bytes = 0;         ///< this frame's raw bytes
+  double scene_entropy = 0;            ///< nats; 0 or non-finite: not observed
+  bool forced = false;                 ///< sent by the robot's safety net
+};
+
+/// The sdk_version label of a SessionStart.sdk_version: "major.minor" of a version that starts
+/// with one ("0.1.0" and "0.1.2-rc1" are "0.1"; at most 3 digits each, leading zeros dropped),
+/// "unknown" when empty, "other" otherwise. ServerMetrics also makes every value past the first
+/// 16 distinct ones "other": the label stays bounded whatever robots send.
+std::string SdkVersionLabel(std::string_view sdk_version);
+
+/// Capture-to-result latencies outside [0, kMaxCaptureToResultSeconds] are clock skew between
+/// robot and server, not latency: counted, not observed.
+inline constexpr double kMaxCaptureToResultSeconds = 3600;
+
 /// Thread-safety: every method may be called from any thread (prometheus-cpp metrics are atomic).
 class ServerMetrics {
  public:
   explicit ServerMetrics(std::shared_ptr<prometheus::Registry> registry);
   ~ServerMetrics();
 
-  void SessionStarted(bool resumed);
+  /// `sdk_version`: the robot's SessionStart.sdk_version (SdkVersionLabel).
+  void SessionStarted(bool resumed, std::string_view sdk_version = {});
   void SessionEnded(const std::string& reason);
-  /// A frame message arrived; the culling fields are the robot's own accounting.
-  void FrameReceived(Codec codec, std::size_t payload_bytes, std::uint32_t culled_frames,
-                     std::uint64_t culled_raw_bytes, std::uint64_t raw_bytes);
+  /// A frame message arrived.
+  void FrameReceived(const ReceivedFrame& frame);
   void FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us, double threshold,
                       const std::vector<std::string>& labels);
+  /// A processed frame's result was written, `seconds` after the frame's capture time (the robot's
+  /// wall clock against this server's): observed in pointcull_capture_to_result_seconds when in
+  /// [0, kMaxCaptureToResultSeconds], else counted in pointcull_capture_time_skewed_total.
+  void ResultWritten(double capture_to_result_seconds);
   void InFlight(int delta);
   void SetModel(const std::string& model_id, const std::string& version);
 

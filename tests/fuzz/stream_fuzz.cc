@@ -1,14 +1,16 @@
 // libFuzzer: the stream handler's message sequence. One real pointcull GrpcServer runs in this
 // process on loopback (ASan and UBSan see the reactor, the validation and the pipeline); each input
 // becomes one robot stream: a sequence of SessionStart / Frame / empty messages with fuzzed fields
-// (ids, thresholds, NaN planes, sequences, codecs, payloads that are fuzzed bytes or a valid
-// voxel frame with fuzzed damage), then a half-close or a cancel. The stream must end within its
+// (ids, thresholds, voxel sizes, SDK versions, acknowledged sequences, NaN planes, sequences,
+// codecs, capture times, entropies, payloads that are fuzzed bytes or a valid voxel frame with
+// fuzzed damage), then a half-close or a cancel. The server counts metrics as in production. The stream must end within its
 // deadline with a status the protocol names; a hang (DEADLINE_EXCEEDED) or INTERNAL traps, and
 // the server must answer a fresh stream afterwards.
 #include <fuzzer/FuzzedDataProvider.h>
 #include <grpcpp/grpcpp.h>
 
 #include <google/protobuf/stubs/logging.h>
+#include <prometheus/registry.h>
 
 #include <chrono>
 #include <cstdint>
@@ -22,6 +24,7 @@
 #include "pointcull/payload_header.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "grpc/grpc_server.h"
+#include "metrics/server_metrics.h"
 #include "server_config.h"
 
 namespace {
@@ -43,7 +46,7 @@ struct Fixture {
     c.max_sessions_per_robot = 64;
     c.max_frames_per_second = 0;  // the fuzzer's bursts should reach the pipeline
     c.codecs = {pointcull::Codec::kVoxel, pointcull::Codec::kRaw};  // Draco/PCL have their own targets
-    auto started = pointcull::service::GrpcServer::Start(c);
+    auto started = pointcull::service::GrpcServer::Start(c, &metrics);
     if (!started.ok()) __builtin_trap();
     server = std::move(started).value();
     stub = v1::ClassifierService::NewStub(grpc::CreateChannel("127.0.0.1:" + std::to_string(server->port()),
@@ -56,6 +59,7 @@ struct Fixture {
     cloud.width = static_cast<std::uint32_t>(cloud.points.size());
     valid_frame = *pointcull::EncodePayload(cloud, pointcull::EncodeOptions{});
   }
+  pointcull::service::ServerMetrics metrics{std::make_shared<prometheus::Registry>()};  // outlives the server
   std::unique_ptr<pointcull::service::GrpcServer> server;
   std::unique_ptr<v1::ClassifierService::Stub> stub;
   std::vector<std::uint8_t> valid_frame;
@@ -86,6 +90,11 @@ v1::StreamRequest MakeStart(FuzzedDataProvider& in) {
   const int codecs = in.ConsumeIntegralInRange(0, 3);
   for (int i = 0; i < codecs; ++i) s->add_supported_codecs(static_cast<v1::Codec>(in.ConsumeIntegralInRange(0, 6)));
   s->set_last_acknowledged_sequence(in.ConsumeIntegral<std::uint64_t>());
+  if (in.ConsumeBool()) {
+    s->mutable_culling()->set_voxel_size_m(in.ConsumeBool() ? in.ConsumeFloatingPointInRange(0.0, 0.06)
+                                                            : in.ConsumeFloatingPoint<double>());
+  }
+  if (in.ConsumeBool()) s->set_sdk_version(in.ConsumeRandomLengthString(24));
   return r;
 }
 
@@ -118,6 +127,12 @@ v1::StreamRequest MakeFrame(FuzzedDataProvider& in, std::uint64_t& sequence) {
     p->set_c(in.ConsumeFloatingPoint<float>());
     p->set_d(in.ConsumeFloatingPoint<float>());
   }
+  if (in.ConsumeBool()) {
+    f->mutable_capture_time()->set_seconds(in.ConsumeIntegral<std::int64_t>());
+    f->mutable_capture_time()->set_nanos(in.ConsumeIntegral<std::int32_t>());
+  }
+  f->set_scene_entropy(in.ConsumeFloatingPoint<double>());
+  f->set_forced(in.ConsumeBool());
   return r;
 }
 

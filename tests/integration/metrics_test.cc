@@ -3,6 +3,9 @@
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
+#include <chrono>
+#include <cmath>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -116,6 +119,104 @@ TEST(MetricsTest, DecoderHelpersEndedByAPayloadAreCountedByReason) {
   EXPECT_EQ(Sample(text, "pointcull_decoder_helpers_ended_total{reason=\"crashed\"}"), 0);
   EXPECT_EQ(Sample(text, "pointcull_decoder_helpers_ended_total{reason=\"protocol\"}"), 0);
   EXPECT_EQ(Sample(text, "pointcull_frames_rejected_total{code=\"corrupt\"}"), 1);
+}
+
+// The robot's report in each frame and start: capture time (latency to the result, or clock skew),
+// scene entropy, forced frames, SDK version.
+TEST(MetricsTest, CaptureLatencySkewEntropyForcedFramesAndSdkVersionsAreExported) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  TestServer server(TestServer::DefaultConfig(), &metrics);
+  auto stub = server.NewStub();
+  const double now_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  struct Sent {
+    std::optional<double> capture_age_s;  // unset: no capture time
+    double entropy;
+    bool forced;
+  };
+  // 0.25 s ago: latency; 2 h ago and 10 min ahead: skew; none: not measured.
+  const std::vector<Sent> frames = {{0.25, 7.5, false}, {7200.0, 8.25, true}, {-600.0, 0.0, false}, {std::nullopt, 6.1, false}};
+  {
+    TestStream stream(*stub);
+    v1::StreamRequest start;
+    start.mutable_start()->set_robot_id("robot-report");
+    start.mutable_start()->set_sdk_version("0.1.7-rc2");
+    ASSERT_TRUE(stream.Write(start));
+    sim::SyntheticSceneOptions scene;
+    scene.points_per_m2 = 4000;
+    const PointCloud cloud = sim::MakeSyntheticTabletop(1, scene);
+    const auto payload = *EncodePayload(cloud, EncodeOptions{});
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      v1::StreamRequest request;
+      v1::Frame* f = request.mutable_frame();
+      f->set_sequence(k + 1);
+      f->set_codec(v1::CODEC_VOXEL);
+      f->set_payload(payload.data(), payload.size());
+      f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
+      f->set_scene_entropy(frames[k].entropy);
+      f->set_forced(frames[k].forced);
+      if (frames[k].capture_age_s) {
+        const double at = now_s - *frames[k].capture_age_s;
+        f->mutable_capture_time()->set_seconds(static_cast<std::int64_t>(std::floor(at)));
+        f->mutable_capture_time()->set_nanos(static_cast<std::int32_t>((at - std::floor(at)) * 1e9));
+      }
+      ASSERT_TRUE(stream.Write(request));
+      v1::FrameResult result;
+      ASSERT_TRUE(stream.ReadResult(&result));
+      ASSERT_FALSE(result.has_error()) << result.error().message();
+    }
+    EXPECT_TRUE(stream.Finish().ok());
+  }
+  std::string text;
+  for (int i = 0; i < 100; ++i) {  // every result written: OnDone has run
+    text = Scrape(*registry);
+    if (Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}") == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 1);
+  const double latency = Sample(text, "pointcull_capture_to_result_seconds_sum");
+  EXPECT_GE(latency, 0.25);
+  EXPECT_LT(latency, 30.0);
+  EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_bucket{le=\"0.2\"}"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_bucket{le=\"+Inf\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_capture_time_skewed_total"), 2);
+  EXPECT_EQ(Sample(text, "pointcull_frame_scene_entropy_nats_count"), 3) << "0 is not observed";
+  EXPECT_DOUBLE_EQ(Sample(text, "pointcull_frame_scene_entropy_nats_sum"), 7.5 + 8.25 + 6.1);
+  EXPECT_EQ(Sample(text, "pointcull_frame_scene_entropy_nats_bucket{le=\"8\"}"), 2);
+  EXPECT_EQ(Sample(text, "pointcull_frames_forced_total"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"unknown\"}"), 0);
+}
+
+TEST(MetricsTest, SdkVersionsAreCountedByMajorMinorAndTheLabelStaysBounded) {
+  EXPECT_EQ(service::SdkVersionLabel("0.1.0"), "0.1");
+  EXPECT_EQ(service::SdkVersionLabel("12.345.6-rc1"), "12.345");
+  EXPECT_EQ(service::SdkVersionLabel("1.2"), "1.2");
+  EXPECT_EQ(service::SdkVersionLabel("01.02+build7"), "1.2");
+  EXPECT_EQ(service::SdkVersionLabel(""), "unknown");
+  for (const char* odd : {"v1.2", "1", "1.", ".2", "1.2x", "1234.1", "1.2345", "1,2", "latest", "1.2\n"}) {
+    EXPECT_EQ(service::SdkVersionLabel(odd), "other") << odd;
+  }
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  for (int minor = 0; minor < 40; ++minor) metrics.SessionStarted(false, "2." + std::to_string(minor) + ".0");
+  metrics.SessionStarted(false, "garbage");
+  metrics.SessionStarted(false, "");
+  const std::string text = Scrape(*registry);
+  std::size_t labels = 0;
+  double counted = 0;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("pointcull_sdk_sessions_total{", 0) != 0) continue;
+    ++labels;
+    counted += std::stod(line.substr(line.rfind(' ') + 1));
+  }
+  EXPECT_LE(labels, 16U + 2U) << "16 versions, unknown, other";
+  EXPECT_EQ(counted, 42) << "every session is counted under some label";
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"2.0\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"unknown\"}"), 1);
+  // This server's own version takes one of the 16 places from the start: 15 of the 40 have theirs.
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"other\"}"), 40 - 15 + 1);
 }
 
 TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {

@@ -89,7 +89,7 @@ double Now() {
 
 // What the robot side did, to compare with what Prometheus saw.
 struct Traffic {
-  std::uint64_t sent = 0, answered = 0, culled_reported = 0, raw_bytes_sent = 0, payload_bytes = 0;
+  std::uint64_t sent = 0, answered = 0, culled_reported = 0, raw_bytes_sent = 0, payload_bytes = 0, forced = 0;
   double started = 0;
 };
 
@@ -161,6 +161,7 @@ class PrometheusTest : public ::testing::Test {
         traffic_.culled_reported += culled_since;
         traffic_.raw_bytes_sent += info.raw_bytes;
         traffic_.payload_bytes += info.payload_bytes;
+        traffic_.forced += info.forced ? 1 : 0;
         culled_since = 0;
       } else if (outcome == SubmitOutcome::kCulled) {
         ++culled_since;
@@ -232,6 +233,15 @@ TEST_F(PrometheusTest, ThePrometheusServerCountsWhatTheRobotSent) {
   EXPECT_EQ(Scalar(p, "pointcull_model_info{model_id=\"default-sim6\"}"), 1);
   EXPECT_GT(Scalar(p, "sum(pointcull_objects_classified_total)"), 0);
   EXPECT_GT(Scalar(p, "sum(pointcull_label_votes_total)"), 0);
+  // The robot's report: every SDK frame carried its capture time (the corrupt raw one none) and
+  // its entropy; one session of this SDK, one without a version.
+  EXPECT_EQ(Scalar(p, "pointcull_capture_to_result_seconds_count"), sent);
+  EXPECT_GT(Scalar(p, "pointcull_capture_to_result_seconds_sum"), 0);
+  EXPECT_EQ(Scalar(p, "pointcull_capture_time_skewed_total"), 0);
+  EXPECT_EQ(Scalar(p, "pointcull_frame_scene_entropy_nats_count"), sent);
+  EXPECT_EQ(Scalar(p, "pointcull_frames_forced_total"), static_cast<double>(traffic_.forced));
+  EXPECT_EQ(Scalar(p, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1);
+  EXPECT_EQ(Scalar(p, "pointcull_sdk_sessions_total{sdk_version=\"unknown\"}"), 1);
 }
 
 // The dashboard's queries, with Grafana's $__rate_interval covering the traffic.

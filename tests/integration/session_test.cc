@@ -11,9 +11,14 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
+#include <prometheus/registry.h>
+#include <prometheus/text_serializer.h>
+
 #include "grpc/robot_auth.h"
+#include "metrics/server_metrics.h"
 #include "support/child_process.h"
 #include "support/test_server.h"
 #include "sim/simulation.h"
@@ -517,6 +522,9 @@ TEST(SessionErrorTest, AFrameOverTheServersPointLimitIsAnsweredWithTooManyPoints
   options.culler.policy.mode = CullMode::kSendAll;
   options.culler.filter.plane_enabled = false;
   options.culler.filter.outlier_enabled = false;
+  // The server's own check is what this test is about: the SDK's (the default) would not send the
+  // frame (SessionErrorTest.FramesOverTheServersLimitsAreNotSent).
+  options.respect_server_limits = false;
   auto session = Session::Start(options);
   ASSERT_TRUE(session.ok());
   ErrorLog errors;
@@ -536,6 +544,179 @@ TEST(SessionErrorTest, AFrameOverTheServersPointLimitIsAnsweredWithTooManyPoints
   EXPECT_TRUE((*session)->counters().connected) << "the session goes on";
   (*session)->Stop();
   EXPECT_TRUE(errors.errors().empty()) << Describe(errors.errors());
+}
+
+SessionOptions FlatOptions(const std::string& target, const std::string& robot) {
+  SessionOptions o = Options(target, robot);
+  o.culler.policy.mode = CullMode::kSendAll;
+  o.culler.filter.plane_enabled = false;  // FlatCloud() is one plane
+  o.culler.filter.outlier_enabled = false;
+  return o;
+}
+
+std::string Scrape(prometheus::Registry& registry) {
+  std::ostringstream out;
+  prometheus::TextSerializer().Serialize(out, registry.Collect());
+  return out.str();
+}
+
+double Sample(const std::string& text, const std::string& series) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
+  }
+  return -1;
+}
+
+// The capture time given to Submit() is the frame's on the wire (the server measures from it) and
+// comes back as the result's capture_to_result, on the robot's steady clock.
+TEST(SessionCaptureTimeTest, ResultsCarryTheLatencySinceTheCallersCaptureTime) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  TestServer server(TestServer::DefaultConfig(), &metrics);
+  auto session = Session::Start(FlatOptions(server.address(), "robot-capture"));
+  ASSERT_TRUE(session.ok());
+  const auto captured = std::chrono::steady_clock::now() - std::chrono::milliseconds(300);
+  const auto submitted = std::chrono::steady_clock::now();
+  ASSERT_EQ((*session)->Submit(FlatCloud(200), captured), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  const auto flushed = std::chrono::steady_clock::now();
+  const std::optional<FrameResultInfo> r = (*session)->PollResult();
+  ASSERT_TRUE(r.has_value());
+  ASSERT_TRUE(r->error.ok()) << r->error.ToString();
+  EXPECT_EQ(r->capture_time, captured);
+  EXPECT_GE(r->capture_to_result, std::chrono::milliseconds(300));
+  EXPECT_LE(r->capture_to_result, flushed - captured);
+  EXPECT_GE(r->capture_to_result, submitted - captured);
+  (*session)->Stop();
+  // The server measured from the same instant: the frame carried the caller's capture time, not
+  // the time it was sent.
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    text = Scrape(*registry);
+    if (Sample(text, "pointcull_capture_to_result_seconds_count") == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 1);
+  EXPECT_GE(Sample(text, "pointcull_capture_to_result_seconds_sum"), 0.3);
+  EXPECT_LE(Sample(text, "pointcull_capture_to_result_seconds_sum"),
+            std::chrono::duration<double>(flushed - captured).count() + 0.05);
+  EXPECT_EQ(Sample(text, "pointcull_capture_time_skewed_total"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1) << "the SDK's own version";
+}
+
+// SessionAccepted.limits: frames over the server's point or message limit are not sent (Submit()
+// says why), and one queued before the limits were known is reported lost instead of being sent.
+TEST(SessionErrorTest, FramesOverTheServersLimitsAreNotSent) {
+  const int port = FreeLoopbackPort();
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.listen_address = "127.0.0.1:" + std::to_string(port);
+  config.max_points_per_frame = 100;
+  config.max_message_bytes = 4096;
+  SessionOptions options = FlatOptions(config.listen_address, "robot-limits");
+  options.culler.encode.codec = Codec::kRaw;  // 16 bytes a point: 300 points are a 4.8-kB message
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  ErrorLog errors;
+  std::mutex mu;
+  std::vector<std::uint64_t> lost;
+  (*session)->OnError(errors.Recorder());
+  (*session)->OnFrameLost([&](std::uint64_t sequence) {
+    std::lock_guard<std::mutex> lock(mu);
+    lost.push_back(sequence);
+  });
+  // No server yet, so no limits: the large frame is queued.
+  EXPECT_FALSE((*session)->server_limits().has_value());
+  ASSERT_EQ((*session)->Submit(FlatCloud(300)), SubmitOutcome::kQueued);
+  const std::uint64_t queued_large = (*session)->last_sequence();
+  TestServer server(config);
+  ASSERT_EQ((*session)->Submit(FlatCloud(60)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    EXPECT_EQ(lost, std::vector<std::uint64_t>{queued_large}) << "found over the limits when its turn came";
+  }
+  const std::optional<SessionLimits> limits = (*session)->server_limits();
+  ASSERT_TRUE(limits.has_value());
+  EXPECT_EQ(limits->max_points_per_frame, 100U);
+  EXPECT_EQ(limits->max_message_bytes, 4096U);
+
+  // Now Submit() knows them.
+  SubmitInfo info;
+  EXPECT_EQ((*session)->Submit(FlatCloud(150), std::chrono::steady_clock::now(), &info), SubmitOutcome::kError);
+  EXPECT_EQ(info.error.code(), ErrorCode::kTooManyPoints) << info.error.ToString();
+  EXPECT_NE(info.error.message().find("at most 100"), std::string::npos) << info.error.ToString();
+  EXPECT_EQ(info.payload_bytes, 0U);
+  // 99 points fit both (99 x 16 bytes of RAW body < 4096).
+  EXPECT_EQ((*session)->Submit(FlatCloud(99), std::chrono::steady_clock::now(), &info), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  const SessionCounters c = (*session)->counters();
+  EXPECT_EQ(c.over_limit, 2U);
+  EXPECT_EQ(c.lost, 1U);
+  EXPECT_EQ(c.acknowledged, 2U);
+  EXPECT_EQ(c.sent, 2U) << "neither frame over the limits went out";
+  std::optional<FrameResultInfo> r;
+  while ((r = (*session)->PollResult())) EXPECT_TRUE(r->error.ok()) << r->error.ToString();
+  EXPECT_TRUE(c.connected);
+  EXPECT_FALSE((*session)->failed());
+  (*session)->Stop();
+  // Only the missing server before it came was an error (connect attempts), nothing after.
+  for (const SessionError& e : errors.errors()) EXPECT_EQ(e.phase, SessionErrorPhase::kConnect) << e.ToString();
+}
+
+TEST(SessionErrorTest, AMessageOverTheServersSizeLimitIsNotSent) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_message_bytes = 4096;
+  TestServer server(config);
+  SessionOptions options = FlatOptions(server.address(), "robot-bytes");
+  options.culler.encode.codec = Codec::kRaw;
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  ASSERT_EQ((*session)->Submit(FlatCloud(60)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  SubmitInfo info;
+  EXPECT_EQ((*session)->Submit(FlatCloud(300), std::chrono::steady_clock::now(), &info), SubmitOutcome::kError);
+  EXPECT_EQ(info.error.code(), ErrorCode::kSizeLimit) << info.error.ToString();
+  EXPECT_NE(info.error.message().find("at most 4096"), std::string::npos) << info.error.ToString();
+  ASSERT_EQ((*session)->Submit(FlatCloud(61)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  const SessionCounters c = (*session)->counters();
+  EXPECT_EQ(c.over_limit, 1U);
+  EXPECT_EQ(c.acknowledged, 2U);
+  EXPECT_EQ(c.reconnects, 0U) << "no RESOURCE_EXHAUSTED stream end";
+  (*session)->Stop();
+}
+
+// The server holds at most max_in_flight_frames of a session: the SDK keeps no more unanswered,
+// whatever its own window.
+TEST(SessionErrorTest, TheInFlightWindowIsCappedAtTheServersLimit) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.max_in_flight_frames = 2;
+  config.debug_frame_delay_ms = 60;
+  TestServer server(config);
+  SessionOptions options = FlatOptions(server.address(), "robot-window");
+  options.max_in_flight_frames = 8;
+  options.max_queued_frames = 8;
+  auto session = Session::Start(options);
+  ASSERT_TRUE(session.ok());
+  ASSERT_EQ((*session)->Submit(FlatCloud(60)), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));  // accepted: the limits are known
+  ASSERT_TRUE((*session)->server_limits().has_value());
+  EXPECT_EQ((*session)->server_limits()->max_in_flight_frames, 2U);
+  for (int k = 0; k < 6; ++k) ASSERT_EQ((*session)->Submit(FlatCloud(61 + k)), SubmitOutcome::kQueued);
+  std::uint64_t most = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!(*session)->Flush(std::chrono::milliseconds(1)) && std::chrono::steady_clock::now() < until) {
+    most = std::max(most, (*session)->counters().in_flight);
+  }
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  EXPECT_GE(most, 1U);
+  EXPECT_LE(most, 2U) << "6 frames queued at once, 6 x 60 ms of work: an uncapped window shows 6";
+  const SessionCounters c = (*session)->counters();
+  EXPECT_EQ(c.acknowledged, 7U);
+  EXPECT_EQ(c.in_flight, 0U);
+  ExpectAccounted(c);
+  (*session)->Stop();
 }
 
 }  // namespace

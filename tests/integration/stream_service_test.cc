@@ -532,5 +532,150 @@ TEST(FrameRateLimitTest, FramesOverTheSessionsRateAreAnsweredRateLimitedInOrder)
   EXPECT_TRUE(stream.Finish().ok());
 }
 
+// A flat patch, one point at the centre of each `spacing` voxel: a wall as a robot filtering at
+// that edge sends it.
+PointCloud GridPatch(float spacing, int n) {
+  PointCloud cloud;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      cloud.points.push_back(PointXYZRGB{(static_cast<float>(i) + 0.5F) * spacing,
+                                         (static_cast<float>(j) + 0.5F) * spacing, 1.5F, 120, 90, 60, 255});
+    }
+  }
+  return cloud;
+}
+
+v1::StreamRequest StartAt(const std::string& robot, double voxel_size_m) {
+  v1::StreamRequest start;
+  start.mutable_start()->set_robot_id(robot);
+  start.mutable_start()->mutable_culling()->set_voxel_size_m(voxel_size_m);
+  return start;
+}
+
+// SessionStart.culling.voxel_size_m is how the server analyses the session's frames: the same
+// 2-cm frame is one object in a session at 2 cm, and none at the server's default 1 cm (its points
+// lie two voxels apart: no neighbours, no cluster). Outside the range the start is refused.
+TEST_F(StreamServiceTest, TheSessionsFramesAreAnalysedAtTheRobotsVoxelSize) {
+  const PointCloud patch = GridPatch(0.02F, 12);
+  const std::vector<std::uint8_t> payload = Encode(patch, Codec::kRaw);
+  auto objects_at = [&](double voxel) -> int {
+    TestStream stream(*stub_);
+    v1::StreamResponse response;
+    if (!stream.Write(StartAt("robot-voxel", voxel)) || !stream.Read(&response) || !response.has_accepted()) {
+      ADD_FAILURE() << "not accepted at " << voxel << ": " << stream.Finish().error_message();
+      return -1;
+    }
+    EXPECT_TRUE(stream.SendFrame(1, Codec::kRaw, payload, static_cast<std::uint32_t>(patch.size())));
+    v1::FrameResult result;
+    EXPECT_TRUE(stream.ReadResult(&result));
+    EXPECT_FALSE(result.has_error()) << result.error().message();
+    EXPECT_TRUE(stream.Finish().ok());
+    return result.objects_size();
+  };
+  EXPECT_EQ(objects_at(0.02), 1) << "the robot's 2-cm voxels";
+  EXPECT_EQ(objects_at(0.0), 0) << "unset: the server's 1 cm";
+  EXPECT_EQ(objects_at(0.01), 0) << "the SDK's default";
+
+  for (const double bad : {0.002, 0.2, -0.01}) {
+    TestStream stream(*stub_);
+    ASSERT_TRUE(stream.Write(StartAt("robot-voxel", bad)));
+    v1::StreamResponse response;
+    EXPECT_FALSE(stream.Read(&response)) << "refused before SessionAccepted";
+    const grpc::Status status = stream.Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad;
+    EXPECT_NE(status.error_message().find("voxel_size_m"), std::string::npos) << status.error_message();
+    EXPECT_NE(status.error_message().find("0.005 to 0.05 m"), std::string::npos) << status.error_message();
+  }
+}
+
+// On resume the robot says which results it has (last_acknowledged_sequence): the new stream takes
+// no frame at or below it, so a frame answered on the old stream is never processed twice.
+TEST_F(StreamServiceTest, AResumedStreamRefusesFramesAtOrBelowTheLastAcknowledgedSequence) {
+  const PointCloud cloud = SmallCloud();
+  const auto points = static_cast<std::uint32_t>(cloud.size());
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kVoxel);
+  v1::SessionAccepted accepted;
+  {
+    TestStream first(*stub_);
+    ASSERT_TRUE(first.Start("robot-resume", &accepted));
+    for (std::uint64_t k = 1; k <= 3; ++k) {
+      ASSERT_TRUE(first.SendFrame(k, Codec::kVoxel, payload, points));
+      v1::FrameResult result;
+      ASSERT_TRUE(first.ReadResult(&result));
+      ASSERT_EQ(result.sequence(), k);
+    }
+    EXPECT_TRUE(first.Finish().ok());
+  }
+  auto resume = [&](std::uint64_t acknowledged) {
+    v1::StreamRequest start;
+    start.mutable_start()->set_robot_id("robot-resume");
+    start.mutable_start()->set_session_id(accepted.session_id());
+    start.mutable_start()->set_last_acknowledged_sequence(acknowledged);
+    return start;
+  };
+  {
+    // Frame 3 again: its result was delivered on the first stream.
+    TestStream duplicate(*stub_);
+    ASSERT_TRUE(duplicate.Write(resume(3)));
+    v1::StreamResponse response;
+    ASSERT_TRUE(duplicate.Read(&response));
+    ASSERT_TRUE(response.has_accepted());
+    EXPECT_TRUE(response.accepted().resumed());
+    ASSERT_TRUE(duplicate.SendFrame(3, Codec::kVoxel, payload, points));
+    v1::FrameResult result;
+    EXPECT_FALSE(duplicate.ReadResult(&result)) << "answered frame " << result.sequence() << " again";
+    const grpc::Status status = duplicate.Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(status.error_message().find("last_acknowledged_sequence 3"), std::string::npos) << status.error_message();
+  }
+  {
+    // Frame 4, the first the robot has no result for, is processed.
+    TestStream next(*stub_);
+    ASSERT_TRUE(next.Write(resume(3)));
+    v1::StreamResponse response;
+    ASSERT_TRUE(next.Read(&response));
+    ASSERT_TRUE(response.has_accepted());
+    ASSERT_TRUE(next.SendFrame(4, Codec::kVoxel, payload, points));
+    v1::FrameResult result;
+    ASSERT_TRUE(next.ReadResult(&result));
+    EXPECT_EQ(result.sequence(), 4U);
+    EXPECT_FALSE(result.has_error()) << result.error().message();
+    EXPECT_TRUE(next.Finish().ok());
+  }
+}
+
+// Each result carries its frame's capture time back, as sent; a frame without one gets none.
+TEST_F(StreamServiceTest, EachResultEchoesItsFramesCaptureTime) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-capture"));
+  const PointCloud cloud = SmallCloud();
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kVoxel);
+  v1::StreamRequest request;
+  v1::Frame* f = request.mutable_frame();
+  f->set_sequence(1);
+  f->set_codec(v1::CODEC_VOXEL);
+  f->set_payload(payload.data(), payload.size());
+  f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
+  f->mutable_capture_time()->set_seconds(1700000000);
+  f->mutable_capture_time()->set_nanos(123456789);
+  ASSERT_TRUE(stream.Write(request));
+  v1::FrameResult result;
+  ASSERT_TRUE(stream.ReadResult(&result));
+  ASSERT_TRUE(result.has_capture_time());
+  EXPECT_EQ(result.capture_time().seconds(), 1700000000);
+  EXPECT_EQ(result.capture_time().nanos(), 123456789);
+  // Also when the frame fails: the answer is still that frame's.
+  f->set_sequence(2);
+  f->set_point_count(f->point_count() + 1);
+  ASSERT_TRUE(stream.Write(request));
+  ASSERT_TRUE(stream.ReadResult(&result));
+  ASSERT_TRUE(result.has_error());
+  EXPECT_EQ(result.capture_time().nanos(), 123456789);
+  ASSERT_TRUE(stream.SendFrame(3, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size())));
+  ASSERT_TRUE(stream.ReadResult(&result));
+  EXPECT_FALSE(result.has_capture_time());
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
 }  // namespace
 }  // namespace pointcull::testing

@@ -88,7 +88,7 @@ TEST(VisionStreamTest, TrackIdsPersistThroughSmallMotions) {
   auto model = service::SvmClassifier::Parse(service::DefaultModelText());
   ASSERT_TRUE(model.ok());
   const service::FramePipeline pipeline(service::PipelineOptions{}, model->get());
-  service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
+  service::SessionVision session(pipeline.options(), service::ThresholdPolicyConfig{}, 0.02);
   sim::Capture slow = sim::TestRunCapture(sim::ObjectSet::kA, 1, 120);  // 3 degrees a frame
   FrameFilter filter;
   sim::Renderer renderer;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "wire_errors.h"
@@ -117,6 +118,59 @@ TEST(ProtocolRulesTest, FrameRules) {
   EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
   f.set_codec(static_cast<v1::Codec>(42));
   EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// The robot's voxel edge is the session's, within the documented range; 0 leaves the server's.
+TEST(ProtocolRulesTest, TheRobotsVoxelSizeIsAcceptedWithinItsRange) {
+  ServerConfig config;
+  v1::SessionStart s = ValidStart();
+  auto unset = AcceptSessionStart(s, config, "r", Model("m"), Ids());
+  ASSERT_TRUE(unset.ok()) << unset.status();
+  EXPECT_EQ(unset->voxel_size_m, 0.0F) << "unset: the server's default";
+  for (const double v : {kMinSessionVoxelSizeM, 0.01, 0.02, kMaxSessionVoxelSizeM}) {
+    s.mutable_culling()->set_voxel_size_m(v);
+    auto a = AcceptSessionStart(s, config, "r", Model("m"), Ids());
+    ASSERT_TRUE(a.ok()) << v << ": " << a.status();
+    EXPECT_FLOAT_EQ(a->voxel_size_m, static_cast<float>(v));
+  }
+  // The SDK's default filter edge is 0.01F, which is a little less than 0.01 as a double.
+  s.mutable_culling()->set_voxel_size_m(0.01F);
+  EXPECT_TRUE(AcceptSessionStart(s, config, "r", Model("m"), Ids()).ok());
+  for (const double v : {0.004, 0.051, 0.5, -0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    s.mutable_culling()->set_voxel_size_m(v);
+    auto a = AcceptSessionStart(s, config, "r", Model("m"), Ids());
+    ASSERT_FALSE(a.ok()) << v;
+    EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument) << v;
+    EXPECT_NE(a.status().message().find("SessionStart.culling.voxel_size_m"), std::string::npos) << a.status();
+    EXPECT_NE(a.status().message().find("0.005 to 0.05 m"), std::string::npos) << a.status();
+  }
+}
+
+// A resumed stream takes only frames above what the robot already has the results of.
+TEST(ProtocolRulesTest, AResumeTakesOnlyFramesAboveTheLastAcknowledgedSequence) {
+  ServerConfig config;
+  v1::SessionStart s = ValidStart();
+  s.set_last_acknowledged_sequence(7);
+  auto fresh = AcceptSessionStart(s, config, "r", Model("m"), Ids());
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_EQ(fresh->acknowledged_sequence, 0U) << "a new session has nothing acknowledged";
+  s.set_session_id(Ids().IssueSessionId(s.robot_id()));
+  auto resumed = AcceptSessionStart(s, config, "r", Model("m"), Ids());
+  ASSERT_TRUE(resumed.ok());
+  EXPECT_EQ(resumed->acknowledged_sequence, 7U);
+
+  v1::Frame f;
+  f.set_codec(v1::CODEC_VOXEL);
+  f.set_sequence(8);
+  EXPECT_TRUE(CheckFrameMessage(f, 0, 7).ok()) << "the first frame after the acknowledged ones";
+  for (const std::uint64_t duplicate : {7U, 3U}) {
+    f.set_sequence(duplicate);
+    const absl::Status st = CheckFrameMessage(f, 0, 7);
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << duplicate;
+    EXPECT_NE(st.message().find("last_acknowledged_sequence 7"), std::string::npos) << st;
+  }
+  f.set_sequence(9);
+  EXPECT_EQ(CheckFrameMessage(f, 9, 7).code(), absl::StatusCode::kInvalidArgument) << "and still increasing";
 }
 
 TEST(ProtocolRulesTest, SessionIdsAreHexAndDistinct) {

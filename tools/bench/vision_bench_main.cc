@@ -91,7 +91,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
     const service::SupportPlane plane = service::SupportPlaneOf(f.stats);
     payloads.push_back(Encoded{*payload, points, plane});
     if (only_throughput) continue;
-    service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
+    service::SessionVision session(pipeline.options(), service::ThresholdPolicyConfig{}, 0.02);
     std::vector<double> times;
     StageTimes st{};
     std::vector<double> stage_sum(6, 0);
@@ -128,7 +128,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
       for (int s = 0; s < sessions; ++s) {
         threads.emplace_back([&, s] {
           service::SvmClassifier::SingleThreadedKernels();
-          service::SessionVision session(service::TrackerOptions{}, service::ThresholdPolicyConfig{}, 0.02);
+          service::SessionVision session(pipeline.options(), service::ThresholdPolicyConfig{}, 0.02);
           // Every session streams the same mix (milk and mug frames alternating).
           for (int k = 0; k < per_session; ++k) {
             const auto& [payload, points, plane] = payloads[static_cast<std::size_t>(k + s) % 2];

@@ -36,8 +36,17 @@ struct SessionOptions {
   /// Encoded frames waiting for the network. When full, the oldest is dropped (fresh data beats
   /// old data) and counted as a congestion drop.
   std::size_t max_queued_frames = 8;
-  /// Frames sent and not yet answered; beyond it frames wait in the queue.
+  /// Frames sent and not yet answered; beyond it frames wait in the queue. The server's own
+  /// ServerLimits.max_in_flight_frames caps it further (see respect_server_limits).
   std::size_t max_in_flight_frames = 8;
+  /// Keep to the limits the server announces in SessionAccepted (server_limits()): a frame with
+  /// more points than it takes, or a message larger than it reads, is not sent — Submit() returns
+  /// kError (kTooManyPoints, kSizeLimit) once the limits are known, and a frame queued before they
+  /// were (or under another replica's) is reported to OnFrameLost when its turn comes; both count
+  /// in SessionCounters::over_limit — and at most the server's max_in_flight_frames are unanswered
+  /// at once. false sends every frame and lets the server answer (a FrameError, or for an
+  /// oversized message the end of the stream with RESOURCE_EXHAUSTED): for testing a server.
+  bool respect_server_limits = true;
   /// Reconnection: exponential backoff from initial to max, each wait randomised by +-jitter.
   std::chrono::milliseconds reconnect_initial_backoff{100};
   std::chrono::milliseconds reconnect_max_backoff{5000};
@@ -81,6 +90,12 @@ struct FrameResultInfo {
   double threshold = 0;  ///< the session's threshold after this frame
   std::uint32_t server_us = 0;
   std::uint32_t decoded_points = 0;  ///< points the server decoded
+  /// The capture time given to Submit() for this frame, and the time from it to the result's
+  /// arrival, on the robot's steady clock (no clock skew: both ends are this process's). Both are
+  /// zero for a result the session was not waiting for. The wire carries the capture time on the
+  /// robot's wall clock (Frame.capture_time) and the server echoes it.
+  std::chrono::steady_clock::time_point capture_time{};
+  std::chrono::steady_clock::duration capture_to_result{};
 };
 
 /// Why the server moved the threshold (the wire's ThresholdChangeReason).
@@ -162,6 +177,17 @@ struct POINTCULL_EXPORT SessionError {
 /// over. Thread-safety: any thread.
 POINTCULL_EXPORT bool StreamCodeIsPermanent(StreamCode code);
 
+/// What the server that accepted the session takes (the wire's ServerLimits); 0 = no limit.
+/// Thread-safety: a value type.
+struct SessionLimits {
+  std::uint32_t max_message_bytes = 0;     ///< largest frame message it reads
+  std::uint32_t max_points_per_frame = 0;  ///< most points a frame may carry
+  std::uint32_t max_in_flight_frames = 0;  ///< frames it holds before it stops reading
+  /// Frames per second it processes (bursts as large); the SDK does not pace to it: frames over
+  /// it are answered with kRateLimited.
+  double max_frames_per_second = 0;
+};
+
 struct SessionCounters {
   std::uint64_t captured = 0;
   std::uint64_t culled = 0;              ///< by the entropy test
@@ -169,7 +195,12 @@ struct SessionCounters {
   std::uint64_t sent = 0;                ///< frames written to a stream (resends included)
   std::uint64_t resent = 0;
   std::uint64_t acknowledged = 0;  ///< results received
-  std::uint64_t lost = 0;          ///< sent, unanswered and not resent again
+  std::uint64_t lost = 0;          ///< sent, unanswered and not resent again (or never sent)
+  /// Frames not sent because they exceed the server's limits (SessionOptions::respect_server_limits):
+  /// refused by Submit(), or queued before the limits were known and reported lost (so also in
+  /// `lost`).
+  std::uint64_t over_limit = 0;
+  std::uint64_t in_flight = 0;  ///< written on the current stream and not yet answered, now
   std::uint64_t raw_bytes = 0;     ///< raw size of every captured frame
   std::uint64_t wire_bytes = 0;    ///< payload bytes written (resends included)
   std::uint64_t reconnects = 0;
@@ -207,7 +238,10 @@ class POINTCULL_EXPORT Session {
   Session& operator=(const Session&) = delete;
 
   /// Culls and encodes `frame` and queues it for sending; never blocks on the network.
+  /// `capture_time` is when the sensor took the frame (steady clock): it goes out on the wall clock
+  /// (converted here, once) and comes back as FrameResultInfo::capture_to_result.
   /// Once failed(), returns kError at once without culling, numbering or counting the frame.
+  /// A frame over the server's known limits returns kError (see respect_server_limits).
   /// Thread-safety: one caller at a time.
   /// `info`, when given, receives the frame's entropy, threshold and sizes (or the error).
   SubmitOutcome Submit(const PointCloud& frame,
@@ -217,8 +251,8 @@ class POINTCULL_EXPORT Session {
   /// Callbacks; set them before the first Submit(). Thread-safety: any thread.
   void OnResult(std::function<void(const FrameResultInfo&)> callback);
   void OnThresholdUpdate(std::function<void(const ThresholdChange&)> callback);
-  /// A frame that was sent and will never be answered (after its resends), or that was waiting
-  /// when the session failed.
+  /// A frame that was sent and will never be answered (after its resends), that was waiting when
+  /// the session failed, or that was queued and then found over the server's limits (never sent).
   void OnFrameLost(std::function<void(std::uint64_t sequence)> callback);
   /// Every connection attempt and stream that ends without the caller's Stop(): a connect timeout,
   /// a refusal at start (the stream ended before SessionAccepted), an accepted stream that ended
@@ -245,6 +279,9 @@ class POINTCULL_EXPORT Session {
   std::optional<SessionError> last_error() const;
   /// Empty until the service accepted the session. Thread-safety: any thread.
   std::string session_id() const;
+  /// The limits of the server that accepted the latest stream (empty before any did).
+  /// Thread-safety: any thread.
+  std::optional<SessionLimits> server_limits() const;
   /// The replica that accepted the current stream (it changes when a reconnect lands elsewhere).
   /// Thread-safety: any thread.
   std::string replica_id() const;
