@@ -65,7 +65,7 @@ add_library(pointcull_cull SHARED
 pointcull_sdk_library(pointcull_cull cull)
 target_link_libraries(pointcull_cull PUBLIC pointcull_wire PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX)
 
-add_library(pointcull_session SHARED session/session.cc session/wire_errors.cc)
+add_library(pointcull_session SHARED session/session.cc session/session_error.cc session/wire_conversions.cc)
 pointcull_sdk_library(pointcull_session session)
 target_link_libraries(pointcull_session PUBLIC pointcull_cull PRIVATE pointcull::proto gRPC::grpc++)
 

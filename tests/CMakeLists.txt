@@ -38,9 +38,9 @@ add_executable(pointcull_unit_tests
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
   pointcull::sim pointcull::flags pointcull_default_model LibSVM::LibSVM
   GTest::gtest pointcull_warnings)
-# The session's wire-to-SDK error mapping is internal (hidden in libpointcull_session): its unit
+# The session's wire conversions are internal (hidden in libpointcull_session): its unit
 # test compiles the one source it checks.
-target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_errors.cc")
+target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

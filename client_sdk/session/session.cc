@@ -10,7 +10,7 @@
 
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "pointcull/version.h"
-#include "wire_errors.h"
+#include "wire_conversions.h"
 
 namespace pointcull {
 namespace {
@@ -41,43 +41,6 @@ Status CheckServerLimits(const SessionLimits& limits, std::uint32_t points, std:
   return Status();
 }
 
-SessionLimits FromWire(const v1::ServerLimits& l) {
-  return SessionLimits{l.max_message_bytes(), l.max_points_per_frame(), l.max_in_flight_frames(),
-                       l.max_frames_per_second()};
-}
-
-// The wall-clock time of a steady-clock `capture`, as the wire's Timestamp.
-void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out) {
-  const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
-  std::int64_t seconds = ns / 1000000000;
-  std::int64_t nanos = ns % 1000000000;
-  if (nanos < 0) {  // Timestamp's nanos are never negative
-    nanos += 1000000000;
-    --seconds;
-  }
-  out->set_seconds(seconds);
-  out->set_nanos(static_cast<std::int32_t>(nanos));
-}
-
-// StreamCode promises grpc::StatusCode's values, so a status converts by a cast.
-static_assert(static_cast<int>(StreamCode::kOk) == grpc::StatusCode::OK);
-static_assert(static_cast<int>(StreamCode::kCancelled) == grpc::StatusCode::CANCELLED);
-static_assert(static_cast<int>(StreamCode::kUnknown) == grpc::StatusCode::UNKNOWN);
-static_assert(static_cast<int>(StreamCode::kInvalidArgument) == grpc::StatusCode::INVALID_ARGUMENT);
-static_assert(static_cast<int>(StreamCode::kDeadlineExceeded) == grpc::StatusCode::DEADLINE_EXCEEDED);
-static_assert(static_cast<int>(StreamCode::kNotFound) == grpc::StatusCode::NOT_FOUND);
-static_assert(static_cast<int>(StreamCode::kAlreadyExists) == grpc::StatusCode::ALREADY_EXISTS);
-static_assert(static_cast<int>(StreamCode::kPermissionDenied) == grpc::StatusCode::PERMISSION_DENIED);
-static_assert(static_cast<int>(StreamCode::kResourceExhausted) == grpc::StatusCode::RESOURCE_EXHAUSTED);
-static_assert(static_cast<int>(StreamCode::kFailedPrecondition) == grpc::StatusCode::FAILED_PRECONDITION);
-static_assert(static_cast<int>(StreamCode::kAborted) == grpc::StatusCode::ABORTED);
-static_assert(static_cast<int>(StreamCode::kOutOfRange) == grpc::StatusCode::OUT_OF_RANGE);
-static_assert(static_cast<int>(StreamCode::kUnimplemented) == grpc::StatusCode::UNIMPLEMENTED);
-static_assert(static_cast<int>(StreamCode::kInternal) == grpc::StatusCode::INTERNAL);
-static_assert(static_cast<int>(StreamCode::kUnavailable) == grpc::StatusCode::UNAVAILABLE);
-static_assert(static_cast<int>(StreamCode::kDataLoss) == grpc::StatusCode::DATA_LOSS);
-static_assert(static_cast<int>(StreamCode::kUnauthenticated) == grpc::StatusCode::UNAUTHENTICATED);
-
 // The outcome of one connection attempt.
 struct Attempt {
   bool accepted = false;
@@ -105,105 +68,7 @@ const char* ChannelStateName(grpc_connectivity_state state) {
   return "unknown";
 }
 
-v1::CullMode ToWire(CullMode m) {
-  switch (m) {
-    case CullMode::kDelta: return v1::CULL_MODE_DELTA;
-    case CullMode::kDeltaPrevious: return v1::CULL_MODE_DELTA_PREVIOUS;
-    case CullMode::kAbsolute: return v1::CULL_MODE_ABSOLUTE;
-    case CullMode::kSendAll: return v1::CULL_MODE_SEND_ALL;
-  }
-  return v1::CULL_MODE_UNSPECIFIED;
-}
-
-FrameResultInfo FromWire(const v1::FrameResult& r) {
-  FrameResultInfo info;
-  info.sequence = r.sequence();
-  info.threshold = r.entropy_threshold();
-  info.server_us = r.timings().total_us();
-  info.decoded_points = r.decoded_point_count();
-  if (r.has_error()) {
-    const ErrorCode code = detail::FrameErrorFromWire(r.error().code());
-    // kInternal for a code this build cannot name: keep the wire's number for whoever reads it.
-    const bool known = code != ErrorCode::kInternal || r.error().code() == v1::FRAME_ERROR_INTERNAL;
-    info.error = Status(code, known ? r.error().message()
-                                    : "frame error code " + std::to_string(r.error().code()) + ": " +
-                                          r.error().message());
-  }
-  for (const auto& o : r.objects()) {
-    ObjectLabel l;
-    l.track_id = o.track_id();
-    l.label = o.label();
-    l.confidence = o.confidence();
-    l.centroid = {o.centroid().x(), o.centroid().y(), o.centroid().z()};
-    l.bbox_min = {o.bounding_box().min().x(), o.bounding_box().min().y(), o.bounding_box().min().z()};
-    l.bbox_max = {o.bounding_box().max().x(), o.bounding_box().max().y(), o.bounding_box().max().z()};
-    l.point_count = o.point_count();
-    info.objects.push_back(std::move(l));
-  }
-  return info;
-}
-
 }  // namespace
-
-const char* ThresholdChangeReasonName(ThresholdChangeReason reason) {
-  switch (reason) {
-    case ThresholdChangeReason::kUnspecified: return "unspecified";
-    case ThresholdChangeReason::kLabelMismatch: return "label_mismatch";
-    case ThresholdChangeReason::kLabelMatch: return "label_match";
-    case ThresholdChangeReason::kSessionStart: return "session_start";
-  }
-  return "unspecified";
-}
-
-const char* StreamCodeName(StreamCode code) {
-  switch (code) {
-    case StreamCode::kOk: return "OK";
-    case StreamCode::kCancelled: return "CANCELLED";
-    case StreamCode::kUnknown: return "UNKNOWN";
-    case StreamCode::kInvalidArgument: return "INVALID_ARGUMENT";
-    case StreamCode::kDeadlineExceeded: return "DEADLINE_EXCEEDED";
-    case StreamCode::kNotFound: return "NOT_FOUND";
-    case StreamCode::kAlreadyExists: return "ALREADY_EXISTS";
-    case StreamCode::kPermissionDenied: return "PERMISSION_DENIED";
-    case StreamCode::kResourceExhausted: return "RESOURCE_EXHAUSTED";
-    case StreamCode::kFailedPrecondition: return "FAILED_PRECONDITION";
-    case StreamCode::kAborted: return "ABORTED";
-    case StreamCode::kOutOfRange: return "OUT_OF_RANGE";
-    case StreamCode::kUnimplemented: return "UNIMPLEMENTED";
-    case StreamCode::kInternal: return "INTERNAL";
-    case StreamCode::kUnavailable: return "UNAVAILABLE";
-    case StreamCode::kDataLoss: return "DATA_LOSS";
-    case StreamCode::kUnauthenticated: return "UNAUTHENTICATED";
-  }
-  return "UNKNOWN";
-}
-
-const char* SessionErrorPhaseName(SessionErrorPhase phase) {
-  switch (phase) {
-    case SessionErrorPhase::kConnect: return "connect";
-    case SessionErrorPhase::kStart: return "start";
-    case SessionErrorPhase::kStream: return "stream";
-  }
-  return "stream";
-}
-
-std::string SessionError::ToString() const {
-  return std::string(StreamCodeName(code)) + " at " + SessionErrorPhaseName(phase) + ": " + message +
-         (will_retry ? " (will retry)" : " (failed)");
-}
-
-bool StreamCodeIsPermanent(StreamCode code) {
-  switch (code) {
-    case StreamCode::kUnauthenticated:     // the token is unknown: the same token is refused again
-    case StreamCode::kPermissionDenied:    // the token or session id belongs to another robot
-    case StreamCode::kInvalidArgument:     // the options (robot id, threshold, codec) are refused
-    case StreamCode::kFailedPrecondition:  // the SDK broke the protocol: it would break it again
-    case StreamCode::kUnimplemented:       // the target does not serve pointcull.v1 at all
-      return true;
-    default:
-      return false;
-  }
-}
 
 struct Session::Impl {
   SessionOptions options;
@@ -335,7 +200,7 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
   auto request = std::make_shared<v1::StreamRequest>();
   v1::Frame* f = request->mutable_frame();
   f->set_sequence(sequence);
-  SetWallTime(wall_capture, f->mutable_capture_time());
+  detail::SetWallTime(wall_capture, f->mutable_capture_time());
   f->set_codec(static_cast<v1::Codec>(s.options.culler.encode.codec));
   f->set_payload(r.payload.data(), r.payload.size());
   f->set_point_count(r.point_count);
@@ -464,7 +329,7 @@ Attempt Session::Impl::RunStream() {
     st->set_last_acknowledged_sequence(last_acknowledged);
   }
   st->set_entropy_threshold(culler->threshold());
-  st->mutable_culling()->set_mode(ToWire(options.culler.policy.mode));
+  st->mutable_culling()->set_mode(detail::ToWire(options.culler.policy.mode));
   st->mutable_culling()->set_voxel_size_m(options.culler.filter.voxel_size_m);
   st->mutable_culling()->set_min_range_m(options.culler.filter.min_range_m);
   st->mutable_culling()->set_max_range_m(options.culler.filter.max_range_m);
@@ -489,7 +354,7 @@ Attempt Session::Impl::RunStream() {
     std::lock_guard<std::mutex> lock(mu);
     session_id = response.accepted().session_id();
     replica_id = response.accepted().replica_id();
-    limits = FromWire(response.accepted().limits());
+    limits = detail::FromWire(response.accepted().limits());
     counters.connected = true;
   }
   std::thread reader;
@@ -565,7 +430,7 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
       }
       if (callback) callback(change);
     } else if (response.has_result()) {
-      FrameResultInfo info = FromWire(response.result());
+      FrameResultInfo info = detail::FromWire(response.result());
       std::function<void(const FrameResultInfo&)> callback;
       {
         std::lock_guard<std::mutex> lock(mu);

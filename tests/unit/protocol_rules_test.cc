@@ -6,7 +6,7 @@
 #include <limits>
 #include <set>
 
-#include "wire_errors.h"
+#include "wire_conversions.h"
 #include "grpc/status_mapping.h"
 
 namespace pointcull::service {

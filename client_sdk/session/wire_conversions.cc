@@ -1,0 +1,87 @@
+#include "wire_conversions.h"
+
+namespace pointcull::detail {
+
+ErrorCode FrameErrorFromWire(v1::FrameErrorCode code) {
+  switch (code) {
+    case v1::FRAME_ERROR_TRUNCATED: return ErrorCode::kTruncated;
+    case v1::FRAME_ERROR_CORRUPT: return ErrorCode::kCorrupt;
+    case v1::FRAME_ERROR_UNSUPPORTED_VERSION: return ErrorCode::kUnsupportedVersion;
+    case v1::FRAME_ERROR_CODEC_MISMATCH: return ErrorCode::kCodecMismatch;
+    case v1::FRAME_ERROR_TOO_MANY_POINTS: return ErrorCode::kTooManyPoints;
+    case v1::FRAME_ERROR_POINT_COUNT_MISMATCH: return ErrorCode::kPointCountMismatch;
+    case v1::FRAME_ERROR_NON_FINITE_POINT: return ErrorCode::kNonFinitePoint;
+    case v1::FRAME_ERROR_EMPTY: return ErrorCode::kEmpty;
+    case v1::FRAME_ERROR_SIZE_LIMIT: return ErrorCode::kSizeLimit;
+    case v1::FRAME_ERROR_INTERNAL: return ErrorCode::kInternal;
+    case v1::FRAME_ERROR_INVALID_ARGUMENT: return ErrorCode::kInvalidArgument;
+    case v1::FRAME_ERROR_RATE_LIMITED: return ErrorCode::kRateLimited;
+    default: return ErrorCode::kInternal;  // UNSPECIFIED, or newer than this SDK
+  }
+}
+
+ThresholdChangeReason ThresholdChangeReasonFromWire(v1::ThresholdChangeReason reason) {
+  switch (reason) {
+    case v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH: return ThresholdChangeReason::kLabelMismatch;
+    case v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH: return ThresholdChangeReason::kLabelMatch;
+    case v1::THRESHOLD_CHANGE_REASON_SESSION_START: return ThresholdChangeReason::kSessionStart;
+    default: return ThresholdChangeReason::kUnspecified;
+  }
+}
+
+SessionLimits FromWire(const v1::ServerLimits& l) {
+  return SessionLimits{l.max_message_bytes(), l.max_points_per_frame(), l.max_in_flight_frames(),
+                       l.max_frames_per_second()};
+}
+
+void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out) {
+  const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
+  std::int64_t seconds = ns / 1000000000;
+  std::int64_t nanos = ns % 1000000000;
+  if (nanos < 0) {  // Timestamp's nanos are never negative
+    nanos += 1000000000;
+    --seconds;
+  }
+  out->set_seconds(seconds);
+  out->set_nanos(static_cast<std::int32_t>(nanos));
+}
+
+v1::CullMode ToWire(CullMode m) {
+  switch (m) {
+    case CullMode::kDelta: return v1::CULL_MODE_DELTA;
+    case CullMode::kDeltaPrevious: return v1::CULL_MODE_DELTA_PREVIOUS;
+    case CullMode::kAbsolute: return v1::CULL_MODE_ABSOLUTE;
+    case CullMode::kSendAll: return v1::CULL_MODE_SEND_ALL;
+  }
+  return v1::CULL_MODE_UNSPECIFIED;
+}
+
+FrameResultInfo FromWire(const v1::FrameResult& r) {
+  FrameResultInfo info;
+  info.sequence = r.sequence();
+  info.threshold = r.entropy_threshold();
+  info.server_us = r.timings().total_us();
+  info.decoded_points = r.decoded_point_count();
+  if (r.has_error()) {
+    const ErrorCode code = FrameErrorFromWire(r.error().code());
+    // kInternal for a code this build cannot name: keep the wire's number for whoever reads it.
+    const bool known = code != ErrorCode::kInternal || r.error().code() == v1::FRAME_ERROR_INTERNAL;
+    info.error = Status(code, known ? r.error().message()
+                                    : "frame error code " + std::to_string(r.error().code()) + ": " +
+                                          r.error().message());
+  }
+  for (const auto& o : r.objects()) {
+    ObjectLabel l;
+    l.track_id = o.track_id();
+    l.label = o.label();
+    l.confidence = o.confidence();
+    l.centroid = {o.centroid().x(), o.centroid().y(), o.centroid().z()};
+    l.bbox_min = {o.bounding_box().min().x(), o.bounding_box().min().y(), o.bounding_box().min().z()};
+    l.bbox_max = {o.bounding_box().max().x(), o.bounding_box().max().y(), o.bounding_box().max().z()};
+    l.point_count = o.point_count();
+    info.objects.push_back(std::move(l));
+  }
+  return info;
+}
+
+}  // namespace pointcull::detail
