@@ -313,6 +313,9 @@ class SessionRefusalTest : public ::testing::Test {
     // Backoffs far below the observation window: a session that kept retrying would show it.
     o.reconnect_initial_backoff = std::chrono::milliseconds(20);
     o.reconnect_max_backoff = std::chrono::milliseconds(80);
+    // A connection that took over 2 s on a loaded machine would be reported (and retried) before
+    // the refusal these tests count: only the refusal is under test.
+    o.connect_timeout = std::chrono::seconds(10);
     o.culler.policy.mode = CullMode::kSendAll;
     o.culler.filter.plane_enabled = false;  // FlatCloud() is one plane: it would be removed whole
     o.culler.filter.outlier_enabled = false;
