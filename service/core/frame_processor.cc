@@ -56,12 +56,10 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
   }
   Result<PointCloud> cloud = out.error;
   if (out.error.ok()) {
-    try {
-      cloud = sandbox::DecodeUntrustedPayload(bytes, options_.limits, options_.sandbox, input.isolation_key);
-      if (!cloud.ok()) out.error = cloud.status();
-    } catch (const std::exception& e) {
-      out.error = Status(ErrorCode::kInternal, std::string("decoder threw: ") + e.what());
-    }
+    // No try here: the wire library's DecodePayload turns its decoders' exceptions into a Status
+    // (its boundary), and the stream reactor catches anything else at its entry.
+    cloud = sandbox::DecodeUntrustedPayload(bytes, options_.limits, options_.sandbox, input.isolation_key);
+    if (!cloud.ok()) out.error = cloud.status();
   }
   out.times.decode_us = MicrosSince(start);
   if (!out.error.ok()) return out;
