@@ -80,15 +80,17 @@ TEST_P(BadHeaderTest, IsRefusedWithTheSpecificCode) {
   EXPECT_FALSE(parsed.status().message().empty());
 }
 
+// Cuts erase instead of resize: GCC 12 at -O2 with ASan saw resize's (never taken) growth path
+// as a memset of 2^64-2 bytes (-Wstringop-overflow, an error in the sanitized CI build).
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadHeaderTest,
     ::testing::Values(
-        BadHeaderCase{"ShorterThanHeader", [](auto& b) { b.resize(10); }, ErrorCode::kTruncated},
+        BadHeaderCase{"ShorterThanHeader", [](auto& b) { b.erase(b.begin() + 10, b.end()); }, ErrorCode::kTruncated},
         BadHeaderCase{"BadMagic", [](auto& b) { b[0] = 'X'; }, ErrorCode::kCorrupt},
         BadHeaderCase{"FutureVersion", [](auto& b) { b[4] = 9; }, ErrorCode::kUnsupportedVersion},
         BadHeaderCase{"UnknownCodec", [](auto& b) { b[5] = 77; }, ErrorCode::kCodecMismatch},
         BadHeaderCase{"ReservedFlags", [](auto& b) { b[6] = 1; }, ErrorCode::kUnsupportedVersion},
-        BadHeaderCase{"BodyCut", [](auto& b) { b.resize(b.size() - 1); }, ErrorCode::kTruncated},
+        BadHeaderCase{"BodyCut", [](auto& b) { b.pop_back(); }, ErrorCode::kTruncated},
         BadHeaderCase{"TrailingBytes", [](auto& b) { b.push_back(0); }, ErrorCode::kCorrupt},
         BadHeaderCase{"HugePointCount",
                       [](auto& b) { b[8] = b[9] = b[10] = 0xFF; b[11] = 0x7F; },
