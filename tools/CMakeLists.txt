@@ -33,8 +33,8 @@ add_executable(pointcull-health health/health_main.cc)
 target_link_libraries(pointcull-health PRIVATE pointcull::flags pointcull_health_check pointcull_warnings)
 install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
-# Stock-PCL yardsticks for benchmarks and parity tests (PCL stays inside this one .cc).
-add_library(pointcull_pcl_reference STATIC reference/pcl_reference.cc)
+# Stock-PCL yardsticks for benchmarks and parity tests (PCL stays inside the .cc files).
+add_library(pointcull_pcl_reference STATIC reference/pcl_reference.cc reference/pcl_segmentation_reference.cc)
 target_include_directories(pointcull_pcl_reference PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_include_directories(pointcull_pcl_reference SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pointcull_pcl_reference PUBLIC ${PCL_DEFINITIONS})

@@ -2,12 +2,14 @@
 //   --only speed         payload -> result on the real VGA frames after the SDK's filtering, beside
 //                        stock PCL (kd-tree EuclideanClusterExtraction + NormalEstimation); stage
 //                        breakdown; 2 sessions on 2 threads
-//   --only segmentation  mOSD: share of ground-truth objects recovered as one cluster (IoU >= 0.8)
+//   --only segmentation  mOSD: share of ground-truth objects recovered as one cluster (IoU >= 0.8),
+//                        PointCull beside stock PCL (supervoxels + LCCP; EuclideanClusterExtraction)
 //   --only real-model    mOSD box vs cylinder model, leave-one-scene-out accuracy
 //   pointcull-vision-bench [--data DIR] [--reps N] [--only ...]
 #include <malloc.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "pointcull/codec.h"
@@ -31,6 +34,7 @@
 #include "models/default_model.h"
 #include "bench/bench_support.h"
 #include "reference/pcl_reference.h"
+#include "reference/pcl_segmentation_reference.h"
 
 namespace pointcull {
 namespace {
@@ -173,13 +177,16 @@ struct MosdFrame {
   std::vector<std::uint32_t> labels;
   FilteredFrame filtered;
   std::vector<std::uint32_t> to_voxel;
+  double filter_ms = 0;  ///< the client filter on `raw`
 };
 
 bool LoadMosd(const std::string& data, int index, FrameFilter& filter, MosdFrame& f) {
   auto raw = LoadPcd(data + "/real/mosd/learn/learn" + std::to_string(index) + ".pcd", &f.labels);
   if (!raw.ok() || f.labels.size() != raw->size()) return false;
   f.raw = std::move(raw).value();
+  const auto t0 = std::chrono::steady_clock::now();
   filter.Apply(f.raw, f.filtered, nullptr, &f.to_voxel);
+  f.filter_ms = bench::MsSince(t0);
   return true;
 }
 
@@ -204,70 +211,185 @@ std::map<std::uint32_t, std::vector<std::uint32_t>> GroundTruthObjects(const Mos
   return objects;
 }
 
+// PointCull's clusters over the raw frame: the pipeline's Describe on the filtered frame, each raw
+// point in the cluster of the voxel it went into (-1: dropped by the filter or in no cluster).
+// `options.remove_leftover_plane` is forced off: removing a plane renumbers the voxels, and
+// to_voxel would no longer point at them. `describe_ms` receives Describe's time.
+std::vector<int> PointCullClusters(const MosdFrame& f, const service::PipelineOptions& options,
+                                   double* describe_ms = nullptr) {
+  service::PipelineOptions o = options;
+  o.remove_leftover_plane = false;
+  const FramePipeline pipeline(o, nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto described = pipeline.Describe(f.filtered.cloud, service::SupportPlaneOf(f.filtered.stats));
+  if (describe_ms != nullptr) *describe_ms = bench::MsSince(t0);
+  std::vector<int> cluster_of_voxel(f.filtered.cloud.size(), -1);
+  for (std::size_t c = 0; c < described.clusters.size(); ++c) {
+    for (std::uint32_t v : described.clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
+  }
+  std::vector<int> cluster_of_point(f.raw.size(), -1);
+  for (std::size_t i = 0; i < f.raw.size(); ++i) {
+    const std::uint32_t v = f.to_voxel[i];
+    if (v != FrameFilter::kDropped) cluster_of_point[i] = cluster_of_voxel[v];
+  }
+  return cluster_of_point;
+}
+
+constexpr double kRecoveredIoU = 0.8;
+
+// One method on one scene.
+struct SceneScore {
+  std::string group;
+  int index = 0;
+  int objects = 0;
+  int recovered = 0;   ///< objects whose best IoU >= kRecoveredIoU
+  double ms = 0;       ///< the segmentation (PointCull: Describe; PCL: supervoxels + LCCP, or EC)
+  double prep_ms = 0;  ///< what ran before it (PointCull: the client filter; PCL: range + plane)
+  std::vector<std::pair<std::uint32_t, double>> best_iou;  ///< (object id, best IoU), by id
+};
+
+// Every ground-truth object's best IoU against any cluster of `cluster_of_point` (per raw point,
+// -1 = none). A cluster's size and an object's size count raw points. With `only`, both count just
+// the points with only[i] != 0 (the "server's input" figure: the points the client filter kept).
+SceneScore Score(const Scene& scene, const MosdFrame& f, const std::vector<int>& cluster_of_point,
+                 const std::vector<std::uint8_t>* only = nullptr) {
+  SceneScore s;
+  s.group = scene.group;
+  s.index = scene.index;
+  auto counted = [&](std::size_t i) { return only == nullptr || (*only)[i] != 0; };
+  std::map<int, std::size_t> cluster_points;
+  for (std::size_t i = 0; i < cluster_of_point.size(); ++i) {
+    if (cluster_of_point[i] >= 0 && counted(i)) ++cluster_points[cluster_of_point[i]];
+  }
+  for (const auto& [id, points] : GroundTruthObjects(f)) {
+    std::map<int, std::size_t> overlap;
+    std::size_t size = 0;
+    for (std::uint32_t i : points) {
+      if (!counted(i)) continue;
+      ++size;
+      if (cluster_of_point[i] >= 0) ++overlap[cluster_of_point[i]];
+    }
+    double best = 0;
+    for (const auto& [c, inter] : overlap) {
+      const double union_size = static_cast<double>(size + cluster_points[c] - inter);
+      best = std::max(best, static_cast<double>(inter) / union_size);
+    }
+    ++s.objects;
+    s.recovered += best >= kRecoveredIoU ? 1 : 0;
+    s.best_iou.emplace_back(id, best);
+  }
+  return s;
+}
+
 void SegmentationTable(const Args& a) {
-  std::printf("\n== Segmentation on mOSD: ground-truth objects recovered as one cluster (IoU >= 0.8) ==\n");
+  std::printf("\n== Segmentation on mOSD: ground-truth objects recovered as one cluster (IoU >= 0.8 over"
+              " all of the object's points) ==\n"
+              "PointCull: client filter, then the pipeline's clusters (voxels mapped back to points).\n"
+              "PCL LCCP / Euclidean: finite points at z 0.4-3.5 m, RANSAC plane (1 cm) removed, then\n"
+              "  supervoxels (7.5 mm / 3 cm) + LCCP (10 deg, smoothness 0.1, k 0, no sanity criterion), or\n"
+              "  EuclideanClusterExtraction (1.5 cm, >= 40 points).\n");
   FrameFilter filter(MosdFilter());
-  const FramePipeline pipeline(MosdPipeline(), nullptr);
-  struct Counts {
-    int recovered = 0, recovered_full = 0, total = 0;
-  };
-  std::map<std::string, Counts> per_group;
+  const service::PipelineOptions options = MosdPipeline();
+  const char* const names[3] = {"PointCull", "LCCP", "Euclidean"};
+  std::vector<SceneScore> runs[3];
+  std::vector<SceneScore> pointcull_on_input;  // PointCull over the points the server receives
+  std::vector<std::string> group_order;        // as learn_index.csv lists them
   for (const Scene& scene : MosdScenes(a.data)) {
     MosdFrame f;
     if (!LoadMosd(a.data, scene.index, filter, f)) {
       ok_segmentation = false;
       continue;
     }
-    const auto described = pipeline.Describe(f.filtered.cloud, service::SupportPlaneOf(f.filtered.stats));
-    std::vector<int> cluster_of_voxel(f.filtered.cloud.size(), -1);
-    for (std::size_t c = 0; c < described.clusters.size(); ++c) {
-      for (std::uint32_t v : described.clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
+    if (std::find(group_order.begin(), group_order.end(), scene.group) == group_order.end()) {
+      group_order.push_back(scene.group);
     }
-    std::vector<std::size_t> cluster_points(described.clusters.size(), 0);
-    for (std::size_t i = 0; i < f.raw.size(); ++i) {
-      const std::uint32_t v = f.to_voxel[i];
-      if (v != FrameFilter::kDropped && cluster_of_voxel[v] >= 0) ++cluster_points[static_cast<std::size_t>(cluster_of_voxel[v])];
-    }
-    for (const auto& [id, points] : GroundTruthObjects(f)) {
-      // IoU over the points the server receives (those the client filter kept), and over all of
-      // the object's points (which also charges the filter for the bottoms it cuts).
-      std::map<int, std::size_t> overlap;
-      std::size_t kept = 0;
-      for (std::uint32_t i : points) {
-        const std::uint32_t v = f.to_voxel[i];
-        if (v == FrameFilter::kDropped) continue;
-        ++kept;
-        if (cluster_of_voxel[v] >= 0) ++overlap[cluster_of_voxel[v]];
+    double describe_ms = 0;
+    const std::vector<int> pointcull = PointCullClusters(f, options, &describe_ms);
+    std::vector<std::uint8_t> kept(f.raw.size(), 0);
+    for (std::size_t i = 0; i < f.raw.size(); ++i) kept[i] = f.to_voxel[i] != FrameFilter::kDropped ? 1 : 0;
+    runs[0].push_back(Score(scene, f, pointcull));
+    runs[0].back().ms = describe_ms;
+    runs[0].back().prep_ms = f.filter_ms;
+    pointcull_on_input.push_back(Score(scene, f, pointcull, &kept));
+
+    const auto lccp = reference::PclLccpSegmentation(f.raw);
+    runs[1].push_back(Score(scene, f, lccp.cluster_of_point));
+    runs[1].back().ms = lccp.segment_ms;
+    runs[1].back().prep_ms = lccp.prep_ms;
+
+    const auto euclidean = reference::PclEuclideanSegmentation(f.raw);
+    runs[2].push_back(Score(scene, f, euclidean.cluster_of_point));
+    runs[2].back().ms = euclidean.segment_ms;
+    runs[2].back().prep_ms = euclidean.prep_ms;
+
+    if (a.verbose) {
+      if (runs[0].size() == 1) {
+        std::printf("%-8s %-14s %7s | %9s %6s %9s | %9s %9s %9s\n", "scene", "group", "objects",
+                    "PointCull", "LCCP", "Euclidean", "PC_ms", "LCCP_ms", "Eucl_ms");
       }
-      double best = 0, best_full = 0;
-      for (const auto& [c, inter] : overlap) {
-        const double cp = static_cast<double>(cluster_points[static_cast<std::size_t>(c)]);
-        best = std::max(best, static_cast<double>(inter) / (static_cast<double>(kept) + cp - inter));
-        best_full = std::max(best_full, static_cast<double>(inter) / (static_cast<double>(points.size()) + cp - inter));
-      }
-      auto& g = per_group[scene.group];
-      ++g.total;
-      g.recovered += best >= 0.8 ? 1 : 0;
-      g.recovered_full += best_full >= 0.8 ? 1 : 0;
-      if (a.verbose && best < 0.8) {
-        std::printf("  learn%-3d object %u: %zu points, %zu kept, best IoU %.2f (%zu clusters):",
-                    scene.index, id, points.size(), kept, best, described.clusters.size());
-        for (const auto& [c, inter] : overlap) {
-          std::printf(" c%d %zu/%zu", c, inter, cluster_points[static_cast<std::size_t>(c)]);
+      std::printf("learn%-3d %-14s %7d | %9d %6d %9d | %9.1f %9.1f %9.1f\n", scene.index,
+                  scene.group.c_str(), runs[0].back().objects, runs[0].back().recovered,
+                  runs[1].back().recovered, runs[2].back().recovered, runs[0].back().ms,
+                  runs[1].back().ms, runs[2].back().ms);
+      for (int m = 0; m < 3; ++m) {
+        for (const auto& [id, iou] : runs[m].back().best_iou) {
+          if (iou < kRecoveredIoU) std::printf("    %-9s missed object %u: best IoU %.2f\n", names[m], id, iou);
         }
-        std::printf("\n");
       }
     }
   }
-  std::printf("%-14s %9s %26s %32s\n", "group", "objects", "IoU>=0.8 on server's input",
-              "IoU>=0.8 on all object points");
-  for (const auto& [group, c] : per_group) {
-    const double share = c.total ? 100.0 * c.recovered / c.total : 0;
-    const double full = c.total ? 100.0 * c.recovered_full / c.total : 0;
-    std::printf("%-14s %9d %19d %5.1f%% %25d %5.1f%%\n", group.c_str(), c.total, c.recovered, share,
-                c.recovered_full, full);
+
+  struct Counts {
+    int objects = 0, recovered = 0;
+  };
+  auto count = [](const std::vector<SceneScore>& scores, const std::string* group) {
+    Counts c;
+    for (const SceneScore& s : scores) {
+      if (group != nullptr && s.group != *group) continue;
+      c.objects += s.objects;
+      c.recovered += s.recovered;
+    }
+    return c;
+  };
+  auto percent = [](const Counts& c) { return c.objects ? 100.0 * c.recovered / c.objects : 0.0; };
+  std::printf("%-14s %7s | %-14s | %-14s | %-14s || %s\n", "group", "objects", "PointCull", "PCL LCCP",
+              "PCL Euclidean", "PointCull on server's input");
+  auto row = [&](const std::string& label, const std::string* group) {
+    const Counts c[3] = {count(runs[0], group), count(runs[1], group), count(runs[2], group)};
+    const Counts in = count(pointcull_on_input, group);
+    std::printf("%-14s %7d |", label.c_str(), c[0].objects);
+    for (const Counts& m : c) std::printf(" %5d %6.1f%% |", m.recovered, percent(m));
+    std::printf("| %5d %6.1f%%\n", in.recovered, percent(in));
+    return percent(in);
+  };
+  for (const std::string& group : group_order) {
+    const double share = row(group, &group);
     if ((group == "boxes" || group == "cylindric") && share < 85.0) ok_segmentation = false;
   }
+  row("all", nullptr);
+
+  std::printf("\ntime per scene, ms (median / max over %zu scenes, one core):\n", runs[0].size());
+  std::printf("%-10s %-44s %15s %15s %15s\n", "method", "preprocessing", "preprocessing", "segmentation",
+              "total");
+  const char* const prep_names[3] = {"client filter (range, outliers, plane, voxels)",
+                                     "PassThrough z + RANSAC plane", "PassThrough z + RANSAC plane"};
+  for (int m = 0; m < 3; ++m) {
+    std::vector<double> prep, seg, total;
+    for (const SceneScore& s : runs[m]) {
+      prep.push_back(s.prep_ms);
+      seg.push_back(s.ms);
+      total.push_back(s.prep_ms + s.ms);
+    }
+    auto both = [](const std::vector<double>& v) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.1f / %.1f", bench::Percentile(v, 0.5), bench::Percentile(v, 1.0));
+      return std::string(text);
+    };
+    std::printf("%-10s %-44s %15s %15s %15s\n", names[m], prep_names[m], both(prep).c_str(), both(seg).c_str(),
+                both(total).c_str());
+  }
+  std::printf("(PointCull's segmentation: the pipeline's Describe on the filtered frame; LCCP's:"
+              " supervoxels + LCCP + labels back to points; Euclidean's: kd-tree + EC)\n");
 }
 
 void RealModelTable(const Args& a) {
@@ -344,7 +466,7 @@ int main(int argc, char** argv) {
       .Env("POINTCULL_DATA_DIR")
       .DefaultText("../shared/data");
   flags.Int("reps", &a.reps, 1, 100000, "timed runs per frame");
-  flags.Switch("verbose", &a.verbose, "list every object segmentation missed");
+  flags.Switch("verbose", &a.verbose, "segmentation: a row per scene and every object a method missed");
   flags.Choice("only", &a.only, {"speed", "throughput", "segmentation", "real-model"},
                "run one table (throughput: the speed table's two-session line alone)")
       .DefaultText("all");
