@@ -19,7 +19,21 @@ option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
 option(POINTCULL_FUZZ "Build only the SDK and its libFuzzer targets, with ASan and UBSan (clang)" OFF)
 set(POINTCULL_FUZZ_SANITIZERS "address,undefined" CACHE STRING
     "Sanitizers of the fuzz build; \"undefined\" alone for long runs of the helper-contained decoders")
-option(POINTCULL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitized.sh)" OFF)
+# POINTCULL_SANITIZE: OFF, "address" (AddressSanitizer + UBSan; ON means the same, as it did when
+# this was a boolean) or "thread" (ThreadSanitizer). scripts/test-sanitized.sh builds and runs both.
+set(POINTCULL_SANITIZE OFF CACHE STRING
+    "Build everything with a sanitizer: OFF, address (ASan+UBSan, also ON) or thread (TSan)")
+set_property(CACHE POINTCULL_SANITIZE PROPERTY STRINGS OFF address thread)
+string(TOLOWER "${POINTCULL_SANITIZE}" _pointcull_sanitize)
+if(_pointcull_sanitize MATCHES "^(on|address)$")
+  set(POINTCULL_SANITIZER address)
+elseif(_pointcull_sanitize STREQUAL "thread")
+  set(POINTCULL_SANITIZER thread)
+elseif(_pointcull_sanitize MATCHES "^(off|)$")
+  set(POINTCULL_SANITIZER "")
+else()
+  message(FATAL_ERROR "POINTCULL_SANITIZE=${POINTCULL_SANITIZE}: expected OFF, address (or ON) or thread")
+endif()
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
 
@@ -43,14 +57,25 @@ if(POINTCULL_FUZZ)
   return()
 endif()
 
-if(POINTCULL_SANITIZE)
+if(POINTCULL_SANITIZER STREQUAL "address")
   # Our code is instrumented; the Debian libraries (PCL, gRPC, Draco) are not, so ASan sees our
   # accesses into their memory but not their own bugs.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  set(POINTCULL_SANITIZE_FLAGS -fsanitize=address,undefined)
+  add_compile_options(${POINTCULL_SANITIZE_FLAGS} -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(${POINTCULL_SANITIZE_FLAGS})
   # Under ASan Eigen stops trusting glibc's 16-byte malloc alignment and frees with its own
   # header; PCL's uninstrumented code allocates without one. Keep both sides on glibc's rule.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+elseif(POINTCULL_SANITIZER STREQUAL "thread")
+  # Our code is instrumented; the Debian libraries (gRPC, absl, protobuf, PCL, Draco, libgomp) are
+  # not: TSan sees neither their memory accesses nor the synchronisation inside them (absl::Mutex,
+  # gRPC's atomics), only what goes through pthread and the interceptors. tests/sanitizer/tsan.supp
+  # names the reports that lie wholly inside them.
+  set(POINTCULL_SANITIZE_FLAGS -fsanitize=thread)
+  add_compile_options(${POINTCULL_SANITIZE_FLAGS} -fno-omit-frame-pointer)
+  add_link_options(${POINTCULL_SANITIZE_FLAGS})
+else()
+  set(POINTCULL_SANITIZE_FLAGS "")
 endif()
 
 add_subdirectory(protos)

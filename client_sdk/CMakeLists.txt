@@ -32,7 +32,7 @@ function(pointcull_sdk_library target export_name)
   target_link_libraries(${target} PRIVATE pointcull_warnings pointcull_internal)
   # A missing symbol shows at link time of the library, not in a robot's program (not in
   # sanitized builds: their runtimes are linked into the executables only).
-  if(NOT POINTCULL_FUZZ AND NOT POINTCULL_SANITIZE)
+  if(NOT POINTCULL_FUZZ AND NOT POINTCULL_SANITIZER)
     target_link_options(${target} PRIVATE "LINKER:--no-undefined")
   endif()
 endfunction()

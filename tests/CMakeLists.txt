@@ -3,6 +3,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Under TSan a test binary's exit (also --gtest_list_tests) fails on Debian libraries' reports
+# unless tests/sanitizer/tsan.supp is in TSAN_OPTIONS, which scripts/test-sanitized.sh sets for
+# ctest, not for the build: so the TSan build lists its tests when ctest runs, not after linking.
+if(POINTCULL_SANITIZER STREQUAL "thread")
+  set(_discovery_mode PRE_TEST)
+else()
+  set(_discovery_mode POST_BUILD)
+endif()
+
 add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
   support/child_process.cc support/http_client.cc support/tcp_proxy.cc)
 target_include_directories(pointcull_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -43,7 +52,7 @@ target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointc
 target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
-gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${_discovery_mode} PROPERTIES LABELS unit)
 
 add_executable(pointcull_integration_tests
   support/test_main.cc
@@ -72,17 +81,23 @@ target_compile_definitions(pointcull_integration_tests PRIVATE
   POINTCULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(pointcull_integration_tests pointcull-server pointcull-health)
 
-gtest_discover_tests(pointcull_integration_tests DISCOVERY_TIMEOUT 60
+gtest_discover_tests(pointcull_integration_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${_discovery_mode}
   PROPERTIES LABELS integration TIMEOUT 300)
+if(POINTCULL_SANITIZER STREQUAL "thread")
+  # protobuf 3.21's map_field.h gives MapFieldBase two extra members when __SANITIZE_THREAD__ is
+  # defined: code built with -fsanitize=thread and Debian's libprotobuf then disagree on the layout
+  # of every map field, and reading a google.protobuf.Struct that libprotobuf's JSON parser filled
+  # crashed (SEGV in Map::find). This test reads Prometheus' JSON that way; it stays instrumented.
+  set_source_files_properties(integration/prometheus_test.cc PROPERTIES COMPILE_OPTIONS -U__SANITIZE_THREAD__)
+endif()
 
 # A sanitized server is ~10x slower: its soak offers a fifth of the load.
-if(POINTCULL_SANITIZE)
+if(POINTCULL_SANITIZER)
   set(_soak_fps 1)
-  set(_sanitize_flags "-fsanitize=address,undefined")
 else()
   set(_soak_fps 5)
-  set(_sanitize_flags "")
 endif()
+list(JOIN POINTCULL_SANITIZE_FLAGS " " _sanitize_flags)
 
 # The example robot program builds against the installed SDK (find_package(PointCull)).
 # It streams a synthetic frame the simulator writes, so it needs no outside data.

@@ -38,6 +38,18 @@ constexpr bool kUnderAsan = false;
 constexpr bool kUnderAsan = false;
 #endif
 
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kUnderTsan = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+constexpr bool kUnderTsan = true;
+#else
+constexpr bool kUnderTsan = false;
+#endif
+#else
+constexpr bool kUnderTsan = false;
+#endif
+
 Status EchoPoints(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
   out.points.resize(point_count);
   for (std::uint32_t i = 0; i < point_count; ++i) {
@@ -147,10 +159,12 @@ TEST(DecoderHelperTest, AMisbehavingDecoderCostsOnlyItsFrameAndItsHelper) {
   const Case cases[] = {
       {"crash", Aborts, ErrorCode::kCorrupt, "test decoder was killed by signal 6"},
       {"endless loop", Spins, ErrorCode::kCorrupt, "test decoder did not finish within 1000 ms"},
-      // Past its address-space limit glibc's allocator fails and operator new throws; ASan's
-      // allocator ends the process instead (its report, then exit code 1).
+      // Past its address-space limit glibc's allocator fails and operator new throws; ASan's and
+      // TSan's allocators end the process instead (their report, then exit code 1 or TSan's 66).
       {"unbounded allocation", AllocatesWithoutBound, ErrorCode::kCorrupt,
-       kUnderAsan ? "test decoder exited with code 1" : "decoder threw: std::bad_alloc"},
+       kUnderAsan   ? "test decoder exited with code 1"
+       : kUnderTsan ? "test decoder exited with code 66"
+                    : "decoder threw: std::bad_alloc"},
       {"too many points", ReturnsTooMany, ErrorCode::kCorrupt, "decoder produced too many points"},
   };
   constexpr std::uint64_t kKey = 2001;
