@@ -25,3 +25,15 @@ install(TARGETS pointcull_proto EXPORT PointCullTargets
 target_link_libraries(pointcull_proto
   PUBLIC $<BUILD_INTERFACE:protobuf::libprotobuf> $<BUILD_INTERFACE:gRPC::grpc++>
   PRIVATE protobuf::libprotobuf gRPC::grpc++)
+# Under ThreadSanitizer the generated message code is built like the protobuf library it belongs
+# to: uninstrumented. A message's parse and serialization run inside gRPC, on gRPC's threads,
+# ordered by gRPC's own synchronisation, which TSan cannot see in Debian's libgrpc: instrumented,
+# every message handed to gRPC or taken from it was reported (a request's constructor against gRPC
+# parsing into it, a response's serialization inside StartWrite against its destructor after
+# OnWriteDone). Our code's own accesses to messages (the accessors inlined from the .pb.h) stay
+# instrumented, and so do the service stubs (.grpc.pb.cc): they instantiate gRPC's callback
+# templates, whose atomics TSan must see the same way in every copy.
+if(POINTCULL_SANITIZER STREQUAL "thread")
+  set_source_files_properties("${_gen_dir}/pointcull/v1/classifier.pb.cc" TARGET_DIRECTORY pointcull_proto
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
+endif()

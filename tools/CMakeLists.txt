@@ -28,7 +28,7 @@ target_link_libraries(pointcull-stream PRIVATE pointcull::flags pointcull::sim p
 
 add_library(pointcull_health_check STATIC health/health_check.cc)
 target_include_directories(pointcull_health_check PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcull_warnings)
+target_link_libraries(pointcull_health_check PUBLIC gRPC::grpc++ PRIVATE pointcull_internal pointcull_warnings)
 add_executable(pointcull-health health/health_main.cc)
 target_link_libraries(pointcull-health PRIVATE pointcull::flags pointcull_health_check pointcull_warnings)
 install(TARGETS pointcull-health RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)

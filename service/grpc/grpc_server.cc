@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "pointcull_internal/tsan_handoff.h"
 #include "core/frame_pipeline.h"
 #include "core/frame_processor.h"
 #include "core/svm_classifier.h"
@@ -29,6 +30,7 @@ class ClassifierService final : public v1::ClassifierService::CallbackService {
 
   grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>* Stream(
       grpc::CallbackServerContext* context) override {
+    detail::TsanTakeover(this);  // GrpcServer::Start's handoff: the server's state, built before it started
     std::vector<std::string> authorization;
     const auto values = context->client_metadata().equal_range("authorization");
     for (auto it = values.first; it != values.second; ++it) authorization.emplace_back(it->second.data(), it->second.size());
@@ -106,6 +108,11 @@ GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GrpcServer::~GrpcServer() {
   Shutdown(std::chrono::milliseconds(0));
   impl_->server->Wait();
+  // Every stream's OnDone has run (gRPC calls them before its Wait returns), and an OnDone's
+  // Remove from the registry is the last time it touches this server (stream_reactor.cc). Taking
+  // the registry's lock once more puts those Removes before the members below are destroyed, in
+  // the order ThreadSanitizer can see: gRPC's own wait for the OnDones is inside its library.
+  impl_->sessions.WaitEmpty(std::chrono::steady_clock::now());
 }
 
 namespace {
@@ -222,6 +229,10 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
                                ChannelMillis(config.max_connection_age_grace_seconds));
   }
+  // From here gRPC's threads call Stream(): everything above happens before, by gRPC's start,
+  // which is inside its (uninstrumented) library; stated for ThreadSanitizer (tsan_handoff.h).
+  // gRPC's threads may be older than this server (a process that runs several, as the tests do).
+  detail::TsanHandoff(impl->service.get());
   impl->server = builder.BuildAndStart();
   if (!impl->server || impl->port == 0) {
     return absl::UnavailableError("cannot listen on " + config.listen_address);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "pointcull_internal/micros.h"
+#include "pointcull_internal/tsan_handoff.h"
 #include "grpc/protocol_rules.h"
 #include "grpc/status_mapping.h"
 
@@ -43,7 +44,11 @@ StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::str
       request_(std::make_unique<v1::StreamRequest>()),
       authorization_(std::move(authorization)) {
   reading_ = true;
-  StartRead(request_.get());
+  v1::StreamRequest* target = request_.get();
+  // gRPC calls the reactions on its other threads, after this constructor: an order it keeps
+  // inside its (uninstrumented) library, stated here for TSan. Each reaction takes over first.
+  detail::TsanHandoff(this);
+  StartRead(target);
   if (context_.sessions != nullptr) context_.sessions->Add(this);
 }
 
@@ -85,6 +90,7 @@ void StreamReactor::BeginDrain() {
 }
 
 void StreamReactor::OnReadDone(bool ok) {
+  detail::TsanTakeover(this);
   Actions actions;
   bool run = false;
   std::unique_ptr<v1::StreamRequest> start;  // a SessionStart: handled outside the lock
@@ -431,6 +437,7 @@ bool StreamReactor::ClaimOpsLocked(Actions& actions) {
 void StreamReactor::RunOps() {
   for (;;) {
     Op op;
+    v1::StreamRequest* read_target = nullptr;
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (ops_.empty()) {
@@ -439,9 +446,10 @@ void StreamReactor::RunOps() {
       }
       op = std::move(ops_.front());
       ops_.pop_front();
+      read_target = request_.get();  // OnReadDone replaces request_ under mu_
     }
     switch (op.kind) {
-      case Op::Kind::kRead: StartRead(request_.get()); break;
+      case Op::Kind::kRead: StartRead(read_target); break;
       case Op::Kind::kWrite: StartWrite(op.write); break;
       case Op::Kind::kFinish:
         // Finish is the last operation ever decided, and OnDone may delete `this` as soon as it
@@ -453,6 +461,7 @@ void StreamReactor::RunOps() {
 }
 
 void StreamReactor::OnWriteDone(bool ok) {
+  detail::TsanTakeover(this);
   Actions actions;
   bool run = false;
   {
@@ -479,6 +488,7 @@ void StreamReactor::OnWriteDone(bool ok) {
 }
 
 void StreamReactor::OnCancel() {
+  detail::TsanTakeover(this);
   Actions actions;
   bool run = false;
   {
@@ -494,20 +504,28 @@ void StreamReactor::OnCancel() {
 }
 
 void StreamReactor::OnDone() {
-  if (context_.sessions != nullptr) {
-    if (admitted_robot_) context_.sessions->Release(*admitted_robot_);
-    context_.sessions->Remove(this);
-  }
-  bool delete_now = false;
+  detail::TsanTakeover(this);
+  std::optional<std::string> admitted;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    done_ = true;
+    admitted = admitted_robot_;  // StartSession wrote it under mu_, on another thread
     if (session_counted_ && context_.metrics != nullptr) {
       const grpc::StatusCode code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
       context_.metrics->SessionEnded(code == grpc::StatusCode::OK          ? "completed"
                                      : code == grpc::StatusCode::CANCELLED ? "cancelled"
                                                                            : "error");
     }
+  }
+  // Outside mu_ (no lock is held into the registry's). The Remove is the last time this touches
+  // the server's state: ~GrpcServer relies on it (it takes the registry's lock once more).
+  if (context_.sessions != nullptr) {
+    if (admitted) context_.sessions->Release(*admitted);
+    context_.sessions->Remove(this);
+  }
+  bool delete_now = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    done_ = true;  // only now: a pool task that sees it may delete `this`, which must be removed
     delete_now = DeletableLocked();
   }
   if (delete_now) delete this;

@@ -6,6 +6,8 @@
 #include <future>
 #include <vector>
 
+#include "pointcull_internal/tsan_handoff.h"
+
 namespace pointcull::health {
 
 Serving CheckHealth(const std::string& address, const std::string& service,
@@ -37,8 +39,14 @@ Serving CheckHealth(const std::string& address, const std::string& service, cons
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + timeout);
   std::promise<grpc::Status> done;
+  // gRPC calls the callback on one of its threads, after UnaryCall took the promise: an order
+  // kept inside its (uninstrumented) library, stated for ThreadSanitizer (tsan_handoff.h).
+  detail::TsanHandoff(&done);
   stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request_buffer,
-                 &response_buffer, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+                 &response_buffer, [&done](grpc::Status s) {
+                   detail::TsanTakeover(&done);
+                   done.set_value(std::move(s));
+                 });
   const grpc::Status status = done.get_future().get();
   if (!status.ok()) return Serving::kUnreachable;
   std::vector<grpc::Slice> slices;

@@ -1,0 +1,43 @@
+#ifndef POINTCULL_INTERNAL_TSAN_HANDOFF_H_
+#define POINTCULL_INTERNAL_TSAN_HANDOFF_H_
+
+// Not public API: orders that a library keeps where ThreadSanitizer cannot see them, stated for
+// TSan. Debian's gRPC is not instrumented: when it hands an object of ours from the thread that
+// gave it to gRPC to the thread that calls us back (a reactor created on one gRPC thread, its
+// OnReadDone on another), the order is real but made by absl::Mutex and atomics compiled without
+// TSan. TsanHandoff(p) on the giving side, before the call that hands `p` to the library, and
+// TsanTakeover(p) on the receiving side, before the first access, tell TSan what the library
+// guarantees. Both do nothing (and touch no memory) in other builds.
+//
+// Use only where the library documents the order; everything between our own threads goes
+// through our own locks, which TSan sees.
+
+#if defined(__SANITIZE_THREAD__)
+#define POINTCULL_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define POINTCULL_TSAN 1
+#endif
+#endif
+
+#if defined(POINTCULL_TSAN)
+#include <sanitizer/tsan_interface.h>
+#endif
+
+namespace pointcull::detail {
+
+inline void TsanHandoff([[maybe_unused]] const void* p) {
+#if defined(POINTCULL_TSAN)
+  __tsan_release(const_cast<void*>(p));
+#endif
+}
+
+inline void TsanTakeover([[maybe_unused]] const void* p) {
+#if defined(POINTCULL_TSAN)
+  __tsan_acquire(const_cast<void*>(p));
+#endif
+}
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_INTERNAL_TSAN_HANDOFF_H_
