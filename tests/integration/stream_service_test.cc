@@ -500,6 +500,10 @@ TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessi
 TEST(FrameRateLimitTest, FramesOverTheSessionsRateAreAnsweredRateLimitedInOrder) {
   service::ServerConfig config = TestServer::DefaultConfig();
   config.max_frames_per_second = 5;
+  // All twelve are read as they arrive, so the limit is decided on their arrival times; with the
+  // default 8 held frames, reading waited for the first frames' processing, and under TSan that
+  // took long enough for the bucket to refill up to frame 10.
+  config.max_in_flight_frames = 16;
   TestServer server(config);
   auto stub = server.NewStub();
   TestStream stream(*stub);
