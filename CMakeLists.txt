@@ -70,7 +70,7 @@ elseif(POINTCULL_SANITIZER STREQUAL "thread")
   # Our code is instrumented; the Debian libraries (gRPC, absl, protobuf, PCL, Draco, libgomp) are
   # not: TSan sees neither their memory accesses nor the synchronisation inside them (absl::Mutex,
   # gRPC's atomics), only what goes through pthread and the interceptors. tests/sanitizer/tsan.supp
-  # names the reports that lie wholly inside them.
+  # names the reports that lie inside them or inside the code their headers compile into ours.
   set(POINTCULL_SANITIZE_FLAGS -fsanitize=thread)
   add_compile_options(${POINTCULL_SANITIZE_FLAGS} -fno-omit-frame-pointer)
   add_link_options(${POINTCULL_SANITIZE_FLAGS})

@@ -15,9 +15,10 @@ scripts/install-deps.sh
 export POINTCULL_DATA_DIR=${POINTCULL_DATA_DIR:-$(pwd)/../shared/data}
 variants=${POINTCULL_SANITIZERS:-address thread}
 
+# (Called in an || list, where set -e does not apply: each step checks itself.)
 run_address() (
   export POINTCULL_BUILD_DIR=${POINTCULL_ASAN_BUILD_DIR:-${POINTCULL_BUILD_DIR:-build-asan}}
-  scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOINTCULL_SANITIZE=address
+  scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOINTCULL_SANITIZE=address || exit 1
   # Leak checking stays on: a test process that ends with unfreed memory of ours fails. gRPC's and
   # protobuf's process-lifetime singletons are the known exceptions (suppressions file).
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0}
@@ -38,13 +39,20 @@ run_address() (
   # single-threaded decoder launcher now, which the test binaries start in main.)
   local excluded='^ScaleTest\..*$'
   echo "test-sanitized.sh: not run under ASan+UBSan (reasons above in this script): $excluded"
-  (cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E "$excluded")
+  cd "$POINTCULL_BUILD_DIR" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200 -E "$excluded"
 )
 
+# Every variant runs even when one before it failed (its build or a test); the job fails at the end.
+failed=()
 for variant in $variants; do
   case "$variant" in
-    address) run_address ;;
-    thread) bash scripts/test-tsan.sh ;;
+    address) run_address || failed+=(address) ;;
+    thread) bash scripts/test-tsan.sh || failed+=(thread) ;;
     *) echo "test-sanitized.sh: unknown variant '$variant' (address, thread)" >&2; exit 2 ;;
   esac
 done
+if ((${#failed[@]} > 0)); then
+  echo "test-sanitized.sh: FAILED under: ${failed[*]}"
+  exit 1
+fi
+echo "test-sanitized.sh: clean under: $variants"

@@ -48,7 +48,10 @@ StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::str
   // gRPC calls the reactions on its other threads, after this constructor: an order it keeps
   // inside its (uninstrumented) library, stated here for TSan. Each reaction takes over first.
   detail::TsanHandoff(this);
-  StartRead(target);
+  {
+    const detail::TsanIgnoreAccesses grpc_inline_code;
+    StartRead(target);
+  }
   if (context_.sessions != nullptr) context_.sessions->Add(this);
 }
 
@@ -448,6 +451,9 @@ void StreamReactor::RunOps() {
       ops_.pop_front();
       read_target = request_.get();  // OnReadDone replaces request_ under mu_
     }
+    // gRPC's inline code, on gRPC's call and context, which its threads then use and free (a
+    // call's memory is recycled after OnDone) in an order TSan cannot see: not recorded.
+    const detail::TsanIgnoreAccesses grpc_inline_code;
     switch (op.kind) {
       case Op::Kind::kRead: StartRead(read_target); break;
       case Op::Kind::kWrite: StartWrite(op.write); break;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -99,10 +100,21 @@ ProcessState StateOf(pid_t pid) {
 
 pid_t ParentOf(pid_t pid) { return StateOf(pid).parent; }
 
-// Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died).
+// Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died),
+// with every thread exited. A process's descriptors (a helper's socket) close with its last
+// thread, and the leader shows 'Z' before the others have gone: under TSan every helper also runs
+// the sanitizer's background thread, and a frame sent in that moment found the socket still open.
 bool Dead(pid_t pid) {
   const char state = StateOf(pid).state;
-  return state == 0 || state == 'Z';
+  if (state == 0) return true;
+  if (state != 'Z') return false;
+  std::error_code error;
+  std::size_t threads = 0;
+  for (const auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", error)) {
+    (void)t;
+    ++threads;
+  }
+  return threads <= 1;  // only the zombie leader (or the directory is gone with the process)
 }
 
 bool DeadWithin(pid_t pid, std::chrono::milliseconds limit) {

@@ -22,6 +22,9 @@
 
 #if defined(POINTCULL_TSAN)
 #include <sanitizer/tsan_interface.h>
+// Exported by the TSan runtime (gcc's and clang's), not declared by its header.
+extern "C" void __tsan_ignore_thread_begin();
+extern "C" void __tsan_ignore_thread_end();
 #endif
 
 namespace pointcull::detail {
@@ -37,6 +40,27 @@ inline void TsanTakeover([[maybe_unused]] const void* p) {
   __tsan_acquire(const_cast<void*>(p));
 #endif
 }
+
+/// While it lives, the memory accesses of this thread are not recorded (its synchronisation still
+/// is). For a call into a library's inline code that works on the library's own objects, which its
+/// other threads then use and free in an order TSan cannot see: gRPC's StartRead, StartWrite and
+/// Finish, which run in the caller's thread, read gRPC's call and context and serialize the
+/// message there. Nothing of ours may run inside (gRPC never calls a reaction from these).
+class TsanIgnoreAccesses {
+ public:
+  TsanIgnoreAccesses() {
+#if defined(POINTCULL_TSAN)
+    __tsan_ignore_thread_begin();
+#endif
+  }
+  ~TsanIgnoreAccesses() {
+#if defined(POINTCULL_TSAN)
+    __tsan_ignore_thread_end();
+#endif
+  }
+  TsanIgnoreAccesses(const TsanIgnoreAccesses&) = delete;
+  TsanIgnoreAccesses& operator=(const TsanIgnoreAccesses&) = delete;
+};
 
 }  // namespace pointcull::detail
 
