@@ -12,7 +12,8 @@
 # (protos/CMakeLists.txt).
 #
 # Wall time on this 2-core machine, other engineers building beside it (load 2-4): the ctest run
-# of all 218 tests (-j2) 512 s and 549 s, the whole script with an incremental build 8.6-9.2 min;
+# of all 218 tests (-j2) 512 s and 549 s; of all 242 on 0418363, 661 s (with builds beside it);
+# the whole script with an incremental build 8.6-9.2 min;
 # a TSan build from scratch ~12 min at -j2. The longest tests: FilterQualityTest 50 s,
 # StreamServiceTest.RealFrames... 41 s, ScaleTest 18 s, DrainTest.RobotsConnecting... 15 s.
 # No test is excluded: ScaleTest (excluded under ASan, where three sanitized replicas overloaded
