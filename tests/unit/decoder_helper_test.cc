@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -36,6 +37,18 @@ constexpr bool kUnderAsan = false;
 #endif
 #else
 constexpr bool kUnderAsan = false;
+#endif
+
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kUnderTsan = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+constexpr bool kUnderTsan = true;
+#else
+constexpr bool kUnderTsan = false;
+#endif
+#else
+constexpr bool kUnderTsan = false;
 #endif
 
 Status EchoPoints(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
@@ -87,10 +100,21 @@ ProcessState StateOf(pid_t pid) {
 
 pid_t ParentOf(pid_t pid) { return StateOf(pid).parent; }
 
-// Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died).
+// Dead: gone, or a zombie waiting for whoever inherited it (the launcher's helpers, once it died),
+// with every thread exited. A process's descriptors (a helper's socket) close with its last
+// thread, and the leader shows 'Z' before the others have gone: under TSan every helper also runs
+// the sanitizer's background thread, and a frame sent in that moment found the socket still open.
 bool Dead(pid_t pid) {
   const char state = StateOf(pid).state;
-  return state == 0 || state == 'Z';
+  if (state == 0) return true;
+  if (state != 'Z') return false;
+  std::error_code error;
+  std::size_t threads = 0;
+  for (const auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", error)) {
+    (void)t;
+    ++threads;
+  }
+  return threads <= 1;  // only the zombie leader (or the directory is gone with the process)
 }
 
 bool DeadWithin(pid_t pid, std::chrono::milliseconds limit) {
@@ -147,10 +171,12 @@ TEST(DecoderHelperTest, AMisbehavingDecoderCostsOnlyItsFrameAndItsHelper) {
   const Case cases[] = {
       {"crash", Aborts, ErrorCode::kCorrupt, "test decoder was killed by signal 6"},
       {"endless loop", Spins, ErrorCode::kCorrupt, "test decoder did not finish within 1000 ms"},
-      // Past its address-space limit glibc's allocator fails and operator new throws; ASan's
-      // allocator ends the process instead (its report, then exit code 1).
+      // Past its address-space limit glibc's allocator fails and operator new throws; ASan's and
+      // TSan's allocators end the process instead (their report, then exit code 1 or TSan's 66).
       {"unbounded allocation", AllocatesWithoutBound, ErrorCode::kCorrupt,
-       kUnderAsan ? "test decoder exited with code 1" : "decoder threw: std::bad_alloc"},
+       kUnderAsan   ? "test decoder exited with code 1"
+       : kUnderTsan ? "test decoder exited with code 66"
+                    : "decoder threw: std::bad_alloc"},
       {"too many points", ReturnsTooMany, ErrorCode::kCorrupt, "decoder produced too many points"},
   };
   constexpr std::uint64_t kKey = 2001;
