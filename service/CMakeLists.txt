@@ -28,7 +28,8 @@ add_library(pointcull_service_core STATIC
   core/spd_log.cc
   core/covariance_descriptor.cc
   core/voxel_neighbourhood.cc
-  core/segmenter.cc
+  core/surface_patches.cc
+  core/convexity_segmenter.cc
   core/rim_merge.cc
   core/normals.cc
   core/svm_classifier.cc

@@ -47,7 +47,7 @@ target_link_libraries(pointcull-filter-bench PRIVATE pointcull::flags pointcull_
 add_executable(pointcull-sim-bench bench/sim_bench_main.cc)
 target_link_libraries(pointcull-sim-bench PRIVATE pointcull::flags pointcull::sim pointcull_warnings)
 
-add_executable(pointcull-vision-bench bench/vision_bench_main.cc)
+add_executable(pointcull-vision-bench bench/vision_bench_main.cc bench/mosd_scenes.cc bench/segmentation_cv.cc)
 target_link_libraries(pointcull-vision-bench PRIVATE pointcull::flags pointcull::service_core pointcull_default_model
   pointcull_pcl_reference pointcull_warnings)
 

@@ -33,7 +33,9 @@ PipelineOptions SessionPipelineOptions(const PipelineOptions& server, float voxe
   const float edges = voxel_size_m / server.voxel_size_m;  // the session's edge in server edges
   o.voxel_size_m = voxel_size_m;
   o.neighbour_radius_m = std::max(server.neighbour_radius_m, server.neighbour_radius_m * edges);
-  o.segmenter.tolerance_m = std::max(server.segmenter.tolerance_m, server.segmenter.tolerance_m * edges);
+  auto& patches = o.segmenter.patches;
+  patches.tolerance_m = std::max(server.segmenter.patches.tolerance_m, server.segmenter.patches.tolerance_m * edges);
+  patches.patch_size_m = std::max(server.segmenter.patches.patch_size_m, server.segmenter.patches.patch_size_m * edges);
   return o;
 }
 
@@ -79,13 +81,14 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
       FindNeighbours(cloud.points, options.voxel_size_m, options.neighbour_radius_m);
   t.segment_us = MicrosSince(start);
 
-  // Normals first: the segmenter cuts concave creases with them.
+  // Normals first: the segmenter's patches and their convexity are made of them.
   start = Clock::now();
-  const std::vector<Normal> normals = EstimateNormals(cloud.points, neighbours);
+  std::vector<float> curvature;
+  const std::vector<Normal> normals = EstimateNormals(cloud.points, neighbours, &curvature);
   t.normals_us = MicrosSince(start);
 
   start = Clock::now();
-  auto clusters = ExtractClusters(cloud.points, neighbours, options.segmenter, normals);
+  auto clusters = SegmentByConvexity(cloud.points, neighbours, normals, curvature, options.segmenter);
   if (plane) MergeClustersSharingARim(cloud.points, *plane, options.rim_merge, clusters);
   t.segment_us += MicrosSince(start);
 

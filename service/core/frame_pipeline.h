@@ -1,8 +1,10 @@
 #ifndef POINTCULL_SERVICE_CORE_FRAME_PIPELINE_H_
 #define POINTCULL_SERVICE_CORE_FRAME_PIPELINE_H_
 
-// The paper's Section IV on one decoded frame of a session: (leftover plane removal), Euclidean
-// clusters, normals, covariance descriptors, SVM labels, tracking, Algorithm 2.
+// The paper's Section IV on one decoded frame of a session: (leftover plane removal), normals,
+// objects (convexly connected surface patches, convexity_segmenter.h; the paper's Euclidean
+// clusters cannot part objects that touch), covariance descriptors, SVM labels, tracking,
+// Algorithm 2.
 
 #include <memory>
 #include <vector>
@@ -11,7 +13,7 @@
 #include "pointcull/point_cloud.h"
 #include "core/frame_processor.h"
 #include "core/rim_merge.h"
-#include "core/segmenter.h"
+#include "core/convexity_segmenter.h"
 #include "core/svm_classifier.h"
 #include "core/threshold_controller.h"
 #include "core/tracker.h"
@@ -24,7 +26,7 @@ struct PipelineOptions {
   float voxel_size_m = 0.01F;
   /// Neighbours for normals and clustering lie within this distance (see voxel_neighbourhood.h).
   float neighbour_radius_m = 0.02F;
-  SegmenterOptions segmenter;
+  ConvexitySegmenterOptions segmenter;
   /// Joins the pieces of bowls and pots split by their own occlusion; needs the support plane.
   RimMergeOptions rim_merge;
   /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
@@ -35,9 +37,10 @@ struct PipelineOptions {
 
 /// The options of a session whose frames arrive voxelized at `voxel_size_m` (0: at the server's
 /// own, `server` unchanged): the neighbour grid and the leftover-plane filter take that edge, and
-/// the neighbour radius and cluster tolerance span at least as many voxel edges as `server`'s do
-/// at its own edge (2 and 1.5 at 1 cm), so the points of neighbouring voxels stay neighbours of
-/// a coarse frame; a finer frame keeps `server`'s distances in metres. Everything else is `server`'s.
+/// the neighbour radius, the touching distance and the patch edge span at least as many voxel
+/// edges as `server`'s do at its own edge (2, 1.5 and 4 at 1 cm), so the points of neighbouring
+/// voxels stay neighbours of a coarse frame and a patch still holds enough of them; a finer frame
+/// keeps `server`'s distances in metres. Everything else is `server`'s.
 PipelineOptions SessionPipelineOptions(const PipelineOptions& server, float voxel_size_m);
 
 /// The plane a filter removed, as the pipeline takes it.

@@ -1,12 +1,15 @@
 #include "core/normals.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 namespace pointcull::service {
 
-std::vector<Normal> EstimateNormals(std::span<const PointXYZRGB> points, const Neighbourhood& neighbours) {
+std::vector<Normal> EstimateNormals(std::span<const PointXYZRGB> points, const Neighbourhood& neighbours,
+                                    std::vector<float>* curvature) {
   std::vector<Normal> normals(points.size());
+  if (curvature != nullptr) curvature->assign(points.size(), 1.0F);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const PointXYZRGB& p = points[i];
     const auto nb = neighbours.Of(i);
@@ -28,6 +31,10 @@ std::vector<Normal> EstimateNormals(std::span<const PointXYZRGB> points, const N
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> solver;
       solver.computeDirect(cov);
       n = solver.eigenvectors().col(0);
+      if (curvature != nullptr) {
+        const float sum = solver.eigenvalues().sum();
+        (*curvature)[i] = sum > 0 ? std::max(0.0F, solver.eigenvalues()[0]) / sum : 0.0F;
+      }
     }
     // Toward the sensor: the normal and the vector to the origin agree in sign.
     if (n.dot(Eigen::Vector3f(p.x, p.y, p.z)) > 0) n = -n;

@@ -13,8 +13,11 @@
 namespace pointcull::service {
 
 /// One unit normal per point. Points with fewer than two neighbours get the direction to the
-/// sensor. Thread-safety: pure function.
-std::vector<Normal> EstimateNormals(std::span<const PointXYZRGB> points, const Neighbourhood& neighbours);
+/// sensor. With `curvature`, also each point's surface variation (smallest eigenvalue over their
+/// sum: 0 on a plane, 1/3 at most; 1 for points without neighbours), which is high where two
+/// surfaces meet in a crease. Thread-safety: pure function.
+std::vector<Normal> EstimateNormals(std::span<const PointXYZRGB> points, const Neighbourhood& neighbours,
+                                    std::vector<float>* curvature = nullptr);
 
 }  // namespace pointcull::service
 

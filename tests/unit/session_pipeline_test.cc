@@ -27,18 +27,20 @@ TEST(SessionPipelineTest, TheRobotsVoxelEdgeSetsTheGridAndScalesNeighboursOfCoar
     const PipelineOptions o = SessionPipelineOptions(server, unchanged);
     EXPECT_FLOAT_EQ(o.voxel_size_m, server.voxel_size_m) << unchanged;
     EXPECT_FLOAT_EQ(o.neighbour_radius_m, server.neighbour_radius_m) << unchanged;
-    EXPECT_FLOAT_EQ(o.segmenter.tolerance_m, server.segmenter.tolerance_m) << unchanged;
+    EXPECT_FLOAT_EQ(o.segmenter.patches.tolerance_m, server.segmenter.patches.tolerance_m) << unchanged;
   }
   // Coarser: the same number of voxel edges (2 and 1.5), so touching voxels stay connected.
   const PipelineOptions coarse = SessionPipelineOptions(server, 0.02F);
   EXPECT_FLOAT_EQ(coarse.voxel_size_m, 0.02F);
   EXPECT_FLOAT_EQ(coarse.neighbour_radius_m, 0.04F);
-  EXPECT_FLOAT_EQ(coarse.segmenter.tolerance_m, 0.03F);
+  EXPECT_FLOAT_EQ(coarse.segmenter.patches.tolerance_m, 0.03F);
+  EXPECT_FLOAT_EQ(coarse.segmenter.patches.patch_size_m, 2 * server.segmenter.patches.patch_size_m);
   // Finer: the distances in metres stay (a 1-cm gap still joins an object's pieces).
   const PipelineOptions fine = SessionPipelineOptions(server, 0.005F);
   EXPECT_FLOAT_EQ(fine.voxel_size_m, 0.005F);
   EXPECT_FLOAT_EQ(fine.neighbour_radius_m, server.neighbour_radius_m);
-  EXPECT_FLOAT_EQ(fine.segmenter.tolerance_m, server.segmenter.tolerance_m);
+  EXPECT_FLOAT_EQ(fine.segmenter.patches.tolerance_m, server.segmenter.patches.tolerance_m);
+  EXPECT_FLOAT_EQ(fine.segmenter.patches.patch_size_m, server.segmenter.patches.patch_size_m);
   // The rest is the server's.
   EXPECT_EQ(coarse.segmenter.min_cluster_points, server.segmenter.min_cluster_points);
   EXPECT_EQ(coarse.remove_leftover_plane, server.remove_leftover_plane);

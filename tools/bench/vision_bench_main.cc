@@ -3,7 +3,8 @@
 //                        stock PCL (kd-tree EuclideanClusterExtraction + NormalEstimation); stage
 //                        breakdown; 2 sessions on 2 threads
 //   --only segmentation  mOSD: share of ground-truth objects recovered as one cluster (IoU >= 0.8),
-//                        PointCull beside stock PCL (supervoxels + LCCP; EuclideanClusterExtraction)
+//                        PointCull beside stock PCL (supervoxels + LCCP; EuclideanClusterExtraction),
+//                        then the segmentation's parameters by leave-one-group-out cross-validation
 //   --only real-model    mOSD box vs cylinder model, leave-one-scene-out accuracy
 //   pointcull-vision-bench [--data DIR] [--reps N] [--only ...]
 #include <malloc.h>
@@ -33,6 +34,8 @@
 #include "flags/flag_table.h"
 #include "models/default_model.h"
 #include "bench/bench_support.h"
+#include "bench/mosd_scenes.h"
+#include "bench/segmentation_cv.h"
 #include "reference/pcl_reference.h"
 #include "reference/pcl_segmentation_reference.h"
 
@@ -151,134 +154,67 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
 
 // ---- mOSD ---------------------------------------------------------------------------------
 
-struct Scene {
-  int index;
-  std::string group;
-};
+using bench::GroundTruthObjects;
+using bench::kRecoveredIoU;
+using bench::LoadMosd;
+using bench::MosdFilter;
+using bench::MosdFrame;
+using bench::MosdPipeline;
+using bench::MosdScenes;
+using bench::Scene;
+using bench::SceneScore;
 
-std::vector<Scene> MosdScenes(const std::string& data) {
-  std::vector<Scene> out;
-  std::ifstream in(data + "/real/mosd/learn_index.csv");
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    std::string split, index, group;
-    std::getline(s, split, ',');
-    std::getline(s, index, ',');
-    std::getline(s, group, ',');
-    out.push_back(Scene{std::atoi(index.c_str()), group});
-  }
-  return out;
-}
-
-struct MosdFrame {
-  PointCloud raw;
-  std::vector<std::uint32_t> labels;
-  FilteredFrame filtered;
-  std::vector<std::uint32_t> to_voxel;
-  double filter_ms = 0;  ///< the client filter on `raw`
-};
-
-bool LoadMosd(const std::string& data, int index, FrameFilter& filter, MosdFrame& f) {
-  auto raw = LoadPcd(data + "/real/mosd/learn/learn" + std::to_string(index) + ".pcd", &f.labels);
-  if (!raw.ok() || f.labels.size() != raw->size()) return false;
-  f.raw = std::move(raw).value();
+// Target of issue 19 on the learn set: held out (leave one group out), every group at or above
+// LCCP (as the issue measured it: no sanity criterion) and >= 80 % of all objects, and no group
+// more than 10 points below its all-in figure.
+void PrintCrossValidation(const std::vector<Scene>& scenes, const std::vector<MosdFrame>& frames,
+                          const std::vector<SceneScore>& lccp) {
+  std::printf("\n== Segmentation parameters by leave-one-group-out cross-validation ==\n");
   const auto t0 = std::chrono::steady_clock::now();
-  filter.Apply(f.raw, f.filtered, nullptr, &f.to_voxel);
-  f.filter_ms = bench::MsSince(t0);
-  return true;
-}
-
-FilterOptions MosdFilter() {
-  FilterOptions o;
-  o.min_range_m = 0.4F;  // mOSD depths start at 0.46 m
-  return o;
-}
-
-service::PipelineOptions MosdPipeline() {
-  service::PipelineOptions o;
-  o.remove_leftover_plane = false;  // the client removed the table; keep voxel indices stable
-  return o;
-}
-
-// Ground-truth objects (label / 10 >= 2) as sets of original point indices.
-std::map<std::uint32_t, std::vector<std::uint32_t>> GroundTruthObjects(const MosdFrame& f) {
-  std::map<std::uint32_t, std::vector<std::uint32_t>> objects;
-  for (std::size_t i = 0; i < f.labels.size(); ++i) {
-    if (f.labels[i] >= 20 && f.raw.points[i].IsFinite()) objects[f.labels[i] / 10].push_back(static_cast<std::uint32_t>(i));
-  }
-  return objects;
-}
-
-// PointCull's clusters over the raw frame: the pipeline's Describe on the filtered frame, each raw
-// point in the cluster of the voxel it went into (-1: dropped by the filter or in no cluster).
-// `options.remove_leftover_plane` is forced off: removing a plane renumbers the voxels, and
-// to_voxel would no longer point at them. `describe_ms` receives Describe's time.
-std::vector<int> PointCullClusters(const MosdFrame& f, const service::PipelineOptions& options,
-                                   double* describe_ms = nullptr) {
-  service::PipelineOptions o = options;
-  o.remove_leftover_plane = false;
-  const FramePipeline pipeline(o, nullptr);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto described = pipeline.Describe(f.filtered.cloud, service::SupportPlaneOf(f.filtered.stats));
-  if (describe_ms != nullptr) *describe_ms = bench::MsSince(t0);
-  std::vector<int> cluster_of_voxel(f.filtered.cloud.size(), -1);
-  for (std::size_t c = 0; c < described.clusters.size(); ++c) {
-    for (std::uint32_t v : described.clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
-  }
-  std::vector<int> cluster_of_point(f.raw.size(), -1);
-  for (std::size_t i = 0; i < f.raw.size(); ++i) {
-    const std::uint32_t v = f.to_voxel[i];
-    if (v != FrameFilter::kDropped) cluster_of_point[i] = cluster_of_voxel[v];
-  }
-  return cluster_of_point;
-}
-
-constexpr double kRecoveredIoU = 0.8;
-
-// One method on one scene.
-struct SceneScore {
-  std::string group;
-  int index = 0;
-  int objects = 0;
-  int recovered = 0;   ///< objects whose best IoU >= kRecoveredIoU
-  double ms = 0;       ///< the segmentation (PointCull: Describe; PCL: supervoxels + LCCP, or EC)
-  double prep_ms = 0;  ///< what ran before it (PointCull: the client filter; PCL: range + plane)
-  std::vector<std::pair<std::uint32_t, double>> best_iou;  ///< (object id, best IoU), by id
-};
-
-// Every ground-truth object's best IoU against any cluster of `cluster_of_point` (per raw point,
-// -1 = none). A cluster's size and an object's size count raw points. With `only`, both count just
-// the points with only[i] != 0 (the "server's input" figure: the points the client filter kept).
-SceneScore Score(const Scene& scene, const MosdFrame& f, const std::vector<int>& cluster_of_point,
-                 const std::vector<std::uint8_t>* only = nullptr) {
-  SceneScore s;
-  s.group = scene.group;
-  s.index = scene.index;
-  auto counted = [&](std::size_t i) { return only == nullptr || (*only)[i] != 0; };
-  std::map<int, std::size_t> cluster_points;
-  for (std::size_t i = 0; i < cluster_of_point.size(); ++i) {
-    if (cluster_of_point[i] >= 0 && counted(i)) ++cluster_points[cluster_of_point[i]];
-  }
-  for (const auto& [id, points] : GroundTruthObjects(f)) {
-    std::map<int, std::size_t> overlap;
-    std::size_t size = 0;
-    for (std::uint32_t i : points) {
-      if (!counted(i)) continue;
-      ++size;
-      if (cluster_of_point[i] >= 0) ++overlap[cluster_of_point[i]];
+  const bench::CrossValidation cv =
+      bench::LeaveOneGroupOut(scenes, frames, bench::SegmentationGrid(MosdPipeline()));
+  std::printf("%zu candidates (convexity segmenter x rim merge) on %zu scenes in %.0f s; chosen by objects"
+              " recovered, then the grid neighbours' mean, then summed IoU\n", cv.candidates.size(), scenes.size(),
+              bench::MsSince(t0) / 1000);
+  auto group_score = [](const std::vector<SceneScore>& scores, const std::string& group) {
+    std::pair<int, int> r{0, 0};
+    for (const SceneScore& s : scores) {
+      if (s.group == group) r.first += s.recovered, r.second += s.objects;
     }
-    double best = 0;
-    for (const auto& [c, inter] : overlap) {
-      const double union_size = static_cast<double>(size + cluster_points[c] - inter);
-      best = std::max(best, static_cast<double>(inter) / union_size);
-    }
-    ++s.objects;
-    s.recovered += best >= kRecoveredIoU ? 1 : 0;
-    s.best_iou.emplace_back(id, best);
+    return r;
+  };
+  std::printf("%-14s | %-17s | %-17s | %-13s | %s\n", "group", "held out (LOGO)", "all-in choice", "PCL LCCP",
+              "chosen without the group");
+  int held = 0, objects = 0, all_in = 0;
+  bool met = true;
+  for (const auto& fold : cv.folds) {
+    const auto in = group_score(cv.scores[cv.all_in], fold.held_out);
+    const auto anchor = group_score(lccp, fold.held_out);
+    const double held_pct = fold.objects ? 100.0 * fold.recovered / fold.objects : 0;
+    const double in_pct = in.second ? 100.0 * in.first / in.second : 0;
+    std::printf("%-14s | %3d/%-3d %6.1f%%    | %3d/%-3d %6.1f%%    | %3d/%-3d      | %s\n", fold.held_out.c_str(),
+                fold.recovered, fold.objects, held_pct, in.first, in.second, in_pct, anchor.first, anchor.second,
+                cv.candidates[fold.chosen].name.c_str());
+    held += fold.recovered, objects += fold.objects, all_in += in.first;
+    if (fold.recovered < anchor.first || held_pct < in_pct - 10.0) met = false;
   }
-  return s;
+  const double held_pct = objects ? 100.0 * held / objects : 0;
+  std::printf("%-14s | %3d/%-3d %6.1f%%    | %3d/%-3d %6.1f%%    |\n", "all", held, objects, held_pct, all_in,
+              objects, objects ? 100.0 * all_in / objects : 0);
+  if (held_pct < 80.0) met = false;
+  std::printf("all-in choice: %s\n", cv.candidates[cv.all_in].name.c_str());
+  // The server's defaults must be that choice, and the pipeline itself must score as the search did.
+  const bool defaults = bench::SameSegmentation(MosdPipeline(), cv.candidates[cv.all_in].options);
+  int pipeline_recovered = 0;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    pipeline_recovered += bench::Score(scenes[k], frames[k], bench::PointCullClusters(frames[k], MosdPipeline())).recovered;
+  }
+  std::printf("the server's defaults are the all-in choice: %s; the pipeline with them recovers %d (the search: %d)\n",
+              defaults ? "yes" : "NO", pipeline_recovered, all_in);
+  if (!defaults || pipeline_recovered != all_in) met = false;
+  std::printf("cross-validation target (held out: every group >= LCCP, all >= 80 %%, no group > 10 points"
+              " below all-in): %s\n", met ? "met" : "MISSED");
+  if (!met) ok_segmentation = false;
 }
 
 void SegmentationTable(const Args& a) {
@@ -286,57 +222,63 @@ void SegmentationTable(const Args& a) {
               " all of the object's points) ==\n"
               "PointCull: client filter, then the pipeline's clusters (voxels mapped back to points).\n"
               "PCL LCCP / Euclidean: finite points at z 0.4-3.5 m, RANSAC plane (1 cm) removed, then\n"
-              "  supervoxels (7.5 mm / 3 cm) + LCCP (10 deg, smoothness 0.1, k 0, no sanity criterion), or\n"
-              "  EuclideanClusterExtraction (1.5 cm, >= 40 points).\n");
+              "  supervoxels (7.5 mm / 3 cm) + LCCP (10 deg, smoothness 0.1, k 0; LCCP+SC: with the\n"
+              "  sanity criterion), or EuclideanClusterExtraction (1.5 cm, >= 40 points).\n");
   FrameFilter filter(MosdFilter());
   const service::PipelineOptions options = MosdPipeline();
-  const char* const names[3] = {"PointCull", "LCCP", "Euclidean"};
-  std::vector<SceneScore> runs[3];
+  constexpr int kMethods = 4;
+  const char* const names[kMethods] = {"PointCull", "LCCP", "LCCP+SC", "Euclidean"};
+  std::vector<SceneScore> runs[kMethods];
   std::vector<SceneScore> pointcull_on_input;  // PointCull over the points the server receives
-  std::vector<std::string> group_order;        // as learn_index.csv lists them
+  std::vector<Scene> scenes;
+  std::vector<MosdFrame> frames;
+  reference::PclLccpOptions sanity;
+  sanity.sanity_criterion = true;
   for (const Scene& scene : MosdScenes(a.data)) {
     MosdFrame f;
     if (!LoadMosd(a.data, scene.index, filter, f)) {
       ok_segmentation = false;
       continue;
     }
-    if (std::find(group_order.begin(), group_order.end(), scene.group) == group_order.end()) {
-      group_order.push_back(scene.group);
-    }
     double describe_ms = 0;
-    const std::vector<int> pointcull = PointCullClusters(f, options, &describe_ms);
+    const std::vector<int> pointcull = bench::PointCullClusters(f, options, &describe_ms);
     std::vector<std::uint8_t> kept(f.raw.size(), 0);
     for (std::size_t i = 0; i < f.raw.size(); ++i) kept[i] = f.to_voxel[i] != FrameFilter::kDropped ? 1 : 0;
-    runs[0].push_back(Score(scene, f, pointcull));
+    runs[0].push_back(bench::Score(scene, f, pointcull));
     runs[0].back().ms = describe_ms;
     runs[0].back().prep_ms = f.filter_ms;
-    pointcull_on_input.push_back(Score(scene, f, pointcull, &kept));
+    pointcull_on_input.push_back(bench::Score(scene, f, pointcull, &kept));
 
-    const auto lccp = reference::PclLccpSegmentation(f.raw);
-    runs[1].push_back(Score(scene, f, lccp.cluster_of_point));
-    runs[1].back().ms = lccp.segment_ms;
-    runs[1].back().prep_ms = lccp.prep_ms;
-
-    const auto euclidean = reference::PclEuclideanSegmentation(f.raw);
-    runs[2].push_back(Score(scene, f, euclidean.cluster_of_point));
-    runs[2].back().ms = euclidean.segment_ms;
-    runs[2].back().prep_ms = euclidean.prep_ms;
+    const reference::PclSegmentation pcl[3] = {reference::PclLccpSegmentation(f.raw),
+                                               reference::PclLccpSegmentation(f.raw, sanity),
+                                               reference::PclEuclideanSegmentation(f.raw)};
+    for (int m = 1; m < kMethods; ++m) {
+      runs[m].push_back(bench::Score(scene, f, pcl[m - 1].cluster_of_point));
+      runs[m].back().ms = pcl[m - 1].segment_ms;
+      runs[m].back().prep_ms = pcl[m - 1].prep_ms;
+    }
 
     if (a.verbose) {
       if (runs[0].size() == 1) {
-        std::printf("%-8s %-14s %7s | %9s %6s %9s | %9s %9s %9s\n", "scene", "group", "objects",
-                    "PointCull", "LCCP", "Euclidean", "PC_ms", "LCCP_ms", "Eucl_ms");
+        std::printf("%-8s %-14s %7s |", "scene", "group", "objects");
+        for (const char* n : names) std::printf(" %9s", n);
+        std::printf(" |");
+        for (const char* n : names) std::printf(" %9s", (std::string(n).substr(0, 6) + "_ms").c_str());
+        std::printf("\n");
       }
-      std::printf("learn%-3d %-14s %7d | %9d %6d %9d | %9.1f %9.1f %9.1f\n", scene.index,
-                  scene.group.c_str(), runs[0].back().objects, runs[0].back().recovered,
-                  runs[1].back().recovered, runs[2].back().recovered, runs[0].back().ms,
-                  runs[1].back().ms, runs[2].back().ms);
-      for (int m = 0; m < 3; ++m) {
+      std::printf("learn%-3d %-14s %7d |", scene.index, scene.group.c_str(), runs[0].back().objects);
+      for (const auto& r : runs) std::printf(" %9d", r.back().recovered);
+      std::printf(" |");
+      for (const auto& r : runs) std::printf(" %9.1f", r.back().ms);
+      std::printf("\n");
+      for (int m = 0; m < kMethods; ++m) {
         for (const auto& [id, iou] : runs[m].back().best_iou) {
           if (iou < kRecoveredIoU) std::printf("    %-9s missed object %u: best IoU %.2f\n", names[m], id, iou);
         }
       }
     }
+    scenes.push_back(scene);
+    frames.push_back(std::move(f));
   }
 
   struct Counts {
@@ -352,17 +294,20 @@ void SegmentationTable(const Args& a) {
     return c;
   };
   auto percent = [](const Counts& c) { return c.objects ? 100.0 * c.recovered / c.objects : 0.0; };
-  std::printf("%-14s %7s | %-14s | %-14s | %-14s || %s\n", "group", "objects", "PointCull", "PCL LCCP",
-              "PCL Euclidean", "PointCull on server's input");
+  std::printf("%-14s %7s |", "group", "objects");
+  for (const char* n : names) std::printf(" %-14s |", n);
+  std::printf("| %s\n", "PointCull on server's input");
   auto row = [&](const std::string& label, const std::string* group) {
-    const Counts c[3] = {count(runs[0], group), count(runs[1], group), count(runs[2], group)};
+    std::printf("%-14s %7d |", label.c_str(), count(runs[0], group).objects);
+    for (const auto& r : runs) {
+      const Counts m = count(r, group);
+      std::printf(" %5d %6.1f%% |", m.recovered, percent(m));
+    }
     const Counts in = count(pointcull_on_input, group);
-    std::printf("%-14s %7d |", label.c_str(), c[0].objects);
-    for (const Counts& m : c) std::printf(" %5d %6.1f%% |", m.recovered, percent(m));
     std::printf("| %5d %6.1f%%\n", in.recovered, percent(in));
     return percent(in);
   };
-  for (const std::string& group : group_order) {
+  for (const std::string& group : bench::GroupsOf(scenes)) {
     const double share = row(group, &group);
     if ((group == "boxes" || group == "cylindric") && share < 85.0) ok_segmentation = false;
   }
@@ -371,9 +316,10 @@ void SegmentationTable(const Args& a) {
   std::printf("\ntime per scene, ms (median / max over %zu scenes, one core):\n", runs[0].size());
   std::printf("%-10s %-44s %15s %15s %15s\n", "method", "preprocessing", "preprocessing", "segmentation",
               "total");
-  const char* const prep_names[3] = {"client filter (range, outliers, plane, voxels)",
-                                     "PassThrough z + RANSAC plane", "PassThrough z + RANSAC plane"};
-  for (int m = 0; m < 3; ++m) {
+  const char* const prep_names[kMethods] = {"client filter (range, outliers, plane, voxels)",
+                                            "PassThrough z + RANSAC plane", "PassThrough z + RANSAC plane",
+                                            "PassThrough z + RANSAC plane"};
+  for (int m = 0; m < kMethods; ++m) {
     std::vector<double> prep, seg, total;
     for (const SceneScore& s : runs[m]) {
       prep.push_back(s.prep_ms);
@@ -390,6 +336,7 @@ void SegmentationTable(const Args& a) {
   }
   std::printf("(PointCull's segmentation: the pipeline's Describe on the filtered frame; LCCP's:"
               " supervoxels + LCCP + labels back to points; Euclidean's: kd-tree + EC)\n");
+  if (!scenes.empty()) PrintCrossValidation(scenes, frames, runs[1]);
 }
 
 void RealModelTable(const Args& a) {

@@ -66,7 +66,9 @@ void Bounds(const Primitive& p, std::array<float, 3>& lo, std::array<float, 3>& 
   }
 }
 
-void Finish(ObjectModel& m) {
+}  // namespace
+
+void ComputeBounds(ObjectModel& m) {
   m.lo = {1e9F, 1e9F, 1e9F};
   m.hi = {-1e9F, -1e9F, -1e9F};
   for (const Primitive& p : m.parts) {
@@ -86,7 +88,6 @@ void Finish(ObjectModel& m) {
   m.radius = std::sqrt(r2);
 }
 
-}  // namespace
 
 const char* ClassName(ObjectClass c) {
   switch (c) {
@@ -157,7 +158,7 @@ ObjectModel MakeModel(ObjectClass c) {
       m.parts.push_back(Box({-0.02F, 0, -0.01F}, {0.02F, 0.045F, 0.01F}, {60, 60, 60}));  // gear
       break;
   }
-  Finish(m);
+  ComputeBounds(m);
   return m;
 }
 

@@ -51,6 +51,9 @@ struct ObjectModel {
   std::array<float, 3> lo{}, hi{};
 };
 
+/// Fills a model's bounds (centre, radius, lo, hi) from its parts.
+void ComputeBounds(ObjectModel& m);
+
 /// The model of a class, with plausible sizes and colours.
 ObjectModel MakeModel(ObjectClass c);
 

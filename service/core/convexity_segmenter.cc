@@ -1,0 +1,144 @@
+#include "core/convexity_segmenter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace pointcull::service {
+namespace {
+
+constexpr float kDegrees = 180.0F / 3.14159265F;
+
+using Vec = std::array<float, 3>;
+
+float Dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec Minus(const Vec& a, const Vec& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec Cross(const Vec& a, const Vec& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+class DisjointSets {
+ public:
+  explicit DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0U); }
+  std::uint32_t Find(std::uint32_t x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  void Join(std::uint32_t a, std::uint32_t b) {
+    a = Find(a), b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+}  // namespace
+
+bool ConvexlyConnected(const Vec& centroid_a, const Vec& normal_a, const Vec& centroid_b, const Vec& normal_b,
+                       const ConnectionRule& rule) {
+  const float cos_normals = std::clamp(Dot(normal_a, normal_b), -1.0F, 1.0F);
+  const float normal_angle = std::acos(cos_normals) * kDegrees;
+  Vec d = Minus(centroid_a, centroid_b);
+  const float length = std::sqrt(Dot(d, d));
+  if (length <= 0) return true;
+  if (normal_angle < rule.concave_tolerance_deg) {
+    if (rule.max_step_m <= 0) return true;
+    Vec mean{normal_a[0] + normal_b[0], normal_a[1] + normal_b[1], normal_a[2] + normal_b[2]};
+    const float mean_length = std::sqrt(Dot(mean, mean));
+    return mean_length <= 0 || std::abs(Dot(d, mean)) / mean_length <= rule.max_step_m;
+  }
+  for (float& c : d) c /= length;
+  if (Dot(Minus(normal_a, normal_b), d) <= 0) return false;  // concave beyond the tolerance
+  if (!rule.sanity_criterion) return true;
+  // LCCP's singular configuration: the centroids' line nearly along the planes' intersection.
+  // The allowed angle to it grows with the angle between the normals (a sigmoid from 0 to 60
+  // degrees centred at 25), as in Stein et al.
+  Vec s = Cross(normal_a, normal_b);
+  const float s_length = std::sqrt(Dot(s, s));
+  if (s_length <= 1e-6F) return true;
+  for (float& c : s) c /= s_length;
+  const float to_intersection = std::acos(std::min(1.0F, std::abs(Dot(d, s)))) * kDegrees;
+  const float threshold = 60.0F / (1.0F + std::exp(-0.25F * (normal_angle - 25.0F)));
+  return to_intersection >= threshold;
+}
+
+std::vector<std::vector<std::uint32_t>> SegmentByConvexity(std::span<const PointXYZRGB> points,
+                                                           const Neighbourhood& neighbours,
+                                                           std::span<const Normal> normals,
+                                                           std::span<const float> curvature,
+                                                           const ConvexitySegmenterOptions& options) {
+  const PatchGraph graph = BuildSurfacePatches(points, neighbours, normals, curvature, options.patches);
+  const std::size_t patches = graph.patches.size();
+  DisjointSets segments(patches);
+  for (const PatchContact& c : graph.contacts) {
+    const SurfacePatch& a = graph.patches[c.a];
+    const SurfacePatch& b = graph.patches[c.b];
+    const ConnectionRule& rule = a.face == b.face ? options.within_face : options.between_faces;
+    if (ConvexlyConnected(a.centroid, a.normal, b.centroid, b.normal, rule)) {
+      segments.Join(c.a, c.b);
+    }
+  }
+
+  // Small segments join the neighbouring segment they share most point pairs with, in passes until
+  // none is left that touches another (each pass sums the contacts per pair of segments once).
+  std::vector<std::uint32_t> size(patches, 0);
+  for (std::size_t p = 0; p < patches; ++p) {
+    size[segments.Find(static_cast<std::uint32_t>(p))] += static_cast<std::uint32_t>(graph.patches[p].indices.size());
+  }
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> between;  // (small root, other root) -> pairs
+  for (bool merged = true; merged;) {
+    merged = false;
+    between.clear();
+    for (const PatchContact& c : graph.contacts) {
+      const std::uint32_t ra = segments.Find(c.a), rb = segments.Find(c.b);
+      if (ra == rb) continue;
+      if (size[ra] < options.min_segment_points) between.emplace_back((std::uint64_t{ra} << 32) | rb, c.pairs);
+      if (size[rb] < options.min_segment_points) between.emplace_back((std::uint64_t{rb} << 32) | ra, c.pairs);
+    }
+    if (between.empty()) break;
+    std::sort(between.begin(), between.end());
+    // The strongest neighbour of each small segment, then the joins (a segment another one joined
+    // this pass may have grown past the limit; it is still joined, as decided).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> joins;
+    for (std::size_t k = 0; k < between.size();) {
+      const auto small = static_cast<std::uint32_t>(between[k].first >> 32);
+      std::uint32_t best = small, best_pairs = 0;
+      while (k < between.size() && static_cast<std::uint32_t>(between[k].first >> 32) == small) {
+        const std::uint64_t key = between[k].first;
+        std::uint32_t pairs = 0;
+        for (; k < between.size() && between[k].first == key; ++k) pairs += between[k].second;
+        if (pairs > best_pairs) best_pairs = pairs, best = static_cast<std::uint32_t>(key);
+      }
+      joins.emplace_back(small, best);
+    }
+    for (const auto& [small, other] : joins) {
+      const std::uint32_t ra = segments.Find(small), rb = segments.Find(other);
+      if (ra == rb) continue;
+      const std::uint32_t total = size[ra] + size[rb];
+      segments.Join(ra, rb);
+      size[segments.Find(ra)] = total;
+      merged = true;
+    }
+  }
+
+  std::vector<std::vector<std::uint32_t>> clusters;
+  std::vector<std::uint32_t> cluster_of_root(patches, 0xFFFFFFFFU);
+  for (std::uint32_t p = 0; p < patches; ++p) {
+    const std::uint32_t root = segments.Find(p);
+    if (cluster_of_root[root] == 0xFFFFFFFFU) {
+      cluster_of_root[root] = static_cast<std::uint32_t>(clusters.size());
+      clusters.emplace_back();
+    }
+    auto& cluster = clusters[cluster_of_root[root]];
+    cluster.insert(cluster.end(), graph.patches[p].indices.begin(), graph.patches[p].indices.end());
+  }
+  std::erase_if(clusters, [&](const auto& c) {
+    return c.size() < options.min_cluster_points || c.size() > options.max_cluster_points;
+  });
+  for (auto& c : clusters) std::sort(c.begin(), c.end());
+  std::stable_sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return clusters;
+}
+
+}  // namespace pointcull::service
