@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh >/dev/null
 build_dir=${POINTCULL_BUILD_DIR:-build}
-"$build_dir/service/pointcull-train" --sim 36 --holdout-sim 12 --seed 1 \
-  --model-id default-sim6 --version "1 (pointcull-train --sim 36 --seed 1)" \
+"$build_dir/tools/pointcull-train" --sim 36 --holdout-sim 12 --seed 1 \
+  --model-id default-sim6 --version "2 (pointcull-train --sim 36 --seed 1)" \
   --out service/models/default-sim6.model

@@ -38,6 +38,7 @@ add_library(pointcull_service_core STATIC
   core/threshold_controller.cc
   core/frame_pipeline.cc
   core/training_data.cc
+  core/clutter_samples.cc
   server_config.cc
 )
 add_library(pointcull::service_core ALIAS pointcull_service_core)

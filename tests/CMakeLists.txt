@@ -43,6 +43,7 @@ add_executable(pointcull_unit_tests
   unit/session_pipeline_test.cc
   unit/rim_merge_test.cc
   unit/convexity_segmenter_test.cc
+  unit/unknown_label_test.cc
   unit/model_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference

@@ -145,6 +145,8 @@ FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane
     if (classifier_ != nullptr && o.label_id >= 0 &&
         static_cast<std::size_t>(o.label_id) < classifier_->labels().size()) {
       o.label = classifier_->labels()[static_cast<std::size_t>(o.label_id)];
+    } else if (classifier_ != nullptr) {
+      o.label = kUnknownLabel;
     }
     const auto& idx = frame.clusters[i].indices;
     o.point_count = static_cast<std::uint32_t>(idx.size());

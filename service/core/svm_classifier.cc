@@ -73,6 +73,11 @@ Result<std::unique_ptr<SvmClassifier>> SvmClassifier::Parse(const std::string& t
       if (n < 2 || n > 1000) return Status(ErrorCode::kInvalidArgument, "model has a bad label count");
       c->labels_.resize(n);
       for (std::string& l : c->labels_) in >> l;
+    } else if (key == "unknown_below") {
+      in >> c->unknown_below_;
+      if (in && !(c->unknown_below_ >= 0 && c->unknown_below_ < 1)) {
+        return Status(ErrorCode::kInvalidArgument, "model unknown_below out of [0, 1)");
+      }
     } else if (key == "libsvm") {
       break;
     } else {
@@ -138,6 +143,7 @@ std::string SvmClassifier::Serialize() const {
       << "epsilon " << descriptor_.epsilon << '\n'
       << "labels " << labels_.size();
   for (const std::string& l : labels_) out << ' ' << l;
+  if (unknown_below_ > 0) out << "\nunknown_below " << unknown_below_;
   out << "\nlibsvm\n";
   TempFile tmp;
   svm_set_print_string_function(Silence);
@@ -164,6 +170,9 @@ Prediction SvmClassifier::Predict(const LogVector& descriptor) const {
   for (int k = 0; k < classes; ++k) {
     if (ids[static_cast<std::size_t>(k)] == p.label_id) p.confidence = static_cast<float>(prob[static_cast<std::size_t>(k)]);
   }
+  const bool unknown_class = p.label_id >= 0 && static_cast<std::size_t>(p.label_id) < labels_.size() &&
+                             labels_[static_cast<std::size_t>(p.label_id)] == kUnknownLabel;
+  if (unknown_class || p.confidence < unknown_below_) p.label_id = -1;
   return p;
 }
 

@@ -13,6 +13,7 @@
 //   descriptor <DescriptorSettings::kName>
 //   epsilon <double>
 //   labels <n> <name 0> ... <name n-1>
+//   unknown_below <probability>      (optional: see Predict)
 //   libsvm
 //   <svm_save_model output>
 
@@ -28,9 +29,13 @@ struct svm_model;
 
 namespace pointcull::service {
 
+/// The label of what the model does not know: a fragment of an object, two objects taken as one,
+/// an object of no class it was trained on. Objects so labelled carry label_id -1.
+inline constexpr const char* kUnknownLabel = "unknown";
+
 struct Prediction {
-  int label_id = -1;
-  float confidence = 0.0F;  ///< libsvm's probability estimate of label_id
+  int label_id = -1;        ///< -1: unknown
+  float confidence = 0.0F;  ///< libsvm's probability estimate of the most probable class
 };
 
 /// Thread-safety: Predict() is const and safe to call concurrently.
@@ -48,6 +53,9 @@ class SvmClassifier {
   static Result<std::unique_ptr<SvmClassifier>> Load(const std::string& path);
   ~SvmClassifier();
 
+  /// The most probable class, or unknown (label_id -1) when that class is the model's own
+  /// "unknown" class (trained on fragments and merges) or its probability is below
+  /// unknown_below().
   Prediction Predict(const LogVector& descriptor) const;
   std::string Serialize() const;
 
@@ -55,6 +63,9 @@ class SvmClassifier {
   const std::string& version() const { return version_; }
   const std::vector<std::string>& labels() const { return labels_; }
   const DescriptorSettings& descriptor() const { return descriptor_; }
+  double unknown_below() const { return unknown_below_; }
+  /// For the trainer, which chooses it by cross-validation; 0 = never unknown by probability.
+  void set_unknown_below(double p) { unknown_below_ = p; }
 
   /// Builds a classifier around a trained libsvm model (takes ownership).
   static Result<std::unique_ptr<SvmClassifier>> FromTrained(svm_model* model, std::string model_id,
@@ -68,6 +79,7 @@ class SvmClassifier {
   std::string model_id_, version_;
   std::vector<std::string> labels_;
   DescriptorSettings descriptor_;
+  double unknown_below_ = 0;
 };
 
 }  // namespace pointcull::service

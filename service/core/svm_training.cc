@@ -102,6 +102,64 @@ std::vector<int> CrossValidate(const std::vector<TrainingSample>& samples, doubl
   return predicted;
 }
 
+std::vector<Prediction> CrossValidateProbabilities(const std::vector<TrainingSample>& samples, double c,
+                                                   double gamma, int folds, std::uint64_t seed) {
+  svm_set_print_string_function(Silence);
+  folds = std::max(2, folds);
+  const std::vector<int> fold = AssignFolds(samples, folds, seed);
+  std::vector<Prediction> predicted(samples.size());
+  std::vector<svm_node> nodes;
+  for (int f = 0; f < folds; ++f) {
+    std::vector<std::size_t> train;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (fold[i] != f) train.push_back(i);
+    }
+    Problem problem(samples, train);
+    const svm_parameter param = Parameters(c, gamma, true);
+    std::srand(static_cast<unsigned>(seed) + static_cast<unsigned>(f));
+    svm_model* model = svm_train(problem.get(), &param);
+    const int classes = svm_get_nr_class(model);
+    std::vector<int> ids(static_cast<std::size_t>(classes));
+    svm_get_labels(model, ids.data());
+    std::vector<double> prob(static_cast<std::size_t>(classes));
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (fold[i] != f) continue;
+      ToNodes(samples[i].x, nodes);
+      const int label = static_cast<int>(svm_predict_probability(model, nodes.data(), prob.data()));
+      predicted[i].label_id = label;
+      for (int k = 0; k < classes; ++k) {
+        if (ids[static_cast<std::size_t>(k)] == label) predicted[i].confidence = static_cast<float>(prob[static_cast<std::size_t>(k)]);
+      }
+    }
+    svm_free_and_destroy_model(&model);
+  }
+  return predicted;
+}
+
+double OpenSetAccuracy(const std::vector<TrainingSample>& samples, const std::vector<Prediction>& predicted,
+                       int unknown_label, double unknown_below) {
+  if (samples.empty()) return 0;
+  int right = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const bool unknown = predicted[i].label_id == unknown_label || predicted[i].confidence < unknown_below;
+    right += samples[i].label == unknown_label ? unknown : (!unknown && predicted[i].label_id == samples[i].label);
+  }
+  return static_cast<double>(right) / static_cast<double>(samples.size());
+}
+
+double ChooseUnknownThreshold(const std::vector<TrainingSample>& samples, const std::vector<Prediction>& predicted,
+                              int unknown_label, const std::vector<double>& candidates) {
+  double best = 0, best_accuracy = -1;
+  for (double t : candidates) {
+    const double accuracy = OpenSetAccuracy(samples, predicted, unknown_label, t);
+    if (accuracy > best_accuracy + 1e-12 || (std::abs(accuracy - best_accuracy) <= 1e-12 && t < best)) {
+      best_accuracy = accuracy;
+      best = t;
+    }
+  }
+  return best;
+}
+
 GridSearchResult GridSearch(const std::vector<TrainingSample>& samples, const GridSearchOptions& options) {
   GridSearchResult best;
   best.cv_accuracy = -1;

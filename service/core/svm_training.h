@@ -47,6 +47,21 @@ struct ModelIdentity {
 std::vector<int> CrossValidate(const std::vector<TrainingSample>& samples, double c, double gamma,
                                int folds, std::uint64_t seed);
 
+/// The out-of-fold prediction of every sample by probability models (same folds as GridSearch):
+/// the most probable label and its probability, before any unknown rule.
+std::vector<Prediction> CrossValidateProbabilities(const std::vector<TrainingSample>& samples, double c,
+                                                   double gamma, int folds, std::uint64_t seed);
+
+/// Right under the open-set rule of SvmClassifier::Predict with threshold `unknown_below`: a known
+/// sample when its label is predicted with at least that probability, a sample of
+/// `unknown_label` (-1: none in the data) when it is predicted unknown.
+double OpenSetAccuracy(const std::vector<TrainingSample>& samples, const std::vector<Prediction>& predicted,
+                       int unknown_label, double unknown_below);
+
+/// The threshold of `candidates` with the best OpenSetAccuracy (ties: the smaller).
+double ChooseUnknownThreshold(const std::vector<TrainingSample>& samples, const std::vector<Prediction>& predicted,
+                              int unknown_label, const std::vector<double>& candidates);
+
 /// C-SVC, RBF kernel, probability estimates, deterministic for `seed`.
 Result<std::unique_ptr<SvmClassifier>> TrainClassifier(const std::vector<TrainingSample>& samples,
                                                        double c, double gamma,

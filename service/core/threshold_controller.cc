@@ -8,7 +8,9 @@ ThresholdStep ThresholdController::Apply(const std::vector<ClusterVote>& cluster
   ThresholdStep step;
   step.before = threshold_;
   for (const ClusterVote& c : clusters) {
-    if (!c.has_match) continue;
+    // Unknown objects (label -1: fragments, merges, what the model was not trained on) do not
+    // vote: a fragment's changing shape is no evidence that the scene changed.
+    if (!c.has_match || c.label_id < 0 || c.match_label_id < 0) continue;
     if (c.label_id != c.match_label_id) {
       ++step.mismatches;
       threshold_ = std::max(0.0, threshold_ - policy_.delta);

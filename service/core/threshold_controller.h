@@ -35,6 +35,8 @@ class ThresholdController {
   ThresholdController(const ThresholdPolicyConfig& policy, double start)
       : policy_(policy), threshold_(start) {}
 
+  /// Algorithm 2 over a frame's clusters: each matched cluster whose label and whose track's
+  /// label are both known steps the threshold (down on a mismatch, up on a match).
   ThresholdStep Apply(const std::vector<ClusterVote>& clusters);
   double threshold() const { return threshold_; }
   const ThresholdPolicyConfig& policy() const { return policy_; }

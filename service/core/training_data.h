@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pointcull/frame_filter.h"
 #include "core/frame_pipeline.h"
@@ -15,10 +16,12 @@
 namespace pointcull::service {
 
 /// The sample of `view` (a raw sensor frame holding one object), or nothing when no cluster
-/// survives. `filter` is reused between calls.
+/// survives. `filter` is reused between calls. With `object`, also the object's points (its
+/// cluster's voxels), from which clutter_samples.h makes fragments and merges.
 std::optional<TrainingSample> SampleFromView(const PointCloud& view, FrameFilter& filter,
                                              const FramePipeline& pipeline, int label,
-                                             const std::string& group);
+                                             const std::string& group,
+                                             std::vector<PointXYZRGB>* object = nullptr);
 
 }  // namespace pointcull::service
 

@@ -42,6 +42,16 @@ TEST(ThresholdControllerTest, ClustersWithoutAMatchDoNotStep) {
   EXPECT_FALSE(c.Apply({ClusterVote{false, 1, -1}, ClusterVote{false, 2, -1}}).changed());
 }
 
+TEST(ThresholdControllerTest, UnknownObjectsDoNotVote) {
+  ThresholdController c({.delta = 0.01, .initial = 0.05, .max = 0.1}, 0.05);
+  // Unknown now, unknown before, and a known label against an unknown track: no step.
+  const ThresholdStep step = c.Apply({ClusterVote{true, -1, 2}, ClusterVote{true, -1, -1}, ClusterVote{true, 3, -1}});
+  EXPECT_FALSE(step.changed());
+  EXPECT_EQ(step.matches + step.mismatches, 0U);
+  // The control: a known mismatch among them still steps.
+  EXPECT_TRUE(c.Apply({ClusterVote{true, -1, 2}, ClusterVote{true, 1, 2}}).changed());
+}
+
 TEST(TrackerTest, IdsPersistThroughSmallChangesAndNewObjectsGetNewIds) {
   Tracker t({.gate_distance = 1.0, .memory_frames = 2});
   auto r = t.Update({{At(0), 1}, {At(10), 2}});

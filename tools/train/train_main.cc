@@ -11,10 +11,12 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "pointcull/pcd_io.h"
+#include "core/clutter_samples.h"
 #include "core/frame_pipeline.h"
 #include "core/svm_training.h"
 #include "core/training_data.h"
@@ -27,7 +29,7 @@ using pointcull::service::TrainingSample;
 
 struct Args {
   std::string views, out, model_id = "custom", version = "1";
-  int sim = 0, holdout_sim = 0, folds = 5;
+  int sim = 0, holdout_sim = 0, folds = 5, clutter = 0;
   std::uint64_t seed = 1;
   float min_range = 0.8F;
 };
@@ -54,6 +56,9 @@ std::optional<int> Parse(int argc, char** argv, Args& a) {
   t.Real("min-range", &a.min_range, 0, 3.5, "nearest depth the frame filter keeps, m").ValueName("M");
   t.Int("holdout-sim", &a.holdout_sim, 0, 10000,
         "also classify N held-out simulated views per object and report (0 = none; with --sim)");
+  t.Int("clutter", &a.clutter, 0, 100000,
+        "N fragments and N merges of the views' objects as the class \"unknown\" (0 = none)")
+      .DefaultText("0: on the simulator's test laps a class made of these took most real objects with it");
   if (auto exit_code = t.ParseCommandLine(argc, argv)) return exit_code;
   if (a.views.empty() == (a.sim == 0)) return t.UsageError("give --views DIR or --sim N (one of them)");
   return std::nullopt;
@@ -71,7 +76,7 @@ void Progress(const char* what, int done, int total) {
 std::vector<TrainingSample> SimulatedSamples(int frames, double phase, std::uint64_t seed,
                                              pointcull::FrameFilter& filter,
                                              const pointcull::service::FramePipeline& pipeline,
-                                             const char* what) {
+                                             const char* what, std::vector<std::vector<pointcull::PointXYZRGB>>& objects) {
   std::vector<TrainingSample> samples;
   const auto classes = pointcull::sim::AllClasses();
   const int total = frames * static_cast<int>(classes.size());
@@ -87,14 +92,41 @@ std::vector<TrainingSample> SimulatedSamples(int frames, double phase, std::uint
     capture.poses = pointcull::sim::Orbit(0, 0, orbit);
     for (std::size_t k = 0; k < capture.poses.size(); ++k) {
       pointcull::sim::RenderCaptureFrame(renderer, capture, k, seed, frame);
+      std::vector<pointcull::PointXYZRGB> object;
       if (auto s = pointcull::service::SampleFromView(frame.cloud, filter, pipeline,
-                                                      static_cast<int>(c), capture.name)) {
+                                                      static_cast<int>(c), capture.name, &object)) {
         samples.push_back(*s);
+        objects.push_back(std::move(object));
       }
       Progress(what, ++done, total);
     }
   }
   return samples;
+}
+
+// `count` fragments and `count` merges (pairs of different labels) of the samples' objects, as
+// samples of `unknown_label`; deterministic for `seed`.
+std::vector<TrainingSample> ClutterSamples(const std::vector<TrainingSample>& known,
+                                           const std::vector<std::vector<pointcull::PointXYZRGB>>& objects,
+                                           int count, int unknown_label, std::uint64_t seed) {
+  std::vector<TrainingSample> clutter;
+  if (known.size() < 2) return clutter;
+  std::mt19937_64 rng(seed);
+  const pointcull::service::DescriptorSettings settings;
+  for (int k = 0; k < count; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k) * known.size() / static_cast<std::size_t>(count);
+    if (auto x = pointcull::service::FragmentDescriptor(objects[i], rng, settings)) {
+      clutter.push_back(TrainingSample{*x, unknown_label, "fragment of " + known[i].group});
+    }
+    std::size_t j = (i + 1 + rng() % (known.size() - 1)) % known.size();
+    for (std::size_t tries = 0; known[j].label == known[i].label && tries < known.size(); ++tries) {
+      j = (j + 1) % known.size();
+    }
+    if (known[j].label == known[i].label) continue;
+    clutter.push_back(TrainingSample{pointcull::service::MergeDescriptor(objects[i], objects[j], settings),
+                                     unknown_label, "merge of " + known[i].group + " and " + known[j].group});
+  }
+  return clutter;
 }
 
 }  // namespace
@@ -110,9 +142,10 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> labels;
   std::vector<TrainingSample> samples;
+  std::vector<std::vector<pointcull::PointXYZRGB>> objects;
   if (a.sim > 0) {
     for (auto c : pointcull::sim::AllClasses()) labels.emplace_back(pointcull::sim::ClassName(c));
-    samples = SimulatedSamples(a.sim, 0.0, a.seed, filter, pipeline, "views");
+    samples = SimulatedSamples(a.sim, 0.0, a.seed, filter, pipeline, "views", objects);
   } else {
     std::vector<std::filesystem::path> dirs;
     for (const auto& e : std::filesystem::directory_iterator(a.views)) {
@@ -136,8 +169,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "\npointcull-train: %s\n", cloud.status().ToString().c_str());
         return 1;
       }
-      if (auto s = pointcull::service::SampleFromView(*cloud, filter, pipeline, label, path.string())) {
+      std::vector<pointcull::PointXYZRGB> object;
+      if (auto s = pointcull::service::SampleFromView(*cloud, filter, pipeline, label, path.string(), &object)) {
         samples.push_back(*s);
+        objects.push_back(std::move(object));
       }
       Progress("views", ++done, static_cast<int>(files.size()));
     }
@@ -148,11 +183,29 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  // The class "unknown": fragments and merges of the training objects (clutter_samples.h).
+  const int clutter = std::max(0, a.clutter);
+  const int unknown_label = clutter > 0 ? static_cast<int>(labels.size()) : -1;
+  if (clutter > 0) {
+    labels.emplace_back(pointcull::service::kUnknownLabel);
+    const auto extra = ClutterSamples(samples, objects, clutter, unknown_label, a.seed + 7);
+    samples.insert(samples.end(), extra.begin(), extra.end());
+    std::printf("%zu fragments and merges of the views' objects as \"%s\"\n", extra.size(),
+                pointcull::service::kUnknownLabel);
+  }
+
   pointcull::service::GridSearchOptions grid;
   grid.folds = a.folds;
   grid.seed = a.seed;
   grid.progress = [](int done, int total) { Progress("grid", done, total); };
-  const auto best = pointcull::service::GridSearch(samples, grid);
+  // C and gamma on the known classes alone: the fragments and merges, close to their objects in
+  // descriptor space, would otherwise pull the kernel narrow, and a narrow kernel calls every
+  // view unlike the training ones unknown.
+  std::vector<TrainingSample> known;
+  for (const auto& s : samples) {
+    if (s.label != unknown_label) known.push_back(s);
+  }
+  const auto best = pointcull::service::GridSearch(known, grid);
   std::printf("%zu samples, %zu labels; best C = 2^%.0f, gamma = 2^%.0f, %d-fold accuracy %.2f%%\n",
               samples.size(), labels.size(), std::log2(best.c), std::log2(best.gamma), a.folds,
               100 * best.cv_accuracy);
@@ -171,15 +224,31 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pointcull-train: %s\n", model.status().ToString().c_str());
     return 1;
   }
+  // Unknown also below a probability: chosen on out-of-fold predictions of probability models.
+  {
+    const auto oof = pointcull::service::CrossValidateProbabilities(samples, best.c, best.gamma, a.folds, a.seed);
+    const std::vector<double> candidates{0, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8};
+    const double t = pointcull::service::ChooseUnknownThreshold(samples, oof, unknown_label, candidates);
+    std::printf("unknown below probability %.2f: %d-fold open-set accuracy %.2f%% (%.2f%% with none)\n", t, a.folds,
+                100 * pointcull::service::OpenSetAccuracy(samples, oof, unknown_label, t),
+                100 * pointcull::service::OpenSetAccuracy(samples, oof, unknown_label, 0));
+    (*model)->set_unknown_below(t);
+  }
   std::ofstream(a.out) << (*model)->Serialize();
   std::printf("model written to %s\n", a.out.c_str());
 
   if (a.holdout_sim > 0 && a.sim > 0) {
-    const auto held = SimulatedSamples(a.holdout_sim, 0.5, a.seed + 1000, filter, pipeline, "held-out");
+    std::vector<std::vector<pointcull::PointXYZRGB>> held_objects;
+    auto held = SimulatedSamples(a.holdout_sim, 0.5, a.seed + 1000, filter, pipeline, "held-out", held_objects);
+    if (clutter > 0) {
+      const auto extra = ClutterSamples(held, held_objects, a.holdout_sim, unknown_label, a.seed + 1007);
+      held.insert(held.end(), extra.begin(), extra.end());
+    }
     std::vector<int> t, p;
     for (const auto& s : held) {
       t.push_back(s.label);
-      p.push_back((*model)->Predict(s.x).label_id);
+      const int predicted = (*model)->Predict(s.x).label_id;  // -1: unknown
+      p.push_back(predicted < 0 && unknown_label >= 0 ? unknown_label : predicted);
     }
     std::printf("held-out simulated views:\n%s",
                 pointcull::service::FormatEvaluation(pointcull::service::Evaluate(t, p, labels.size()),
