@@ -44,8 +44,10 @@ add_executable(pointcull_unit_tests
   unit/rim_merge_test.cc
   unit/convexity_segmenter_test.cc
   unit/model_test.cc
+  unit/frame_truth_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
+  pointcull_paper_bench
   pointcull::sim pointcull::flags pointcull_default_model LibSVM::LibSVM
   GTest::gtest pointcull_warnings)
 # The session's wire conversions are internal (hidden in libpointcull_session): its unit

@@ -89,6 +89,17 @@ TEST(PaperBenchRunTest, PoliciesRunThroughTheRealStackDeterministically) {
   EXPECT_GT(all->correct, frames.size() / 2) << "the built-in model labels set A";
   EXPECT_GT(all->wire_bytes, 0U);
   EXPECT_LT(all->wire_bytes * 1000, all->raw_bytes) << "over 1000x fewer bytes than raw frames";
+  std::size_t phantoms = 0, right = 0, objects = 0;
+  for (std::size_t t = 0; t < frames.size(); ++t) {
+    const FrameRecord& f = all->frames[t];
+    EXPECT_EQ(f.true_objects, frames[t].truth.size());
+    EXPECT_LE(f.labelled_right, f.true_objects);
+    EXPECT_EQ(f.correct, f.labelled_right == f.true_objects) << "per object and per frame: one criterion";
+    phantoms += f.phantoms, right += f.labelled_right, objects += f.true_objects;
+  }
+  EXPECT_EQ(all->phantoms, phantoms);
+  EXPECT_EQ(all->labelled_right, right);
+  EXPECT_EQ(all->true_objects, objects);
 
   auto loop = RunPolicy(frames, Policy::kPaperLoop, settings);
   auto again = RunPolicy(frames, Policy::kPaperLoop, settings);

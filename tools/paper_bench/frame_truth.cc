@@ -30,11 +30,12 @@ std::vector<TrueObject> ObjectsInFrame(const sim::Scene& scene, const sim::SimFr
   return out;
 }
 
-std::map<int, std::string> LabelsByObject(const std::vector<TrueObject>& truth,
-                                          const std::vector<ObjectLabel>& result) {
-  constexpr float kMaxDistance = 0.15F;
-  std::map<int, std::pair<std::uint32_t, std::string>> best;  // id -> (points, label)
-  for (const ObjectLabel& o : result) {
+ResultMatch MatchResult(const std::vector<TrueObject>& truth, const std::vector<ObjectLabel>& result) {
+  ResultMatch match;
+  match.object_of.assign(result.size(), ResultMatch::kNoObject);
+  std::map<int, std::uint32_t> points;  // true object id -> point count of the cluster labelling it
+  for (std::size_t k = 0; k < result.size(); ++k) {
+    const ObjectLabel& o = result[k];
     const TrueObject* nearest = nullptr;
     float nearest_d = std::numeric_limits<float>::infinity();
     for (const TrueObject& t : truth) {
@@ -42,21 +43,49 @@ std::map<int, std::string> LabelsByObject(const std::vector<TrueObject>& truth,
                                  o.centroid[2] - t.centroid[2]);
       if (d < nearest_d) nearest_d = d, nearest = &t;
     }
-    if (nearest == nullptr || nearest_d > kMaxDistance) continue;
-    auto& slot = best[nearest->id];
-    if (o.point_count > slot.first) slot = {o.point_count, o.label};
+    if (nearest == nullptr || nearest_d > kMaxMatchDistanceM) {
+      // Counted whatever the label says, "unknown" included: see ResultMatch::phantoms.
+      ++match.phantoms;
+      continue;
+    }
+    match.object_of[k] = nearest->id;
+    const auto [slot, first] = points.try_emplace(nearest->id, o.point_count);
+    if (first || o.point_count > slot->second) {
+      slot->second = o.point_count;
+      match.labels[nearest->id] = o.label;
+    }
   }
-  std::map<int, std::string> labels;
-  for (const auto& [id, entry] : best) labels[id] = entry.second;
-  return labels;
+  return match;
+}
+
+std::map<int, std::string> LabelsByObject(const std::vector<TrueObject>& truth,
+                                          const std::vector<ObjectLabel>& result) {
+  return MatchResult(truth, result).labels;
+}
+
+namespace {
+
+std::size_t CountLabelledRight(const std::vector<TrueObject>& truth, const std::map<int, std::string>& in_effect) {
+  std::size_t right = 0;
+  for (const TrueObject& t : truth) {
+    const auto it = in_effect.find(t.id);
+    right += it != in_effect.end() && it->second == t.label ? 1 : 0;
+  }
+  return right;
+}
+
+}  // namespace
+
+FrameScore ScoreFrame(const std::vector<TrueObject>& truth, const ResultMatch& in_effect) {
+  FrameScore score;
+  score.true_objects = truth.size();
+  score.labelled_right = CountLabelledRight(truth, in_effect.labels);
+  score.phantoms = in_effect.phantoms;
+  return score;
 }
 
 bool AllLabelled(const std::vector<TrueObject>& truth, const std::map<int, std::string>& in_effect) {
-  for (const TrueObject& t : truth) {
-    const auto it = in_effect.find(t.id);
-    if (it == in_effect.end() || it->second != t.label) return false;
-  }
-  return true;
+  return CountLabelledRight(truth, in_effect) == truth.size();
 }
 
 }  // namespace pointcull::paper_bench

@@ -50,8 +50,9 @@ constexpr const char* kAbout =
     "Runs six frame-selection policies on the same captured frames through a real\n"
     "pointcull-server (in-process on a loopback port unless --target names one) and\n"
     "prints the paper's Table I per set: frames sent, accuracy (a frame is correct when\n"
-    "every object in it carries its true label among the labels in effect), savings and\n"
-    "bytes on the wire. Writes DIR/frames.csv, DIR/summary.csv and DIR/set_<S>.png.\n"
+    "every object in it carries its true label among the labels in effect), phantom\n"
+    "objects per frame (results matching no true object), the share of true objects\n"
+    "labelled right, savings and bytes on the wire. Writes DIR/frames.csv, DIR/summary.csv and DIR/set_<S>.png.\n"
     "--replay DIR streams the PCD files of DIR in file-name order instead (no accuracy:\n"
     "no ground truth) and lists the labels of every frame paper_loop sent.\n"
     "Deterministic for a seed: each frame is answered before the next is captured.\n";
@@ -174,6 +175,16 @@ void PrintTargets(const std::vector<SetRuns>& sets, double seconds) {
     const double ratio = loop.wire_bytes ? loop.raw_per_captured() / loop.wire_per_captured() : 0;
     std::printf("         paper_loop wire bytes per captured frame %.0f, %.0fx fewer than raw (>= 1000x: %s)\n",
                 loop.wire_per_captured(), ratio, ratio >= 1000 ? "met" : "MISSED");
+    std::printf("         true objects labelled right: send_all %.1f%%, paper_loop %.1f%%\n", all.object_share(),
+                loop.object_share());
+    if (s.set == "C") {
+      // Clutter: result objects where there is no object ("unknown" ones included).
+      constexpr double kMaxPhantoms = 0.2;
+      std::printf("         paper_loop phantom objects per frame %.2f (<= %.1f: %s); send_all phantom objects per "
+                  "frame %.2f (<= %.1f: %s)\n",
+                  loop.phantoms_per_frame(), kMaxPhantoms, loop.phantoms_per_frame() <= kMaxPhantoms ? "met" : "MISSED",
+                  all.phantoms_per_frame(), kMaxPhantoms, all.phantoms_per_frame() <= kMaxPhantoms ? "met" : "MISSED");
+    }
   }
   std::printf("  whole run %.1f s (< 180 s for three sets: %s)\n", seconds, seconds < 180 ? "met" : "MISSED");
 }

@@ -22,7 +22,7 @@ Result<PolicyRun> RunPolicy(const std::vector<CapturedFrame>& frames, Policy pol
   PolicyRun run;
   run.policy = policy;
   run.frames.resize(frames.size());
-  std::map<int, std::string> in_effect;  // object id -> label, from the latest answered frame
+  ResultMatch in_effect;  // the latest answered frame's result, matched on that frame's truth
   for (std::size_t t = 0; t < frames.size(); ++t) {
     FrameRecord& record = run.frames[t];
     const bool offered = policy != Policy::kUniform || (t < settings.uniform_choice.size() && settings.uniform_choice[t]);
@@ -45,7 +45,7 @@ Result<PolicyRun> RunPolicy(const std::vector<CapturedFrame>& frames, Policy pol
         if (it != results.end() && it->second.error.ok()) {
           record.answered = true;
           for (const ObjectLabel& o : it->second.objects) record.labels.push_back(o.label);
-          in_effect = LabelsByObject(frames[t].truth, it->second.objects);
+          in_effect = MatchResult(frames[t].truth, it->second.objects);
         } else {
           ++run.errors;
         }
@@ -53,9 +53,21 @@ Result<PolicyRun> RunPolicy(const std::vector<CapturedFrame>& frames, Policy pol
         ++run.errors;
       }
     }
-    record.correct = frames[t].has_truth && AllLabelled(frames[t].truth, in_effect);
+    if (frames[t].has_truth) {
+      // A culled frame is judged on the labels (and phantoms) of the latest transmitted frame: the
+      // result's centroids are in that frame's camera coordinates, so the match is the one made
+      // there, and the captured frame's objects are looked up by id.
+      const FrameScore score = ScoreFrame(frames[t].truth, in_effect);
+      record.correct = score.correct();
+      record.true_objects = score.true_objects;
+      record.labelled_right = score.labelled_right;
+      record.phantoms = score.phantoms;
+    }
     run.sent += record.sent ? 1 : 0;
     run.correct += record.correct ? 1 : 0;
+    run.true_objects += record.true_objects;
+    run.labelled_right += record.labelled_right;
+    run.phantoms += record.phantoms;
     run.raw_bytes += record.raw_bytes;
     run.raw_bytes_not_sent += record.sent ? 0 : record.raw_bytes;
     run.wire_bytes += record.wire_bytes;

@@ -27,6 +27,9 @@ struct FrameRecord {
   bool sent = false;
   bool answered = false;   // its result came back without a frame error
   bool correct = false;    // every object in it carries its true label among those in effect
+  // Against the frame's truth (zero in a replay): its objects, those of them carrying their true
+  // label among those in effect, and the in-effect result's objects that match no true object.
+  std::size_t true_objects = 0, labelled_right = 0, phantoms = 0;
   std::uint64_t raw_bytes = 0;
   std::uint64_t wire_bytes = 0;
   std::vector<std::string> labels;  // the result's labels, for sent frames
@@ -36,6 +39,7 @@ struct PolicyRun {
   Policy policy = Policy::kSendAll;
   std::vector<FrameRecord> frames;
   std::size_t sent = 0, correct = 0, errors = 0;
+  std::size_t true_objects = 0, labelled_right = 0, phantoms = 0;  // sums of the frames' figures
   std::uint64_t raw_bytes = 0, raw_bytes_not_sent = 0, wire_bytes = 0;
   double final_threshold = 0;
 };

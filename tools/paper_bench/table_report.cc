@@ -19,6 +19,9 @@ PolicyTotals Totals(const SetRuns& set, Policy policy) {
     t.raw_bytes += r.run.raw_bytes;
     t.raw_not_sent += r.run.raw_bytes_not_sent;
     t.wire_bytes += r.run.wire_bytes;
+    t.true_objects += r.run.true_objects;
+    t.labelled_right += r.run.labelled_right;
+    t.phantoms += r.run.phantoms;
   }
   return t;
 }
@@ -26,21 +29,26 @@ PolicyTotals Totals(const SetRuns& set, Policy policy) {
 void PrintTable(std::FILE* out, const SetRuns& set) {
   std::fprintf(out, "\nTable I, set %s (%s):\n", set.set.c_str(),
                set.has_truth ? "per run, mean over seeds" : "recorded frames, no ground truth");
-  std::fprintf(out, "%-15s %15s %9s %13s %13s %12s %13s %11s\n", "policy", "sent/captured", "accuracy",
-               "saved MB@12MB", "saved MB real", "wire kB", "wire B/frame", "raw/wire");
+  std::fprintf(out, "%-15s %15s %9s %11s %10s %13s %13s %12s %13s %11s\n", "policy", "sent/captured", "accuracy",
+               "phantoms/fr", "objects ok", "saved MB@12MB", "saved MB real", "wire kB", "wire B/frame", "raw/wire");
   for (const Policy p : AllPolicies()) {
     const PolicyTotals t = Totals(set, p);
     if (t.runs == 0) continue;
     const double runs = static_cast<double>(t.runs);
     const double sent = static_cast<double>(t.sent) / runs, captured = static_cast<double>(t.captured) / runs;
-    char share[32], accuracy[16];
+    char share[32], accuracy[16], phantoms[16], objects[16];
     std::snprintf(share, sizeof share, "%.1f/%.0f", sent, captured);
     if (set.has_truth) {
       std::snprintf(accuracy, sizeof accuracy, "%.1f%%", t.accuracy());
+      std::snprintf(phantoms, sizeof phantoms, "%.2f", t.phantoms_per_frame());
+      std::snprintf(objects, sizeof objects, "%.1f%%", t.object_share());
     } else {
       std::snprintf(accuracy, sizeof accuracy, "-");
+      std::snprintf(phantoms, sizeof phantoms, "-");
+      std::snprintf(objects, sizeof objects, "-");
     }
-    std::fprintf(out, "%-15s %15s %9s %13.1f %13.1f %12.1f %13.0f %10.0fx%s\n", PolicyName(p), share, accuracy,
+    std::fprintf(out, "%-15s %15s %9s %11s %10s %13.1f %13.1f %12.1f %13.0f %10.0fx%s\n", PolicyName(p), share,
+                 accuracy, phantoms, objects,
                  (captured - sent) * kPaperRawFrameMB, static_cast<double>(t.raw_not_sent) / runs / 1e6,
                  static_cast<double>(t.wire_bytes) / runs / 1e3, t.wire_per_captured(),
                  t.wire_bytes ? t.raw_per_captured() / t.wire_per_captured() : 0.0,
@@ -51,7 +59,10 @@ void PrintTable(std::FILE* out, const SetRuns& set) {
 bool AppendFramesCsv(const std::string& path, const SetRuns& set, bool header) {
   std::ofstream out(path, header ? std::ios::trunc : std::ios::app);
   if (!out) return false;
-  if (header) out << "set,seed,policy,frame,entropy,threshold,sent,answered,correct,raw_bytes,wire_bytes,labels\n";
+  if (header) {
+    out << "set,seed,policy,frame,entropy,threshold,sent,answered,correct,raw_bytes,wire_bytes,labels,"
+           "true_objects,objects_labelled_right,phantoms\n";
+  }
   for (const SetRuns::Run& r : set.runs) {
     for (std::size_t t = 0; t < r.run.frames.size(); ++t) {
       const FrameRecord& f = r.run.frames[t];
@@ -61,6 +72,12 @@ bool AppendFramesCsv(const std::string& path, const SetRuns& set, bool header) {
       if (set.has_truth) out << f.correct;
       out << ',' << f.raw_bytes << ',' << f.wire_bytes << ',';
       for (std::size_t k = 0; k < f.labels.size(); ++k) out << (k ? ";" : "") << f.labels[k];
+      out << ',';
+      if (set.has_truth) {
+        out << f.true_objects << ',' << f.labelled_right << ',' << f.phantoms;
+      } else {
+        out << ",,";
+      }
       out << '\n';
     }
   }
@@ -72,7 +89,7 @@ bool AppendSummaryCsv(const std::string& path, const SetRuns& set, bool header) 
   if (!out) return false;
   if (header) {
     out << "set,policy,runs,captured,sent,accuracy_percent,saved_mb_at_12mb,saved_mb_real,wire_bytes,"
-           "wire_bytes_per_captured_frame,raw_over_wire\n";
+           "wire_bytes_per_captured_frame,raw_over_wire,phantoms_per_frame,objects_labelled_right_percent\n";
   }
   for (const Policy p : AllPolicies()) {
     const PolicyTotals t = Totals(set, p);
@@ -81,7 +98,13 @@ bool AppendSummaryCsv(const std::string& path, const SetRuns& set, bool header) 
     if (set.has_truth) out << t.accuracy();
     out << ',' << static_cast<double>(t.captured - t.sent) * kPaperRawFrameMB << ','
         << static_cast<double>(t.raw_not_sent) / 1e6 << ',' << t.wire_bytes << ',' << t.wire_per_captured() << ','
-        << (t.wire_bytes ? t.raw_per_captured() / t.wire_per_captured() : 0.0) << '\n';
+        << (t.wire_bytes ? t.raw_per_captured() / t.wire_per_captured() : 0.0) << ',';
+    if (set.has_truth) {
+      out << t.phantoms_per_frame() << ',' << t.object_share();
+    } else {
+      out << ',';
+    }
+    out << '\n';
   }
   return static_cast<bool>(out);
 }
