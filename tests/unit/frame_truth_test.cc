@@ -53,6 +53,21 @@ TEST(FrameTruthTest, AResultObjectWhereThereIsNoObjectIsAPhantomWhateverItsLabel
   EXPECT_EQ(MatchResult(kTwoObjects, {Found("", {0.3F, 0.3F, 1.5F})}).phantoms, 1U);
 }
 
+TEST(FrameTruthTest, AGlimpseOfAnObjectIsNotScoredButWhatLiesOnItIsNoPhantom) {
+  // The shoe shows fewer than kMinVisiblePixels: its label is not asked for, and the large wrong
+  // cluster on it neither is a phantom nor labels the box 12 cm away.
+  const std::vector<TrueObject> truth = {{1, "box", {0, 0, 1.5F}}, {2, "shoe", {0.2F, 0, 1.5F}, false}};
+  const ResultMatch m = MatchResult(truth, {Found("box", {0, 0, 1.5F}), Found("mug", {0.12F, 0, 1.5F}, 5000)});
+  EXPECT_EQ(m.phantoms, 0U);
+  EXPECT_EQ(m.labels.at(1), "box");
+  const FrameScore s = ScoreFrame(truth, m);
+  EXPECT_EQ(s.true_objects, 1U);
+  EXPECT_TRUE(s.correct());
+  // Scored, the shoe without its label makes the frame wrong.
+  const std::vector<TrueObject> scored = {{1, "box", {0, 0, 1.5F}}, {2, "shoe", {0.2F, 0, 1.5F}}};
+  EXPECT_FALSE(ScoreFrame(scored, MatchResult(scored, {Found("box", {0, 0, 1.5F})})).correct());
+}
+
 TEST(FrameTruthTest, TheFifteenCentimetreRuleDecidesBetweenLabelAndPhantom) {
   const std::vector<TrueObject> one = {{7, "box", {0, 0, 1.5F}}};
   EXPECT_EQ(MatchResult(one, {Found("box", {0.149F, 0, 1.5F})}).phantoms, 0U);

@@ -21,11 +21,12 @@ std::vector<TrueObject> ObjectsInFrame(const sim::Scene& scene, const sim::SimFr
   std::vector<TrueObject> out;
   for (const sim::SceneObject& o : scene.objects) {
     const auto it = sums.find(o.id);
-    if (it == sums.end() || it->second[3] < kMinVisiblePixels) continue;
+    if (it == sums.end()) continue;
     const auto& s = it->second;
     out.push_back(TrueObject{o.id, sim::ClassName(o.model.cls),
                              {static_cast<float>(s[0] / s[3]), static_cast<float>(s[1] / s[3]),
-                              static_cast<float>(s[2] / s[3])}});
+                              static_cast<float>(s[2] / s[3])},
+                             s[3] >= kMinVisiblePixels});
   }
   return out;
 }
@@ -65,9 +66,16 @@ std::map<int, std::string> LabelsByObject(const std::vector<TrueObject>& truth,
 
 namespace {
 
+std::size_t CountScored(const std::vector<TrueObject>& truth) {
+  std::size_t n = 0;
+  for (const TrueObject& t : truth) n += t.scored ? 1 : 0;
+  return n;
+}
+
 std::size_t CountLabelledRight(const std::vector<TrueObject>& truth, const std::map<int, std::string>& in_effect) {
   std::size_t right = 0;
   for (const TrueObject& t : truth) {
+    if (!t.scored) continue;
     const auto it = in_effect.find(t.id);
     right += it != in_effect.end() && it->second == t.label ? 1 : 0;
   }
@@ -78,14 +86,14 @@ std::size_t CountLabelledRight(const std::vector<TrueObject>& truth, const std::
 
 FrameScore ScoreFrame(const std::vector<TrueObject>& truth, const ResultMatch& in_effect) {
   FrameScore score;
-  score.true_objects = truth.size();
+  score.true_objects = CountScored(truth);
   score.labelled_right = CountLabelledRight(truth, in_effect.labels);
   score.phantoms = in_effect.phantoms;
   return score;
 }
 
 bool AllLabelled(const std::vector<TrueObject>& truth, const std::map<int, std::string>& in_effect) {
-  return CountLabelledRight(truth, in_effect) == truth.size();
+  return CountLabelledRight(truth, in_effect) == CountScored(truth);
 }
 
 }  // namespace pointcull::paper_bench

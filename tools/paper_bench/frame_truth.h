@@ -28,9 +28,12 @@ struct TrueObject {
   int id = 0;
   std::string label;  // the class name, as the default model names labels
   std::array<float, 3> centroid{};
+  /// At least kMinVisiblePixels in range: its label is scored. A smaller glimpse is not scored but
+  /// is still there: a result object on it is no phantom.
+  bool scored = true;
 };
 
-/// The objects in `frame`, with their centroids over the pixels in range.
+/// The objects in `frame` (any pixel in range), with their centroids over the pixels in range.
 std::vector<TrueObject> ObjectsInFrame(const sim::Scene& scene, const sim::SimFrame& frame);
 
 /// A result's objects matched onto the true objects of the frame it was computed on: the bench's
@@ -54,7 +57,7 @@ std::map<int, std::string> LabelsByObject(const std::vector<TrueObject>& truth,
 /// How the labels in effect at a capture (the match of the latest transmitted frame's result, made
 /// on that frame's truth) score against the captured frame's objects.
 struct FrameScore {
-  std::size_t true_objects = 0;    // objects in the captured frame
+  std::size_t true_objects = 0;    // scored objects in the captured frame
   std::size_t labelled_right = 0;  // of them, those carrying their true label among those in effect
   std::size_t phantoms = 0;        // the in-effect result's objects that matched no true object
   /// The paper's criterion: every object in the frame carries its true label.
