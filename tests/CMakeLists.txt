@@ -53,7 +53,8 @@ target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointc
   GTest::gtest pointcull_warnings)
 # The session's wire conversions are internal (hidden in libpointcull_session): its unit
 # test compiles the one source it checks.
-target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc")
+target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc"
+  "${PROJECT_SOURCE_DIR}/tools/train/clutter_scenes.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${_discovery_mode} PROPERTIES LABELS unit)

@@ -19,7 +19,7 @@ target_link_libraries(pointcull-sim PRIVATE pointcull::flags pointcull::sim poin
 install(TARGETS pointcull-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
 # Trains the classifier from simulator views (or files); the server loads its model files.
-add_executable(pointcull-train train/train_main.cc)
+add_executable(pointcull-train train/train_main.cc train/clutter_scenes.cc)
 target_link_libraries(pointcull-train PRIVATE pointcull::flags pointcull::service_core pointcull::sim pointcull_warnings)
 install(TARGETS pointcull-train RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 

@@ -33,6 +33,32 @@ class DisjointSets {
   std::vector<std::uint32_t> parent_;
 };
 
+// One pass over the segments the convexity left: touching ones of nearly one mean colour join
+// (decided on the colours before any of these joins, so the order of contacts does not matter).
+void JoinSameColouredSegments(const PatchGraph& graph, float distance, DisjointSets& segments) {
+  const std::size_t patches = graph.patches.size();
+  std::vector<std::array<double, 4>> colour(patches, {0, 0, 0, 0});  // r, g, b sums and points
+  for (std::uint32_t p = 0; p < patches; ++p) {
+    const auto& patch = graph.patches[p];
+    const double n = static_cast<double>(patch.indices.size());
+    auto& c = colour[segments.Find(p)];
+    for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(k)] += patch.colour[static_cast<std::size_t>(k)] * n;
+    c[3] += n;
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> joins;
+  for (const PatchContact& contact : graph.contacts) {
+    const std::uint32_t a = segments.Find(contact.a), b = segments.Find(contact.b);
+    if (a == b) continue;
+    double d2 = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double d = colour[a][k] / colour[a][3] - colour[b][k] / colour[b][3];
+      d2 += d * d;
+    }
+    if (d2 < static_cast<double>(distance) * distance) joins.emplace_back(a, b);
+  }
+  for (const auto& [a, b] : joins) segments.Join(a, b);
+}
+
 }  // namespace
 
 bool ConvexlyConnected(const Vec& centroid_a, const Vec& normal_a, const Vec& centroid_b, const Vec& normal_b,
@@ -79,6 +105,8 @@ std::vector<std::vector<std::uint32_t>> SegmentByConvexity(std::span<const Point
       segments.Join(c.a, c.b);
     }
   }
+
+  if (options.colour_join_distance > 0) JoinSameColouredSegments(graph, options.colour_join_distance, segments);
 
   // Small segments join the neighbouring segment they share most point pairs with, in passes until
   // none is left that touches another (each pass sums the contacts per pair of segments once).

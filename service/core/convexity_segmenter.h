@@ -38,6 +38,10 @@ struct ConvexitySegmenterOptions {
   ConnectionRule between_faces;
   /// Within one smooth face, where concavity is the object's shape (a bowl's inside).
   ConnectionRule within_face{40.0F, true, 0.006F};
+  /// Touching segments whose mean colours lie closer than this (Euclidean, 0..1 a channel) join
+  /// whatever their connection: the parts of one object meeting in a concave crease (a wing on a
+  /// fuselage) are often one colour, two objects less often. 0: colour is no cue.
+  float colour_join_distance = 0.0F;
   /// Segments with fewer points join the one they touch most (if they touch one).
   std::uint32_t min_segment_points = 30;
   std::uint32_t min_cluster_points = 40;

@@ -109,10 +109,11 @@ PatchGraph BuildSurfacePatches(std::span<const PointXYZRGB> points, const Neighb
   }
   for (SurfacePatch& patch : graph.patches) {
     double cx = 0, cy = 0, cz = 0;
-    double nx = 0, ny = 0, nz = 0, flat_nx = 0, flat_ny = 0, flat_nz = 0;
+    double nx = 0, ny = 0, nz = 0, flat_nx = 0, flat_ny = 0, flat_nz = 0, r = 0, g = 0, b = 0;
     std::size_t flat = 0;
     for (std::uint32_t i : patch.indices) {
       cx += points[i].x, cy += points[i].y, cz += points[i].z;
+      r += points[i].r, g += points[i].g, b += points[i].b;
       nx += normals[i].x, ny += normals[i].y, nz += normals[i].z;
       if (curvature[i] <= options.max_growing_curvature) {
         flat_nx += normals[i].x, flat_ny += normals[i].y, flat_nz += normals[i].z;
@@ -121,6 +122,8 @@ PatchGraph BuildSurfacePatches(std::span<const PointXYZRGB> points, const Neighb
     }
     const double count = static_cast<double>(patch.indices.size());
     patch.centroid = {static_cast<float>(cx / count), static_cast<float>(cy / count), static_cast<float>(cz / count)};
+    patch.colour = {static_cast<float>(r / count / 255), static_cast<float>(g / count / 255),
+                    static_cast<float>(b / count / 255)};
     if (flat > 0) nx = flat_nx, ny = flat_ny, nz = flat_nz;
     const double length = std::sqrt(nx * nx + ny * ny + nz * nz);
     patch.normal = length > 0 ? std::array<float, 3>{static_cast<float>(nx / length), static_cast<float>(ny / length),

@@ -40,6 +40,8 @@ struct SurfacePatch {
   std::array<float, 3> centroid{};
   /// Unit mean normal of the patch's points (those below max_growing_curvature, when it has any).
   std::array<float, 3> normal{};
+  /// Mean colour of its points, 0..1 a channel.
+  std::array<float, 3> colour{};
   std::uint32_t face = 0;
 };
 

@@ -92,7 +92,9 @@ TEST(PaperBenchRunTest, PoliciesRunThroughTheRealStackDeterministically) {
   std::size_t phantoms = 0, right = 0, objects = 0;
   for (std::size_t t = 0; t < frames.size(); ++t) {
     const FrameRecord& f = all->frames[t];
-    EXPECT_EQ(f.true_objects, frames[t].truth.size());
+    const auto scored = std::count_if(frames[t].truth.begin(), frames[t].truth.end(),
+                                      [](const TrueObject& o) { return o.scored; });
+    EXPECT_EQ(f.true_objects, static_cast<std::size_t>(scored)) << "objects under kMinVisiblePixels are not scored";
     EXPECT_LE(f.labelled_right, f.true_objects);
     EXPECT_EQ(f.correct, f.labelled_right == f.true_objects) << "per object and per frame: one criterion";
     phantoms += f.phantoms, right += f.labelled_right, objects += f.true_objects;

@@ -124,6 +124,17 @@ TEST(ConvexitySegmenterTest, TwoTouchingBoxesAreTwoObjects) {
   EXPECT_EQ(SegmentSimulated(scene, NoConvexityCut()).clusters, 1U);
 }
 
+TEST(ConvexitySegmenterTest, TheColourCueJoinsTouchingSegmentsOfNearlyOneColourOnly) {
+  // The touching boxes above, 0.068 apart in mean colour (10 units a channel of 255).
+  const sim::Scene scene = SceneOf({Box({-0.12F, 0, -0.05F}, {0.12F, 0.20F, 0.10F}, {160, 120, 80}),
+                                    Box({-0.08F, 0, -0.17F}, {0.08F, 0.10F, -0.05F}, {150, 130, 90})});
+  PipelineOptions o;
+  o.segmenter.colour_join_distance = 0.12F;
+  EXPECT_EQ(SegmentSimulated(scene, o).clusters, 1U);
+  o.segmenter.colour_join_distance = 0.04F;
+  ExpectEveryObjectRecovered(SegmentSimulated(scene, o), 2);
+}
+
 TEST(ConvexitySegmenterTest, ABoxOnABoxIsTwoObjects) {
   const sim::Scene scene = SceneOf({Box({-0.15F, 0, -0.12F}, {0.15F, 0.10F, 0.12F}, {160, 120, 80}),
                                     Box({-0.07F, 0.10F, -0.05F}, {0.07F, 0.20F, 0.05F}, {150, 130, 90})});

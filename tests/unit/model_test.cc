@@ -9,6 +9,7 @@
 #include "core/training_data.h"
 #include "models/default_model.h"
 #include "sim/simulation.h"
+#include "train/clutter_scenes.h"
 
 namespace pointcull::service {
 namespace {
@@ -94,6 +95,36 @@ TEST(SvmClassifierTest, RefusesModelsItCannotReproduce) {
   EXPECT_FALSE(SvmClassifier::Parse("hello").ok());
   EXPECT_FALSE(with("probA", "nothing").ok()) << "no probability estimates";
   EXPECT_EQ(SvmClassifier::Load("/nonexistent/model").status().code(), ErrorCode::kIo);
+}
+
+TEST(ClutterSceneSamplesTest, ClustersOfRandomTablesAreLabelledByTheSimulatorsTruth) {
+  FrameFilter filter;
+  const FramePipeline pipeline(PipelineOptions{}, nullptr);
+  train::ClutterSceneOptions options;
+  options.layouts = 2;
+  options.views_per_layout = 3;
+  train::ClutterSampleCounts counts;
+  const auto samples = train::ClutterSceneSamples(options, 5, filter, pipeline, 6, &counts);
+  ASSERT_FALSE(samples.empty());
+  EXPECT_GT(counts.objects, 0);
+  int known = 0, unknown = 0;
+  for (const auto& s : samples) {
+    ASSERT_GE(s.label, 0);
+    ASSERT_LE(s.label, 6);
+    (s.label == 6 ? unknown : known) += 1;
+  }
+  EXPECT_EQ(known, counts.objects);
+  EXPECT_EQ(unknown, counts.fragments + counts.merges + counts.floor);
+  // The same seed gives the same samples.
+  const auto again = train::ClutterSceneSamples(options, 5, filter, pipeline, 6);
+  ASSERT_EQ(again.size(), samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(again[i].x, samples[i].x);
+  // The default model names most of the whole objects right.
+  auto model = SvmClassifier::Parse(DefaultModelText());
+  ASSERT_TRUE(model.ok());
+  int right = 0;
+  for (const auto& s : samples) right += s.label < 6 && (*model)->Predict(s.x).label_id == s.label ? 1 : 0;
+  EXPECT_GE(right * 10, known * 7) << right << " of " << known;
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "core/training_data.h"
 #include "flags/flag_table.h"
 #include "sim/simulation.h"
+#include "train/clutter_scenes.h"
 
 namespace {
 
@@ -29,7 +30,7 @@ using pointcull::service::TrainingSample;
 
 struct Args {
   std::string views, out, model_id = "custom", version = "1";
-  int sim = 0, holdout_sim = 0, folds = 5, clutter = 0;
+  int sim = 0, holdout_sim = 0, folds = 5, clutter = 0, scenes = 0, scene_views = 12;
   std::uint64_t seed = 1;
   float min_range = 0.8F;
 };
@@ -56,6 +57,10 @@ std::optional<int> Parse(int argc, char** argv, Args& a) {
   t.Real("min-range", &a.min_range, 0, 3.5, "nearest depth the frame filter keeps, m").ValueName("M");
   t.Int("holdout-sim", &a.holdout_sim, 0, 10000,
         "also classify N held-out simulated views per object and report (0 = none; with --sim)");
+  t.Int("scenes", &a.scenes, 0, 10000,
+        "N random cluttered tables (never the test sets): their clusters, labelled by the\n"
+        "simulator's truth, as samples of the six classes and of \"unknown\" (with --sim)");
+  t.Int("scene-views", &a.scene_views, 1, 1000, "views of each cluttered table (--scenes)");
   t.Int("clutter", &a.clutter, 0, 100000,
         "N fragments and N merges of the views' objects as the class \"unknown\" (0 = none)")
       .DefaultText("0: on the simulator's test laps a class made of these took most real objects with it");
@@ -185,9 +190,21 @@ int main(int argc, char** argv) {
 
   // The class "unknown": fragments and merges of the training objects (clutter_samples.h).
   const int clutter = std::max(0, a.clutter);
-  const int unknown_label = clutter > 0 ? static_cast<int>(labels.size()) : -1;
+  const bool scenes = a.sim > 0 && a.scenes > 0;
+  const int unknown_label = clutter > 0 || scenes ? static_cast<int>(labels.size()) : -1;
+  if (unknown_label >= 0) labels.emplace_back(pointcull::service::kUnknownLabel);
+  if (scenes) {
+    pointcull::train::ClutterSceneOptions options;
+    options.layouts = a.scenes;
+    options.views_per_layout = a.scene_views;
+    pointcull::train::ClutterSampleCounts counts;
+    const auto extra = pointcull::train::ClutterSceneSamples(options, a.seed + 31, filter, pipeline, unknown_label, &counts);
+    samples.insert(samples.end(), extra.begin(), extra.end());
+    std::printf("%d cluttered tables x %d views: %d objects, %d fragments, %d merges, %d floor remnants"
+                " (%d ambiguous clusters left out)\n", a.scenes, a.scene_views, counts.objects, counts.fragments,
+                counts.merges, counts.floor, counts.ambiguous);
+  }
   if (clutter > 0) {
-    labels.emplace_back(pointcull::service::kUnknownLabel);
     const auto extra = ClutterSamples(samples, objects, clutter, unknown_label, a.seed + 7);
     samples.insert(samples.end(), extra.begin(), extra.end());
     std::printf("%zu fragments and merges of the views' objects as \"%s\"\n", extra.size(),
