@@ -59,6 +59,55 @@ void JoinSameColouredSegments(const PatchGraph& graph, float distance, DisjointS
   for (const auto& [a, b] : joins) segments.Join(a, b);
 }
 
+// Each segment's size and, per pair of touching segments, the point pairs between them.
+struct SegmentContacts {
+  std::vector<std::uint32_t> size;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> between;  // (a << 32 | b, pairs), a != b, sorted
+};
+
+SegmentContacts ContactsBetweenSegments(const PatchGraph& graph, DisjointSets& segments) {
+  SegmentContacts out;
+  out.size.assign(graph.patches.size(), 0);
+  for (std::uint32_t p = 0; p < graph.patches.size(); ++p) {
+    out.size[segments.Find(p)] += static_cast<std::uint32_t>(graph.patches[p].indices.size());
+  }
+  for (const PatchContact& c : graph.contacts) {
+    const std::uint32_t a = segments.Find(c.a), b = segments.Find(c.b);
+    if (a == b) continue;
+    out.between.emplace_back((std::uint64_t{a} << 32) | b, c.pairs);
+    out.between.emplace_back((std::uint64_t{b} << 32) | a, c.pairs);
+  }
+  std::sort(out.between.begin(), out.between.end());
+  return out;
+}
+
+// One pass: each segment for which joins(its size, that neighbour's size) holds joins the touching
+// segment it shares most point pairs with (sizes and neighbours as before the pass). Returns
+// whether any segment joined another.
+template <typename Joins>
+bool JoinToStrongestNeighbour(const PatchGraph& graph, DisjointSets& segments, Joins joins) {
+  const SegmentContacts contacts = ContactsBetweenSegments(graph, segments);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> chosen;
+  const auto& between = contacts.between;
+  for (std::size_t k = 0; k < between.size();) {
+    const auto part = static_cast<std::uint32_t>(between[k].first >> 32);
+    std::uint32_t best = part, best_pairs = 0;
+    while (k < between.size() && static_cast<std::uint32_t>(between[k].first >> 32) == part) {
+      const std::uint64_t key = between[k].first;
+      std::uint32_t pairs = 0;
+      for (; k < between.size() && between[k].first == key; ++k) pairs += between[k].second;
+      if (pairs > best_pairs) best_pairs = pairs, best = static_cast<std::uint32_t>(key);
+    }
+    if (best != part && joins(contacts.size[part], contacts.size[best])) chosen.emplace_back(part, best);
+  }
+  bool joined = false;
+  for (const auto& [part, whole] : chosen) {
+    joined = joined || segments.Find(part) != segments.Find(whole);
+    segments.Join(part, whole);
+  }
+  return joined;
+}
+
 }  // namespace
 
 bool ConvexlyConnected(const Vec& centroid_a, const Vec& normal_a, const Vec& centroid_b, const Vec& normal_b,
@@ -107,47 +156,18 @@ std::vector<std::vector<std::uint32_t>> SegmentByConvexity(std::span<const Point
   }
 
   if (options.colour_join_distance > 0) JoinSameColouredSegments(graph, options.colour_join_distance, segments);
-
-  // Small segments join the neighbouring segment they share most point pairs with, in passes until
-  // none is left that touches another (each pass sums the contacts per pair of segments once).
-  std::vector<std::uint32_t> size(patches, 0);
-  for (std::size_t p = 0; p < patches; ++p) {
-    size[segments.Find(static_cast<std::uint32_t>(p))] += static_cast<std::uint32_t>(graph.patches[p].indices.size());
+  // A part hanging off an object at a concave joint joins it (one pass).
+  if (options.attached_part_ratio > 0) {
+    JoinToStrongestNeighbour(graph, segments, [&](std::uint32_t part, std::uint32_t whole) {
+      return static_cast<float>(part) < options.attached_part_ratio * static_cast<float>(whole);
+    });
   }
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> between;  // (small root, other root) -> pairs
-  for (bool merged = true; merged;) {
-    merged = false;
-    between.clear();
-    for (const PatchContact& c : graph.contacts) {
-      const std::uint32_t ra = segments.Find(c.a), rb = segments.Find(c.b);
-      if (ra == rb) continue;
-      if (size[ra] < options.min_segment_points) between.emplace_back((std::uint64_t{ra} << 32) | rb, c.pairs);
-      if (size[rb] < options.min_segment_points) between.emplace_back((std::uint64_t{rb} << 32) | ra, c.pairs);
-    }
-    if (between.empty()) break;
-    std::sort(between.begin(), between.end());
-    // The strongest neighbour of each small segment, then the joins (a segment another one joined
-    // this pass may have grown past the limit; it is still joined, as decided).
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> joins;
-    for (std::size_t k = 0; k < between.size();) {
-      const auto small = static_cast<std::uint32_t>(between[k].first >> 32);
-      std::uint32_t best = small, best_pairs = 0;
-      while (k < between.size() && static_cast<std::uint32_t>(between[k].first >> 32) == small) {
-        const std::uint64_t key = between[k].first;
-        std::uint32_t pairs = 0;
-        for (; k < between.size() && between[k].first == key; ++k) pairs += between[k].second;
-        if (pairs > best_pairs) best_pairs = pairs, best = static_cast<std::uint32_t>(key);
-      }
-      joins.emplace_back(small, best);
-    }
-    for (const auto& [small, other] : joins) {
-      const std::uint32_t ra = segments.Find(small), rb = segments.Find(other);
-      if (ra == rb) continue;
-      const std::uint32_t total = size[ra] + size[rb];
-      segments.Join(ra, rb);
-      size[segments.Find(ra)] = total;
-      merged = true;
-    }
+
+  // Small segments (noise, crease slivers) join the neighbour they share most point pairs with, in
+  // passes until none is left that touches another.
+  while (JoinToStrongestNeighbour(graph, segments, [&](std::uint32_t part, std::uint32_t) {
+    return part < options.min_segment_points;
+  })) {
   }
 
   std::vector<std::vector<std::uint32_t>> clusters;

@@ -42,6 +42,9 @@ struct ConvexitySegmenterOptions {
   /// whatever their connection: the parts of one object meeting in a concave crease (a wing on a
   /// fuselage) are often one colour, two objects less often. 0: colour is no cue.
   float colour_join_distance = 0.0F;
+  /// A segment smaller than this fraction of the neighbour it touches most joins it: a part hanging
+  /// off an object at a concave joint (a wing on a fuselage, a handle on a mug). 0: never.
+  float attached_part_ratio = 0.15F;
   /// Segments with fewer points join the one they touch most (if they touch one).
   std::uint32_t min_segment_points = 30;
   std::uint32_t min_cluster_points = 40;

@@ -28,7 +28,7 @@ struct SurfacePatchOptions {
   /// Points farther apart than this do not touch (capped by the neighbourhood's radius).
   float tolerance_m = 0.015F;
   /// A face grows between neighbours whose normals differ by less than this.
-  float smooth_angle_deg = 15.0F;
+  float smooth_angle_deg = 20.0F;
   /// Points with a higher surface variation (normals.h) join a face but do not grow it.
   float max_growing_curvature = 0.03F;
   /// Faces are cut into cubic cells of this edge.

@@ -135,6 +135,18 @@ TEST(ConvexitySegmenterTest, TheColourCueJoinsTouchingSegmentsOfNearlyOneColourO
   ExpectEveryObjectRecovered(SegmentSimulated(scene, o), 2);
 }
 
+TEST(ConvexitySegmenterTest, APartHangingOffAnObjectStaysWithIt) {
+  // A fin standing on a wide box, one object: their joint is as concave as a box on a box, but the
+  // fin is under attached_part_ratio of the box it touches.
+  sim::Scene scene = SceneOf({Box({-0.15F, 0, -0.12F}, {0.15F, 0.10F, 0.12F}, {160, 120, 80})});
+  scene.objects[0].model.parts.push_back(Box({-0.06F, 0.10F, -0.01F}, {0.06F, 0.16F, 0.01F}, {160, 120, 80}));
+  sim::ComputeBounds(scene.objects[0].model);
+  ExpectEveryObjectRecovered(SegmentSimulated(scene), 1);
+  PipelineOptions no_join;
+  no_join.segmenter.attached_part_ratio = 0;
+  EXPECT_EQ(SegmentSimulated(scene, no_join).clusters, 2U) << "the control: the joint is a concave cut";
+}
+
 TEST(ConvexitySegmenterTest, ABoxOnABoxIsTwoObjects) {
   const sim::Scene scene = SceneOf({Box({-0.15F, 0, -0.12F}, {0.15F, 0.10F, 0.12F}, {160, 120, 80}),
                                     Box({-0.07F, 0.10F, -0.05F}, {0.07F, 0.20F, 0.05F}, {150, 130, 90})});
