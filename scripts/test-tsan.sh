@@ -33,13 +33,15 @@ scripts/build.sh -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOINTCULL_SANITIZE=thread
 # (exit code 66), so the test that caused it fails too.
 reports=$(pwd)/$build_dir/tsan-reports
 rm -rf "$reports" && mkdir -p "$reports"
-# history_size=4 (512K remembered accesses per thread, ~4 MB a thread; default 2): a report whose
+# history_size=7 (the most: 4M remembered accesses per thread, ~32 MB a thread; default 2): a report whose
 # earlier access was made by gRPC's code is matched by that access's frames (tsan.supp), which
 # TSan must still have; with the default it had lost them once in three runs (a server call's
 # memory recycled by libgrpc++ after a DrainTest round: "failed to restore the stack").
+# At 4 it lost one once more on 2026-12-17 (DrainTest: gRPC's CallOnDone freeing what a server
+# thread wrote, the earlier stack not restored, so no entry could match it).
 # No die_after_fork=0: decoder helpers fork from the single-threaded launcher (or, with the
 # launcher gone, from the server) and never start a thread, so TSan has no fork to refuse.
-export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$(pwd)/tests/sanitizer/tsan.supp:log_path=$reports/tsan}
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=$(pwd)/tests/sanitizer/tsan.supp:log_path=$reports/tsan}
 # libgomp is not instrumented and hands work to its pool threads through futexes TSan cannot see,
 # so our one OpenMP region (SceneEntropy's reduction, client_sdk/cull/scene_entropy.cc) was
 # reported as races on its own shared variables (SceneEntropyTest, EntropyParityTest). One OpenMP

@@ -166,10 +166,7 @@ Session::~Session() { Stop(); }
 SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture,
                               SubmitInfo* info) {
   Impl& s = *impl_;
-  // The wire carries wall-clock time: `capture` on the system clock, read once beside the steady one.
-  const auto wall_capture = std::chrono::system_clock::now() -
-                            std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                                std::chrono::steady_clock::now() - capture);
+  const auto wall_capture = detail::WallTimeOf(capture);
   auto refuse = [&s, info] {
     if (info != nullptr) {
       *info = SubmitInfo{};

@@ -34,6 +34,23 @@ SessionLimits FromWire(const v1::ServerLimits& l) {
                        l.max_frames_per_second()};
 }
 
+std::chrono::system_clock::time_point WallTimeOf(std::chrono::steady_clock::time_point steady) {
+  using std::chrono::steady_clock;
+  using std::chrono::system_clock;
+  steady_clock::time_point before{}, after{};
+  system_clock::time_point wall{};
+  auto width = steady_clock::duration::max();
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const auto b = steady_clock::now();
+    const auto w = system_clock::now();
+    const auto a = steady_clock::now();
+    if (a - b < width) width = a - b, before = b, after = a, wall = w;
+    if (width <= std::chrono::microseconds(50)) break;
+  }
+  const auto middle = before + (after - before) / 2;
+  return wall - std::chrono::duration_cast<system_clock::duration>(middle - steady);
+}
+
 void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out) {
   const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
   std::int64_t seconds = ns / 1000000000;

@@ -25,6 +25,12 @@ v1::CullMode ToWire(CullMode mode);
 /// `wall` as the wire's Timestamp (whose nanos are never negative).
 void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out);
 
+/// `steady` on the system clock (the wire carries wall-clock time). The system clock is read between
+/// two steady readings and the pair is taken only when they lie close together: a thread descheduled
+/// between its two clock reads would otherwise shift the capture time by as long as it slept (seen:
+/// 0.38 s on a loaded machine under ThreadSanitizer).
+std::chrono::system_clock::time_point WallTimeOf(std::chrono::steady_clock::time_point steady);
+
 }  // namespace pointcull::detail
 
 #endif  // POINTCULL_CLIENT_SDK_SESSION_WIRE_CONVERSIONS_H_

@@ -32,6 +32,15 @@ v1::SessionStart ValidStart() {
   return s;
 }
 
+TEST(WallTimeTest, ASteadyInstantMapsOntoTheSystemClockAtTheSameDistanceFromNow) {
+  const auto steady_now = std::chrono::steady_clock::now();
+  const auto system_now = std::chrono::system_clock::now();
+  const auto wall = pointcull::detail::WallTimeOf(steady_now - std::chrono::milliseconds(300));
+  const auto ago = std::chrono::duration_cast<std::chrono::microseconds>(system_now - wall);
+  EXPECT_GE(ago, std::chrono::microseconds(300000 - 2000));
+  EXPECT_LE(ago, std::chrono::microseconds(300000 + 2000));
+}
+
 TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
   ServerConfig config;
   auto a = AcceptSessionStart(ValidStart(), config, "replica-a", Model("model-x"), Ids());
