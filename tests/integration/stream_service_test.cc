@@ -438,7 +438,10 @@ TEST_F(StreamServiceTest, ClientCancellingMidStreamLeavesTheServerServing) {
 // telling the robot to reconnect elsewhere; nothing is cut while the grace lasts.
 TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   service::ServerConfig config = TestServer::DefaultConfig();
-  config.debug_frame_delay_ms = 150;  // frames are still held when the drain starts
+  // Frames are still held when the drain starts: the first takes 600 ms, and all three were read
+  // in the 400 ms before it (50 ms was too short under ThreadSanitizer: a frame still in the
+  // transport at the drain is, by design, not the replica's to answer).
+  config.debug_frame_delay_ms = 600;
   TestServer server(config);
   auto stub = server.NewStub();
   TestStream stream(*stub);
@@ -446,7 +449,7 @@ TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   const PointCloud cloud = SmallCloud();
   const auto points = static_cast<std::uint32_t>(cloud.size());
   for (std::uint64_t k = 1; k <= 3; ++k) ASSERT_TRUE(stream.SendFrame(k, Codec::kRaw, Encode(cloud, Codec::kRaw), points));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
   std::thread stopper([&] { server.server().Shutdown(std::chrono::seconds(10)); });
   std::vector<std::uint64_t> answered;
   v1::StreamResponse response;
