@@ -386,6 +386,13 @@ void StreamReactor::Conclude(StreamReactor* self, bool delete_now, bool run_ops)
 }
 
 void StreamReactor::EnqueueLocked(v1::StreamResponse response) {
+  // A processed frame's answer is ready to send: the robot's wait from its sensor on, up to the
+  // moment the replica hands the answer to gRPC. (Measured at OnWriteDone it also took gRPC's
+  // callback delay, which under load can come after the robot already read the result.)
+  if (context_.metrics != nullptr && response.has_result() && !response.result().has_error() &&
+      response.result().has_capture_time()) {
+    context_.metrics->ResultWritten(SecondsSince(response.result().capture_time()));
+  }
   writes_.push_back(std::move(response));
 }
 
@@ -473,13 +480,6 @@ void StreamReactor::OnWriteDone(bool ok) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     write_in_flight_ = false;
-    if (ok && context_.metrics != nullptr) {
-      // A processed frame's answer is on its way: the robot's whole wait, from its sensor on.
-      const v1::StreamResponse& written = writes_.front();
-      if (written.has_result() && !written.result().has_error() && written.result().has_capture_time()) {
-        context_.metrics->ResultWritten(SecondsSince(written.result().capture_time()));
-      }
-    }
     writes_.pop_front();
     if (!ok) {
       // The stream is broken: nothing more can be delivered.

@@ -112,8 +112,8 @@ struct ServerMetrics::Impl {
                          .Help("Sessions accepted, by the robot SDK's major.minor version (bounded: "
                                "unknown, other)").Register(*registry)),
         capture_to_result(prometheus::BuildHistogram().Name("pointcull_capture_to_result_seconds")
-                              .Help("From a frame's capture (robot clock) to its result written (server "
-                                    "clock), processed frames").Register(*registry)
+                              .Help("From a frame's capture (robot clock) to its result ready to send "
+                                    "(server clock), processed frames").Register(*registry)
                               .Add({}, CaptureBuckets())),
         capture_skewed(prometheus::BuildCounter().Name("pointcull_capture_time_skewed_total")
                            .Help("Results whose capture-to-result time was negative or over 1 h: robot "
