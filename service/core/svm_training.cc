@@ -77,62 +77,61 @@ std::vector<int> AssignFolds(const std::vector<TrainingSample>& samples, int fol
 
 }  // namespace
 
-std::vector<int> CrossValidate(const std::vector<TrainingSample>& samples, double c, double gamma,
-                               int folds, std::uint64_t seed) {
+namespace {
+
+// One model per fold (as AssignFolds deals them), then predict(model, i) for each sample i the fold
+// held out. Probability models are seeded per fold: libsvm's calibration shuffles with rand().
+template <typename Predict>
+void ForEachFold(const std::vector<TrainingSample>& samples, double c, double gamma, int folds, std::uint64_t seed,
+                 bool probability, Predict predict) {
   svm_set_print_string_function(Silence);
   folds = std::max(2, folds);
   const std::vector<int> fold = AssignFolds(samples, folds, seed);
-  std::vector<int> predicted(samples.size(), -1);
-  std::vector<svm_node> nodes;
   for (int f = 0; f < folds; ++f) {
     std::vector<std::size_t> train;
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (fold[i] != f) train.push_back(i);
     }
     Problem problem(samples, train);
-    const svm_parameter param = Parameters(c, gamma, false);
+    const svm_parameter param = Parameters(c, gamma, probability);
+    if (probability) std::srand(static_cast<unsigned>(seed) + static_cast<unsigned>(f));
     svm_model* model = svm_train(problem.get(), &param);
     for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (fold[i] != f) continue;
-      ToNodes(samples[i].x, nodes);
-      predicted[i] = static_cast<int>(svm_predict(model, nodes.data()));
+      if (fold[i] == f) predict(model, i);
     }
     svm_free_and_destroy_model(&model);
   }
+}
+
+}  // namespace
+
+std::vector<int> CrossValidate(const std::vector<TrainingSample>& samples, double c, double gamma,
+                               int folds, std::uint64_t seed) {
+  std::vector<int> predicted(samples.size(), -1);
+  std::vector<svm_node> nodes;
+  ForEachFold(samples, c, gamma, folds, seed, false, [&](svm_model* model, std::size_t i) {
+    ToNodes(samples[i].x, nodes);
+    predicted[i] = static_cast<int>(svm_predict(model, nodes.data()));
+  });
   return predicted;
 }
 
 std::vector<Prediction> CrossValidateProbabilities(const std::vector<TrainingSample>& samples, double c,
                                                    double gamma, int folds, std::uint64_t seed) {
-  svm_set_print_string_function(Silence);
-  folds = std::max(2, folds);
-  const std::vector<int> fold = AssignFolds(samples, folds, seed);
   std::vector<Prediction> predicted(samples.size());
   std::vector<svm_node> nodes;
-  for (int f = 0; f < folds; ++f) {
-    std::vector<std::size_t> train;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (fold[i] != f) train.push_back(i);
-    }
-    Problem problem(samples, train);
-    const svm_parameter param = Parameters(c, gamma, true);
-    std::srand(static_cast<unsigned>(seed) + static_cast<unsigned>(f));
-    svm_model* model = svm_train(problem.get(), &param);
+  ForEachFold(samples, c, gamma, folds, seed, true, [&](svm_model* model, std::size_t i) {
     const int classes = svm_get_nr_class(model);
     std::vector<int> ids(static_cast<std::size_t>(classes));
     svm_get_labels(model, ids.data());
     std::vector<double> prob(static_cast<std::size_t>(classes));
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (fold[i] != f) continue;
-      ToNodes(samples[i].x, nodes);
-      const int label = static_cast<int>(svm_predict_probability(model, nodes.data(), prob.data()));
-      predicted[i].label_id = label;
-      for (int k = 0; k < classes; ++k) {
-        if (ids[static_cast<std::size_t>(k)] == label) predicted[i].confidence = static_cast<float>(prob[static_cast<std::size_t>(k)]);
-      }
+    ToNodes(samples[i].x, nodes);
+    const int label = static_cast<int>(svm_predict_probability(model, nodes.data(), prob.data()));
+    predicted[i].label_id = label;
+    for (int k = 0; k < classes; ++k) {
+      if (ids[static_cast<std::size_t>(k)] == label) predicted[i].confidence = static_cast<float>(prob[static_cast<std::size_t>(k)]);
     }
-    svm_free_and_destroy_model(&model);
-  }
+  });
   return predicted;
 }
 

@@ -83,18 +83,30 @@ int Relabel(const std::vector<Label>& label_of_rest, Label none, const pcl::Indi
   return static_cast<int>(dense.size());
 }
 
-}  // namespace
-
-PclSegmentation PclLccpSegmentation(const PointCloud& frame, const PclLccpOptions& o) {
+// The common frame of both: the preparation, then `segment(p, out)` on what is left (if anything),
+// each timed.
+template <typename Segment>
+PclSegmentation SegmentPrepared(const PointCloud& frame, const PclSegmentationPrep& prep, Segment segment) {
   PclSegmentation out;
   out.cluster_of_point.assign(frame.size(), -1);
   const Cloud::ConstPtr input(new Cloud(ToPcl<Point>(frame)));
   const auto t0 = Clock::now();
-  const Prepared p = Prepare(input, o.prep);
+  const Prepared p = Prepare(input, prep);
   const auto t1 = Clock::now();
   out.plane_points = p.plane_points;
   out.segmented_points = static_cast<std::uint32_t>(p.rest->size());
-  if (!p.rest->empty()) {
+  if (!p.rest->empty()) segment(p, out);
+  const auto t2 = Clock::now();
+  out.prep_ms = Ms(t0, t1);
+  out.segment_ms = Ms(t1, t2);
+  out.total_ms = Ms(t0, t2);
+  return out;
+}
+
+}  // namespace
+
+PclSegmentation PclLccpSegmentation(const PointCloud& frame, const PclLccpOptions& o) {
+  return SegmentPrepared(frame, o.prep, [&](const Prepared& p, PclSegmentation& out) {
     pcl::SupervoxelClustering<Point> supervoxels(o.voxel_resolution_m, o.seed_resolution_m);
     supervoxels.setUseSingleCameraTransform(o.single_camera_transform);
     supervoxels.setInputCloud(p.rest);
@@ -125,24 +137,11 @@ PclSegmentation PclLccpSegmentation(const PointCloud& frame, const PclLccpOption
     std::vector<std::uint32_t> label_of_rest(labeled->size());
     for (std::size_t k = 0; k < labeled->size(); ++k) label_of_rest[k] = (*labeled)[k].label;
     out.clusters = Relabel<std::uint32_t>(label_of_rest, 0U, p.rest_to_input, out.cluster_of_point);
-  }
-  const auto t2 = Clock::now();
-  out.prep_ms = Ms(t0, t1);
-  out.segment_ms = Ms(t1, t2);
-  out.total_ms = Ms(t0, t2);
-  return out;
+  });
 }
 
 PclSegmentation PclEuclideanSegmentation(const PointCloud& frame, const PclEuclideanOptions& o) {
-  PclSegmentation out;
-  out.cluster_of_point.assign(frame.size(), -1);
-  const Cloud::ConstPtr input(new Cloud(ToPcl<Point>(frame)));
-  const auto t0 = Clock::now();
-  const Prepared p = Prepare(input, o.prep);
-  const auto t1 = Clock::now();
-  out.plane_points = p.plane_points;
-  out.segmented_points = static_cast<std::uint32_t>(p.rest->size());
-  if (!p.rest->empty()) {
+  return SegmentPrepared(frame, o.prep, [&](const Prepared& p, PclSegmentation& out) {
     pcl::search::KdTree<Point>::Ptr tree(new pcl::search::KdTree<Point>);
     tree->setInputCloud(p.rest);
     std::vector<pcl::PointIndices> clusters;
@@ -160,12 +159,7 @@ PclSegmentation PclEuclideanSegmentation(const PointCloud& frame, const PclEucli
       }
     }
     out.clusters = static_cast<int>(clusters.size());
-  }
-  const auto t2 = Clock::now();
-  out.prep_ms = Ms(t0, t1);
-  out.segment_ms = Ms(t1, t2);
-  out.total_ms = Ms(t0, t2);
-  return out;
+  });
 }
 
 }  // namespace pointcull::reference
