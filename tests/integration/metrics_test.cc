@@ -88,7 +88,7 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
   }
   EXPECT_EQ(Sample(text, "pointcull_queue_wait_seconds_count"), 4);
   EXPECT_EQ(Sample(text, "pointcull_session_threshold_count"), 3);
-  EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"2 (pointcull-train --sim 36 --seed 1)\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"3 (pointcull-train --sim 36 --scenes 12 --seed 1)\"}"), 1);
 }
 
 // A Draco frame that runs past its (here absurd, 1 ms) deadline ends its helper: operators see

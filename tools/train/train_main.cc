@@ -30,7 +30,8 @@ using pointcull::service::TrainingSample;
 
 struct Args {
   std::string views, out, model_id = "custom", version = "1";
-  int sim = 0, holdout_sim = 0, folds = 5, clutter = 0, scenes = 0, scene_views = 12;
+  int sim = 0, holdout_sim = 0, folds = 5, clutter = 0, scenes = 0, scene_views = 12, holdout_scenes = 0;
+  bool scene_unknown = false;
   std::uint64_t seed = 1;
   float min_range = 0.8F;
 };
@@ -58,9 +59,14 @@ std::optional<int> Parse(int argc, char** argv, Args& a) {
   t.Int("holdout-sim", &a.holdout_sim, 0, 10000,
         "also classify N held-out simulated views per object and report (0 = none; with --sim)");
   t.Int("scenes", &a.scenes, 0, 10000,
-        "N random cluttered tables (never the test sets): their clusters, labelled by the\n"
-        "simulator's truth, as samples of the six classes and of \"unknown\" (with --sim)");
+        "N random cluttered tables (never the test sets): the clusters that are most of one\n"
+        "object, labelled by the simulator's truth, as samples of its class: views of the six\n"
+        "objects as clutter shows them, occluded in part (with --sim)");
   t.Int("scene-views", &a.scene_views, 1, 1000, "views of each cluttered table (--scenes)");
+  t.Switch("scene-unknown", &a.scene_unknown,
+           "also the tables' fragments, merges and floor remnants, as the class \"unknown\"");
+  t.Int("holdout-scenes", &a.holdout_scenes, 0, 10000,
+        "also classify the object clusters of N other cluttered tables and report (with --sim)");
   t.Int("clutter", &a.clutter, 0, 100000,
         "N fragments and N merges of the views' objects as the class \"unknown\" (0 = none)")
       .DefaultText("0: on the simulator's test laps a class made of these took most real objects with it");
@@ -191,7 +197,7 @@ int main(int argc, char** argv) {
   // The class "unknown": fragments and merges of the training objects (clutter_samples.h).
   const int clutter = std::max(0, a.clutter);
   const bool scenes = a.sim > 0 && a.scenes > 0;
-  const int unknown_label = clutter > 0 || scenes ? static_cast<int>(labels.size()) : -1;
+  const int unknown_label = clutter > 0 || (scenes && a.scene_unknown) ? static_cast<int>(labels.size()) : -1;
   if (unknown_label >= 0) labels.emplace_back(pointcull::service::kUnknownLabel);
   if (scenes) {
     pointcull::train::ClutterSceneOptions options;
@@ -200,9 +206,10 @@ int main(int argc, char** argv) {
     pointcull::train::ClutterSampleCounts counts;
     const auto extra = pointcull::train::ClutterSceneSamples(options, a.seed + 31, filter, pipeline, unknown_label, &counts);
     samples.insert(samples.end(), extra.begin(), extra.end());
-    std::printf("%d cluttered tables x %d views: %d objects, %d fragments, %d merges, %d floor remnants"
+    std::printf("%d cluttered tables x %d views: %d objects, %d fragments, %d merges, %d floor remnants%s"
                 " (%d ambiguous clusters left out)\n", a.scenes, a.scene_views, counts.objects, counts.fragments,
-                counts.merges, counts.floor, counts.ambiguous);
+                counts.merges, counts.floor, unknown_label >= 0 ? "" : " (the last three left out)",
+                counts.ambiguous);
   }
   if (clutter > 0) {
     const auto extra = ClutterSamples(samples, objects, clutter, unknown_label, a.seed + 7);
@@ -254,6 +261,16 @@ int main(int argc, char** argv) {
   std::ofstream(a.out) << (*model)->Serialize();
   std::printf("model written to %s\n", a.out.c_str());
 
+  // The model's confusion matrix on samples it was not trained on.
+  const auto evaluate = [&](const std::vector<TrainingSample>& held) {
+    std::vector<int> t, p;
+    for (const auto& s : held) {
+      t.push_back(s.label);
+      const int predicted = (*model)->Predict(s.x).label_id;  // -1: unknown
+      p.push_back(predicted < 0 && unknown_label >= 0 ? unknown_label : predicted);
+    }
+    return pointcull::service::FormatEvaluation(pointcull::service::Evaluate(t, p, labels.size()), labels);
+  };
   if (a.holdout_sim > 0 && a.sim > 0) {
     std::vector<std::vector<pointcull::PointXYZRGB>> held_objects;
     auto held = SimulatedSamples(a.holdout_sim, 0.5, a.seed + 1000, filter, pipeline, "held-out", held_objects);
@@ -261,16 +278,17 @@ int main(int argc, char** argv) {
       const auto extra = ClutterSamples(held, held_objects, a.holdout_sim, unknown_label, a.seed + 1007);
       held.insert(held.end(), extra.begin(), extra.end());
     }
-    std::vector<int> t, p;
-    for (const auto& s : held) {
-      t.push_back(s.label);
-      const int predicted = (*model)->Predict(s.x).label_id;  // -1: unknown
-      p.push_back(predicted < 0 && unknown_label >= 0 ? unknown_label : predicted);
-    }
-    std::printf("held-out simulated views:\n%s",
-                pointcull::service::FormatEvaluation(pointcull::service::Evaluate(t, p, labels.size()),
-                                                     labels)
-                    .c_str());
+    std::printf("held-out simulated views:\n%s", evaluate(held).c_str());
+  }
+  if (a.holdout_scenes > 0 && a.sim > 0) {
+    // Other random tables (another seed), so the figure says how the clutter samples generalize.
+    pointcull::train::ClutterSceneOptions options;
+    options.layouts = a.holdout_scenes;
+    options.views_per_layout = a.scene_views;
+    pointcull::train::ClutterSampleCounts counts;
+    const auto held = pointcull::train::ClutterSceneSamples(options, a.seed + 1031, filter, pipeline, unknown_label, &counts);
+    std::printf("held-out cluttered tables (%d x %d views, %d object clusters):\n%s", a.holdout_scenes,
+                a.scene_views, counts.objects, evaluate(held).c_str());
   }
   return 0;
 }
