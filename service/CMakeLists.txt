@@ -30,6 +30,7 @@ add_library(pointcull_service_core STATIC
   core/voxel_neighbourhood.cc
   core/surface_patches.cc
   core/convexity_segmenter.cc
+  core/occlusion_gaps.cc
   core/rim_merge.cc
   core/normals.cc
   core/svm_classifier.cc

@@ -155,6 +155,21 @@ std::vector<std::vector<std::uint32_t>> SegmentByConvexity(std::span<const Point
     }
   }
 
+  // Pieces of one surface that a nearer object cuts apart (occlusion_gaps.h): the same test.
+  if (options.occlusion.max_gap_m > 0) {
+    std::vector<std::uint32_t> segment_of_patch(patches);
+    for (std::uint32_t p = 0; p < patches; ++p) segment_of_patch[p] = segments.Find(p);
+    const auto connects = [&](std::uint32_t a, std::uint32_t b) {
+      const SurfacePatch& pa = graph.patches[a];
+      const SurfacePatch& pb = graph.patches[b];
+      return ConvexlyConnected(pa.centroid, pa.normal, pb.centroid, pb.normal, options.between_faces);
+    };
+    for (const auto& [a, b] : PatchesAcrossOcclusions(points, graph, segment_of_patch, options.patches.tolerance_m,
+                                                      options.occlusion, connects)) {
+      segments.Join(a, b);
+    }
+  }
+
   if (options.colour_join_distance > 0) JoinSameColouredSegments(graph, options.colour_join_distance, segments);
   // A part hanging off an object at a concave joint joins it (one pass).
   if (options.attached_part_ratio > 0) {

@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "core/occlusion_gaps.h"
 #include "core/surface_patches.h"
 
 namespace pointcull::service {
@@ -35,13 +36,16 @@ struct ConnectionRule {
 struct ConvexitySegmenterOptions {
   SurfacePatchOptions patches;
   /// Between patches of different faces: a crease between faces is where objects meet.
-  ConnectionRule between_faces;
+  ConnectionRule between_faces{15.0F, true, 0.006F};
   /// Within one smooth face, where concavity is the object's shape (a bowl's inside).
   ConnectionRule within_face{40.0F, true, 0.006F};
   /// Touching segments whose mean colours lie closer than this (Euclidean, 0..1 a channel) join
   /// whatever their connection: the parts of one object meeting in a concave crease (a wing on a
   /// fuselage) are often one colour, two objects less often. 0: colour is no cue.
   float colour_join_distance = 0.0F;
+  /// Patches that do not touch only because a nearer surface hides the gap between them
+  /// (occlusion_gaps.h) are tested as if they touched, on the between-faces rule.
+  OcclusionGapOptions occlusion;
   /// A segment smaller than this fraction of the neighbour it touches most joins it: a part hanging
   /// off an object at a concave joint (a wing on a fuselage, a handle on a mug). 0: never.
   float attached_part_ratio = 0.15F;

@@ -218,6 +218,60 @@ TEST(ConvexitySegmenterTest, ABowlIsOneObject) {
   ExpectEveryObjectRecovered(Segment(frame, truth, PipelineOptions{}), 1);
 }
 
+// The segmentation without its occlusion test (occlusion_gaps.h).
+PipelineOptions NoOcclusionGaps() {
+  PipelineOptions o;
+  o.segmenter.occlusion.max_gap_m = 0;
+  return o;
+}
+
+TEST(ConvexitySegmenterTest, ABoxCutInTwoByATinBeforeItIsOneObject) {
+  // A wide, low box and, well in front of it, a tall tin that hides the box's middle from the
+  // camera: the box is seen as a left and a right piece that do not touch.
+  const sim::Scene scene = SceneOf({Box({-0.20F, 0, 0.05F}, {0.20F, 0.12F, 0.15F}, {160, 120, 80}),
+                                    Cylinder(0.0F, -0.15F, 0.035F, 0.40F, {170, 40, 35})});
+  ExpectEveryObjectRecovered(SegmentSimulated(scene), 2);
+  // The control: without the occlusion test the pieces are two segments of their own.
+  EXPECT_EQ(SegmentSimulated(scene, NoOcclusionGaps()).clusters, 3U);
+}
+
+TEST(ConvexitySegmenterTest, TwoBoxesWithTheTableSeenBetweenThemStayTwo) {
+  // Side by side, fronts in one plane, 6 cm apart: the gap shows the (removed) floor, nothing hides it.
+  const sim::Scene scene = SceneOf({Box({-0.20F, 0, 0.0F}, {-0.03F, 0.12F, 0.10F}, {160, 120, 80}),
+                                    Box({0.03F, 0, 0.0F}, {0.20F, 0.12F, 0.10F}, {160, 120, 80})});
+  ExpectEveryObjectRecovered(SegmentSimulated(scene), 2);
+}
+
+TEST(ConvexitySegmenterTest, ATinBeforeABoxThatItHalfHidesIsNotJoinedToIt) {
+  // The tin stands 3 cm before the box and hides part of it: the gap between them is hidden by
+  // the tin itself, which is no reason to join the two.
+  const sim::Scene scene = SceneOf({Box({-0.15F, 0, 0.0F}, {0.15F, 0.15F, 0.10F}, {160, 120, 80}),
+                                    Cylinder(0.08F, -0.08F, 0.05F, 0.12F, {170, 40, 35})});
+  ExpectEveryObjectRecovered(SegmentSimulated(scene), 2);
+}
+
+TEST(SightLinesTest, APointBehindAnotherSegmentsSurfaceIsHidden) {
+  // A 20 cm square wall of segment 7 at 1 m, 1 cm apart.
+  std::vector<PointXYZRGB> wall;
+  std::vector<std::uint32_t> owner;
+  for (int i = -10; i <= 10; ++i) {
+    for (int j = -10; j <= 10; ++j) {
+      wall.push_back(PointXYZRGB{0.01F * static_cast<float>(i), 0.01F * static_cast<float>(j), 1.0F, 0, 0, 0, 255});
+      owner.push_back(7);
+    }
+  }
+  const SightLines sight(wall, owner, 0.004F);
+  EXPECT_TRUE(sight.HiddenByAnother({0.0F, 0.0F, 1.5F}, 0.03F, 1, 2)) << "behind the wall";
+  EXPECT_TRUE(sight.HiddenByAnother({0.095F, 0.0F, 1.2F}, 0.03F, 1, 2)) << "behind the wall's edge";
+  EXPECT_FALSE(sight.HiddenByAnother({0.0F, 0.0F, 1.5F}, 0.03F, 7, 2)) << "the wall is one of the pair";
+  EXPECT_FALSE(sight.HiddenByAnother({0.0F, 0.0F, 1.02F}, 0.03F, 1, 2)) << "within the margin";
+  EXPECT_FALSE(sight.HiddenByAnother({0.0F, 0.0F, 0.8F}, 0.03F, 1, 2)) << "in front of the wall";
+  EXPECT_FALSE(sight.HiddenByAnother({0.3F, 0.0F, 1.5F}, 0.03F, 1, 2)) << "beside it, in the open";
+  EXPECT_FALSE(sight.HiddenByAnother({0.0F, 0.0F, -1.0F}, 0.03F, 1, 2)) << "behind the sensor";
+  const SightLines nothing({}, {}, 0.004F);
+  EXPECT_FALSE(nothing.HiddenByAnother({0.0F, 0.0F, 1.5F}, 0.03F, 1, 2));
+}
+
 TEST(ConvexitySegmenterTest, ConvexEdgesConnectAndConcaveCreasesCut) {
   const ConnectionRule rule;  // between faces: 10 degrees, sanity criterion, 6 mm steps
   // A box's top (normal up, -y in the camera frame) and its front (toward the camera, -z), their

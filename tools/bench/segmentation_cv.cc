@@ -18,7 +18,8 @@ auto Varied(const service::PipelineOptions& o) {
   return std::make_tuple(s.patches.smooth_angle_deg, s.patches.max_growing_curvature, s.patches.patch_size_m,
                          s.between_faces.concave_tolerance_deg, s.within_face.concave_tolerance_deg,
                          s.between_faces.max_step_m, s.within_face.max_step_m, s.between_faces.sanity_criterion,
-                         s.within_face.sanity_criterion, s.colour_join_distance, s.attached_part_ratio, o.rim_merge.enabled,
+                         s.within_face.sanity_criterion, s.colour_join_distance, s.attached_part_ratio, s.occlusion.max_gap_m,
+                         s.occlusion.depth_margin_m, o.rim_merge.enabled,
                          o.rim_merge.max_rms_m);
 }
 
@@ -70,7 +71,7 @@ std::vector<SegmentationCandidate> SegmentationGrid(const service::PipelineOptio
   std::vector<SegmentationCandidate> grid;
   const std::vector<float> smooths{10.0F, 15.0F, 20.0F}, curvatures{0.03F, 0.05F, 0.08F}, patches{0.03F, 0.04F},
       concaves{5.0F, 10.0F, 15.0F}, face_concaves{25.0F, 40.0F}, steps{0.0F, 0.006F, 0.01F}, attached{0.0F, 0.15F, 0.3F},
-      rims{0.005F, 0.008F};
+      gaps{0.0F, 0.05F, 0.10F, 0.15F}, rims{0.005F, 0.008F};
   for (int i0 = 0; i0 < static_cast<int>(smooths.size()); ++i0) {
     for (int i1 = 0; i1 < static_cast<int>(curvatures.size()); ++i1) {
       for (int i2 = 0; i2 < static_cast<int>(patches.size()); ++i2) {
@@ -78,14 +79,15 @@ std::vector<SegmentationCandidate> SegmentationGrid(const service::PipelineOptio
           for (int i4 = 0; i4 < static_cast<int>(face_concaves.size()); ++i4) {
            for (int i5 = 0; i5 < static_cast<int>(steps.size()); ++i5) {  // step 0: no step test
             for (int i7 = 0; i7 < static_cast<int>(attached.size()); ++i7) {  // 0: no attached parts join
+            for (int i8 = 0; i8 < static_cast<int>(gaps.size()); ++i8) {  // 0: no gap is an occlusion
             // The rim merge is part of the method (a hollow object seen from above shows two walls
             // that never touch, whatever the scene); how close to one circle its rims must lie is
             // a parameter like the others.
             for (int i6 = 0; i6 < static_cast<int>(rims.size()); ++i6) {
               const float smooth = smooths[i0], curvature = curvatures[i1], patch = patches[i2], concave = concaves[i3],
                           face_concave = face_concaves[i4], step = steps[i5], rim_rms = rims[i6],
-                          part = attached[i7];
-              SegmentationCandidate c{"", base, {i0, i1, i2, i3, i4, i5, i7, i6}};
+                          part = attached[i7], gap = gaps[i8];
+              SegmentationCandidate c{"", base, {i0, i1, i2, i3, i4, i5, i7, i8, i6}};
               auto& s = c.options.segmenter;
               s.patches.smooth_angle_deg = smooth;
               s.patches.max_growing_curvature = curvature;
@@ -94,14 +96,17 @@ std::vector<SegmentationCandidate> SegmentationGrid(const service::PipelineOptio
               s.within_face.concave_tolerance_deg = face_concave;
               s.between_faces.max_step_m = s.within_face.max_step_m = step;
               s.attached_part_ratio = part;
+              s.occlusion.max_gap_m = gap;
               c.options.rim_merge.max_rms_m = rim_rms;
               char name[140];
               std::snprintf(name, sizeof name,
-                            "smooth %2.0f curv %.2f patch %.0fcm concave %2.0f/%2.0f step %2.0fmm parts %.2f rim rms %s",
-                            smooth, curvature, patch * 100, concave, face_concave, step * 1000, part,
+                            "smooth %2.0f curv %.2f patch %.0fcm concave %2.0f/%2.0f step %2.0fmm parts %.2f gap %2.0fcm "
+                            "rim rms %s",
+                            smooth, curvature, patch * 100, concave, face_concave, step * 1000, part, gap * 100,
                             rim_rms < 0.006F ? "5mm" : "8mm");
               c.name = name;
               grid.push_back(std::move(c));
+            }
             }
             }
            }

@@ -124,7 +124,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
                 bench::Percentile(times, 1.0), stage_sum[0] / n, stage_sum[1] / n, stage_sum[2] / n,
                 stage_sum[3] / n, stage_sum[4] / n, stage_sum[5] / n, stock_med, stock_med / med);
     const bool typical = name != "office1.pcd";
-    if ((typical && med > 6.0) || stock_med / med < 2.0) ok_speed = false;
+    if ((typical && med > 6.0) || (!typical && med > 50.0) || stock_med / med < 2.0) ok_speed = false;
   }
   // Two sessions on two threads against one on one thread: frames per second.
   if (payloads.size() >= 2) {
