@@ -28,7 +28,15 @@ Vec NearestTo(std::span<const PointXYZRGB> points, const std::vector<std::uint32
 }
 
 // Nearest depth images larger than this are coarsened: a wide-angle sensor must not cost memory.
-constexpr int kMaxImageCells = 1 << 20;
+constexpr float kMaxImageCells = 1 << 20;
+// Points the image holds: in front of the sensor by a centimetre, within 84 degrees of its axis
+// (tangent 10). A frame from the network may hold anything finite; these bounds keep the image's
+// extent, and so its size and every cell index, finite.
+constexpr float kNearest = 0.01F, kMaxTangent = 10.0F;
+
+bool InImage(float x, float y, float z) {
+  return z >= kNearest && std::abs(x) <= kMaxTangent * z && std::abs(y) <= kMaxTangent * z;
+}
 
 std::uint64_t CellKey(int x, int y, int z) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x) & 0x1FFFFFU) << 42) |
@@ -42,7 +50,7 @@ SightLines::SightLines(std::span<const PointXYZRGB> points, std::span<const std:
     : cell_(cell) {
   float u_min = std::numeric_limits<float>::infinity(), v_min = u_min, u_max = -u_min, v_max = -u_min;
   for (const PointXYZRGB& p : points) {
-    if (!(p.z > 0)) continue;
+    if (!InImage(p.x, p.y, p.z)) continue;
     const float u = p.x / p.z, v = p.y / p.z;
     u_min = std::min(u_min, u), u_max = std::max(u_max, u);
     v_min = std::min(v_min, v), v_max = std::max(v_max, v);
@@ -57,7 +65,7 @@ SightLines::SightLines(std::span<const PointXYZRGB> points, std::span<const std:
   owner_.assign(cells, 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const PointXYZRGB& p = points[i];
-    if (!(p.z > 0)) continue;
+    if (!InImage(p.x, p.y, p.z)) continue;
     const int x = std::clamp(static_cast<int>((p.x / p.z - u0_) / cell_), 0, width_ - 1);
     const int y = std::clamp(static_cast<int>((p.y / p.z - v0_) / cell_), 0, height_ - 1);
     const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x);
@@ -66,7 +74,7 @@ SightLines::SightLines(std::span<const PointXYZRGB> points, std::span<const std:
 }
 
 bool SightLines::HiddenByAnother(const Vec& p, float margin, std::uint32_t a, std::uint32_t b) const {
-  if (!(p[2] > 0) || nearest_.empty()) return false;
+  if (nearest_.empty() || !InImage(p[0], p[1], p[2])) return false;
   const float u = (p[0] / p[2] - u0_) / cell_, v = (p[1] / p[2] - v0_) / cell_;
   if (!(u >= 0 && v >= 0 && u < static_cast<float>(width_) && v < static_cast<float>(height_))) return false;
   const int cx = static_cast<int>(u), cy = static_cast<int>(v);
@@ -81,7 +89,7 @@ bool SightLines::HiddenByAnother(const Vec& p, float margin, std::uint32_t a, st
 }
 
 bool SightLines::AnotherNearerAround(const Vec& p, float angle, float depth, std::uint32_t owner) const {
-  if (!(p[2] > 0) || nearest_.empty()) return false;
+  if (nearest_.empty() || !InImage(p[0], p[1], p[2])) return false;
   const int reach = static_cast<int>(std::min(angle / cell_, 64.0F)) + 1;
   const int cx = static_cast<int>(std::floor((p[0] / p[2] - u0_) / cell_));
   const int cy = static_cast<int>(std::floor((p[1] / p[2] - v0_) / cell_));
@@ -147,7 +155,8 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> PatchesAcrossOcclusions(
 
   // Their centroids hashed on cells as wide as the farthest two patches can be and still qualify.
   const float reach = options.max_gap_m + 2 * largest_radius;
-  const auto cell_of = [&](float x) { return static_cast<int>(std::floor(x / reach)); };
+  // (Clamped: a frame may hold any finite coordinate, and a float beyond int's range may not be cast.)
+  const auto cell_of = [&](float x) { return static_cast<int>(std::clamp(std::floor(x / reach), -1e9F, 1e9F)); };
   // What the pair test reads first, kept together in the cells (the patches' own arrays are far
   // apart in memory, and this loop visits hundreds of neighbours per patch).
   struct Entry {

@@ -6,6 +6,15 @@
 #include "pointcull_internal/voxel_index_map.h"
 
 namespace pointcull::service {
+namespace {
+
+// A frame from the network may hold any finite coordinate; a double beyond int64's range may not
+// be cast (undefined behaviour), so far points are clamped to cells far beyond any real scene.
+std::int64_t CellIndex(float coordinate, double inverse_edge) {
+  return static_cast<std::int64_t>(std::clamp(std::floor(coordinate * inverse_edge), -1e15, 1e15));
+}
+
+}  // namespace
 
 Neighbourhood FindNeighbours(std::span<const PointXYZRGB> points, float voxel, float radius) {
   const std::size_t n = points.size();
@@ -17,9 +26,7 @@ Neighbourhood FindNeighbours(std::span<const PointXYZRGB> points, float voxel, f
   std::vector<Keyed> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = points[i];
-    keyed[i] = Keyed{static_cast<std::int64_t>(std::floor(p.x * inv)),
-                     static_cast<std::int64_t>(std::floor(p.y * inv)),
-                     static_cast<std::int64_t>(std::floor(p.z * inv)), static_cast<std::uint32_t>(i)};
+    keyed[i] = Keyed{CellIndex(p.x, inv), CellIndex(p.y, inv), CellIndex(p.z, inv), static_cast<std::uint32_t>(i)};
   }
   // Voxels in key order, each with the run of its points.
   auto key_of = [](const Keyed& k) { return detail::PackVoxelKey(k.x, k.y, k.z); };

@@ -250,6 +250,35 @@ TEST(ConvexitySegmenterTest, ATinBeforeABoxThatItHalfHidesIsNotJoinedToIt) {
   ExpectEveryObjectRecovered(SegmentSimulated(scene), 2);
 }
 
+TEST(ConvexitySegmenterTest, PointsAnyDistanceAwayAreSegmentedWithoutHarm) {
+  // A frame from the network may hold any finite coordinate: the box beside the cylinder as the
+  // SDK sends it, plus points far beyond any scene, at the sensor and beside it (cell indices must
+  // stay in range). The objects come out as without them, and no lone far point is an object.
+  const sim::Scene scene = SceneOf({Box({-0.20F, 0, -0.10F}, {0, 0.15F, 0.10F}, {160, 120, 80}),
+                                    Cylinder(0.05F, -0.02F, 0.05F, 0.14F, {170, 40, 35})});
+  const sim::SimFrame frame = sim::Render(scene, kPose, sim::SensorModel{}, 7);
+  FrameFilter filter;
+  FilteredFrame filtered;
+  filter.Apply(frame.cloud, filtered);
+  PipelineOptions o;
+  o.remove_leftover_plane = false;
+  const FramePipeline pipeline(o, nullptr);
+  const auto plain = pipeline.Describe(filtered.cloud, SupportPlaneOf(filtered.stats));
+  PointCloud cloud = filtered.cloud;
+  for (const std::array<float, 3> far : {std::array<float, 3>{3e38F, 0, 1}, {0, -3e38F, 1}, {0, 0, 3e38F},
+                                         {1, 1, 1e-30F}, {0, 0, 0}, {-3e38F, -3e38F, -3e38F}}) {
+    cloud.points.push_back(PointXYZRGB{far[0], far[1], far[2], 0, 0, 0, 255});
+  }
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  cloud.height = 1;
+  const auto with_far = pipeline.Describe(cloud, SupportPlaneOf(filtered.stats));
+  ASSERT_EQ(plain.clusters.size(), 2U);
+  ASSERT_EQ(with_far.clusters.size(), plain.clusters.size());
+  for (std::size_t c = 0; c < plain.clusters.size(); ++c) {
+    EXPECT_EQ(with_far.clusters[c].indices, plain.clusters[c].indices);
+  }
+}
+
 TEST(SightLinesTest, APointBehindAnotherSegmentsSurfaceIsHidden) {
   // A 20 cm square wall of segment 7 at 1 m, 1 cm apart.
   std::vector<PointXYZRGB> wall;
