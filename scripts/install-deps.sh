@@ -12,6 +12,7 @@ build_packages=(
   protobuf-compiler protobuf-compiler-grpc libprotobuf-dev libgrpc++-dev
   libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
+  libsensor-msgs-dev
 )
 runtime_packages=(
   libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7

@@ -46,6 +46,8 @@ add_executable(pointcull_unit_tests
   unit/unknown_label_test.cc
   unit/model_test.cc
   unit/frame_truth_test.cc
+  unit/pointcloud2_adapter_test.cc
+  unit/pointcloud2_ros1_test.cc
 )
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointcull_pcl_reference
   pointcull_paper_bench
@@ -57,6 +59,16 @@ target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/se
   "${PROJECT_SOURCE_DIR}/tools/train/clutter_scenes.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
+# The PointCloud2 adapter against Debian's real ROS 1 message type (libsensor-msgs-dev, headers only;
+# install-deps.sh installs it). Without it that one test says it is skipped.
+find_path(POINTCULL_ROS1_MSGS_INCLUDE sensor_msgs/PointCloud2.h)
+if(POINTCULL_ROS1_MSGS_INCLUDE)
+  set_source_files_properties(unit/pointcloud2_ros1_test.cc PROPERTIES COMPILE_DEFINITIONS POINTCULL_HAVE_ROS1_MSGS=1)
+else()
+  message(WARNING "sensor_msgs/PointCloud2.h not found (libsensor-msgs-dev): the ROS 1 message test is skipped")
+endif()
+# As a ROS 1 node includes the adapter: C++17 (the later -std wins over the target's C++20).
+set_source_files_properties(unit/pointcloud2_ros1_test.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
 gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${_discovery_mode} PROPERTIES LABELS unit)
 
 add_executable(pointcull_integration_tests
