@@ -165,8 +165,14 @@ Session::~Session() { Stop(); }
 
 SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock::time_point capture,
                               SubmitInfo* info) {
+  return Submit(frame, FrameStamp{}, capture, info);
+}
+
+SubmitOutcome Session::Submit(const PointCloud& frame, const FrameStamp& stamp,
+                              std::chrono::steady_clock::time_point capture, SubmitInfo* info) {
   Impl& s = *impl_;
-  const auto wall_capture = detail::WallTimeOf(capture);
+  const bool stamped = stamp.capture_time != std::chrono::system_clock::time_point{};
+  const auto wall_capture = stamped ? stamp.capture_time : detail::WallTimeOf(capture);
   auto refuse = [&s, info] {
     if (info != nullptr) {
       *info = SubmitInfo{};
@@ -174,6 +180,14 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
     }
     return SubmitOutcome::kError;
   };
+  if (stamp.frame_id.size() > kMaxFrameIdBytes) {
+    if (info != nullptr) {
+      *info = SubmitInfo{};
+      info->error = Status(ErrorCode::kInvalidArgument, "frame_id is " + std::to_string(stamp.frame_id.size()) +
+                                                            " bytes, at most " + std::to_string(kMaxFrameIdBytes));
+    }
+    return SubmitOutcome::kError;
+  }
   {
     // A failed session never sends again: culling would only spend the sensor thread's time.
     std::lock_guard<std::mutex> lock(s.mu);
@@ -198,6 +212,7 @@ SubmitOutcome Session::Submit(const PointCloud& frame, std::chrono::steady_clock
   v1::Frame* f = request->mutable_frame();
   f->set_sequence(sequence);
   detail::SetWallTime(wall_capture, f->mutable_capture_time());
+  f->set_frame_id(stamp.frame_id);
   f->set_codec(static_cast<v1::Codec>(s.options.culler.encode.codec));
   f->set_payload(r.payload.data(), r.payload.size());
   f->set_point_count(r.point_count);

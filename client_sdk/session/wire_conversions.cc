@@ -1,5 +1,7 @@
 #include "wire_conversions.h"
 
+#include <algorithm>
+
 namespace pointcull::detail {
 
 ErrorCode FrameErrorFromWire(v1::FrameErrorCode code) {
@@ -63,6 +65,14 @@ void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::T
   out->set_nanos(static_cast<std::int32_t>(nanos));
 }
 
+std::chrono::system_clock::time_point WallTimeFromWire(const google::protobuf::Timestamp& t) {
+  // Clamped to +-285 years around the epoch, so any Timestamp a server sends converts without overflow.
+  const std::int64_t seconds = std::clamp<std::int64_t>(t.seconds(), -9'000'000'000, 9'000'000'000);
+  const std::int64_t ns = seconds * 1000000000 + std::clamp<std::int64_t>(t.nanos(), 0, 999'999'999);
+  return std::chrono::system_clock::time_point(
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::nanoseconds(ns)));
+}
+
 v1::CullMode ToWire(CullMode m) {
   switch (m) {
     case CullMode::kDelta: return v1::CULL_MODE_DELTA;
@@ -79,6 +89,8 @@ FrameResultInfo FromWire(const v1::FrameResult& r) {
   info.threshold = r.entropy_threshold();
   info.server_us = r.timings().total_us();
   info.decoded_points = r.decoded_point_count();
+  if (r.has_capture_time()) info.stamp.capture_time = WallTimeFromWire(r.capture_time());
+  info.stamp.frame_id = r.frame_id();
   if (r.has_error()) {
     const ErrorCode code = FrameErrorFromWire(r.error().code());
     // kInternal for a code this build cannot name: keep the wire's number for whoever reads it.

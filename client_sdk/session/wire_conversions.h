@@ -24,6 +24,9 @@ FrameResultInfo FromWire(const v1::FrameResult& result);
 v1::CullMode ToWire(CullMode mode);
 /// `wall` as the wire's Timestamp (whose nanos are never negative).
 void SetWallTime(std::chrono::system_clock::time_point wall, google::protobuf::Timestamp* out);
+/// The inverse of SetWallTime, for a Timestamp the server echoes (any Timestamp: out-of-range
+/// fields are clamped, never overflowed).
+std::chrono::system_clock::time_point WallTimeFromWire(const google::protobuf::Timestamp& t);
 
 /// `steady` on the system clock (the wire carries wall-clock time). The system clock is read between
 /// two steady readings and the pair is taken only when they lie close together: a thread descheduled

@@ -6,6 +6,7 @@
 #include <string>
 #include <thread>
 
+#include "pointcull/frame_stamp.h"
 #include "pointcull_internal/micros.h"
 #include "pointcull_internal/tsan_handoff.h"
 #include "grpc/protocol_rules.h"
@@ -284,12 +285,18 @@ void StreamReactor::SubmitNextLocked() {
       const v1::Plane& p = f.support_plane();
       input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};
     }
-    const google::protobuf::Timestamp* capture = f.has_capture_time() ? &f.capture_time() : nullptr;
     FrameOutcome outcome;
     if (frame->rate_limited) {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kRateLimited, context_.rate_limited_message);
-      OnProcessed(std::move(outcome), frame->arrived, started, capture);
+      OnProcessed(std::move(outcome), frame->arrived, started, f);
+      return;
+    }
+    if (f.frame_id().size() > kMaxFrameIdBytes) {
+      outcome.sequence = f.sequence();
+      outcome.error = Status(ErrorCode::kInvalidArgument, "frame_id is " + std::to_string(f.frame_id().size()) +
+                                                              " bytes, at most " + std::to_string(kMaxFrameIdBytes));
+      OnProcessed(std::move(outcome), frame->arrived, started, f);
       return;
     }
     try {
@@ -298,13 +305,12 @@ void StreamReactor::SubmitNextLocked() {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kInternal, std::string("processing failed: ") + e.what());
     }
-    OnProcessed(std::move(outcome), frame->arrived, started, capture);
+    OnProcessed(std::move(outcome), frame->arrived, started, f);
   });
 }
 
 void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
-                                std::chrono::steady_clock::time_point started,
-                                const google::protobuf::Timestamp* capture_time) {
+                                std::chrono::steady_clock::time_point started, const v1::Frame& frame) {
   Actions actions;
   bool run = false;
   bool delete_now = false;
@@ -342,7 +348,9 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         r->set_decoded_point_count(outcome.decoded_points);
         if (outcome.error.ok()) threshold_ = outcome.step.after;
         r->set_entropy_threshold(threshold_);
-        if (capture_time != nullptr) *r->mutable_capture_time() = *capture_time;
+        if (frame.has_capture_time()) *r->mutable_capture_time() = frame.capture_time();
+        // A frame id over the limit was this frame's error; it is not echoed.
+        if (frame.frame_id().size() <= kMaxFrameIdBytes) r->set_frame_id(frame.frame_id());
         if (!outcome.error.ok()) {
           r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
           r->mutable_error()->set_message(outcome.error.message());

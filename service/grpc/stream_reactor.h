@@ -73,9 +73,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   void FailLocked(const absl::Status& status);
   void SubmitNextLocked();
   // `capture_time`: the frame's, echoed in its result (null when it had none); alive for the call.
+  // `frame` is the request's: its capture time and frame id are echoed on the result.
   void OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
-                   std::chrono::steady_clock::time_point started,
-                   const google::protobuf::Timestamp* capture_time);
+                   std::chrono::steady_clock::time_point started, const v1::Frame& frame);
   void EnqueueLocked(v1::StreamResponse response);
   void AdvanceLocked(Actions& actions);
   // Moves `actions` to the op queue; returns true when the caller must run RunOps().

@@ -608,6 +608,55 @@ TEST(SessionCaptureTimeTest, ResultsCarryTheLatencySinceTheCallersCaptureTime) {
   EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1) << "the SDK's own version";
 }
 
+// A frame submitted with the sensor's stamp (a ROS header's) gets it back on its result, exactly;
+// the server's latency counts from the sensor's time. Without one the wall-clock reading of the
+// steady capture time comes back, and no frame id. An overlong frame id is refused at Submit().
+TEST(SessionStampTest, ResultsCarryTheSensorsStampAndFrameId) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  TestServer server(TestServer::DefaultConfig(), &metrics);
+  auto session = Session::Start(FlatOptions(server.address(), "robot-stamp"));
+  ASSERT_TRUE(session.ok());
+  const auto sensor_time = std::chrono::time_point_cast<std::chrono::nanoseconds>(
+      std::chrono::system_clock::now() - std::chrono::seconds(2));
+  const FrameStamp stamp{sensor_time, "camera_color_optical_frame"};
+  ASSERT_EQ((*session)->Submit(FlatCloud(200), stamp), SubmitOutcome::kQueued);
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  std::optional<FrameResultInfo> r = (*session)->PollResult();
+  ASSERT_TRUE(r.has_value());
+  ASSERT_TRUE(r->error.ok()) << r->error.ToString();
+  EXPECT_EQ(r->stamp.capture_time, sensor_time);
+  EXPECT_EQ(r->stamp.frame_id, "camera_color_optical_frame");
+  EXPECT_LT(r->capture_to_result, std::chrono::seconds(2)) << "the robot's own latency counts from Submit()";
+
+  const auto before = std::chrono::system_clock::now();
+  ASSERT_EQ((*session)->Submit(FlatCloud(210)), SubmitOutcome::kQueued);
+  const auto after = std::chrono::system_clock::now();
+  ASSERT_TRUE((*session)->Flush(std::chrono::seconds(10)));
+  r = (*session)->PollResult();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->stamp.frame_id.empty());
+  EXPECT_GE(r->stamp.capture_time, before - std::chrono::milliseconds(5));
+  EXPECT_LE(r->stamp.capture_time, after + std::chrono::milliseconds(5));
+
+  SubmitInfo info;
+  const FrameStamp overlong{sensor_time, std::string(kMaxFrameIdBytes + 1, 'f')};
+  EXPECT_EQ((*session)->Submit(FlatCloud(200), overlong, std::chrono::steady_clock::now(), &info),
+            SubmitOutcome::kError);
+  EXPECT_EQ(info.error.code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ((*session)->counters().captured, 2U) << "refused before the culler saw it";
+  (*session)->Stop();
+  // The server measured the stamped frame from the sensor's time: over 2 s.
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    text = Scrape(*registry);
+    if (Sample(text, "pointcull_capture_to_result_seconds_count") == 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 2);
+  EXPECT_GE(Sample(text, "pointcull_capture_to_result_seconds_sum"), 2.0);
+}
+
 // SessionAccepted.limits: frames over the server's point or message limit are not sent (Submit()
 // says why), and one queued before the limits were known is reported lost instead of being sent.
 TEST(SessionErrorTest, FramesOverTheServersLimitsAreNotSent) {

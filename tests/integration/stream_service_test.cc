@@ -11,6 +11,7 @@
 #include <limits>
 #include <thread>
 
+#include "pointcull/frame_stamp.h"
 #include "decode/decoder_launcher.h"
 #include "pointcull/codec.h"
 #include "pointcull/payload_header.h"
@@ -681,6 +682,41 @@ TEST_F(StreamServiceTest, EachResultEchoesItsFramesCaptureTime) {
   ASSERT_TRUE(stream.SendFrame(3, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size())));
   ASSERT_TRUE(stream.ReadResult(&result));
   EXPECT_FALSE(result.has_capture_time());
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
+TEST_F(StreamServiceTest, EachResultEchoesItsFramesFrameIdAndAnOverlongOneIsAFrameError) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-frame-id"));
+  const PointCloud cloud = SmallCloud();
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kVoxel);
+  v1::StreamRequest request;
+  v1::Frame* f = request.mutable_frame();
+  f->set_sequence(1);
+  f->set_codec(v1::CODEC_VOXEL);
+  f->set_payload(payload.data(), payload.size());
+  f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
+  f->set_frame_id("camera_depth_optical_frame");
+  ASSERT_TRUE(stream.Write(request));
+  v1::FrameResult result;
+  ASSERT_TRUE(stream.ReadResult(&result));
+  EXPECT_FALSE(result.has_error()) << result.error().message();
+  EXPECT_EQ(result.frame_id(), "camera_depth_optical_frame");
+  // 257 bytes: refused for this frame alone, and not echoed; the session goes on.
+  f->set_sequence(2);
+  f->set_frame_id(std::string(kMaxFrameIdBytes + 1, 'x'));
+  ASSERT_TRUE(stream.Write(request));
+  ASSERT_TRUE(stream.ReadResult(&result));
+  ASSERT_TRUE(result.has_error());
+  EXPECT_EQ(result.error().code(), v1::FRAME_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(result.error().message().find("frame_id is 257 bytes"), std::string::npos) << result.error().message();
+  EXPECT_TRUE(result.frame_id().empty());
+  f->set_sequence(3);
+  f->set_frame_id(std::string(kMaxFrameIdBytes, 'y'));
+  ASSERT_TRUE(stream.Write(request));
+  ASSERT_TRUE(stream.ReadResult(&result));
+  EXPECT_FALSE(result.has_error()) << result.error().message();
+  EXPECT_EQ(result.frame_id().size(), kMaxFrameIdBytes);
   EXPECT_TRUE(stream.Finish().ok());
 }
 

@@ -217,7 +217,7 @@ TEST(PointCloud2AdapterTest, StampAndFrameIdOfBothRosVersions) {
   m.header.stamp.sec = 1'700'000'000;
   m.header.stamp.nanosec = 123'456'789;
   m.header.frame_id = "camera_color_optical_frame";
-  const PointCloud2Stamp stamp = StampOf(m);
+  const FrameStamp stamp = StampOf(m);
   EXPECT_EQ(stamp.frame_id, "camera_color_optical_frame");
   EXPECT_EQ(std::chrono::duration_cast<std::chrono::nanoseconds>(stamp.capture_time.time_since_epoch()).count(),
             1'700'000'000'123'456'789LL);

@@ -62,7 +62,7 @@ TEST(PointCloud2Ros1Test, DebiansRos1MessageType) {
   EXPECT_EQ(cloud->points[7].r, 7);
   EXPECT_EQ(cloud->points[7].g, 14);
   EXPECT_EQ(cloud->points[7].b, 21);
-  const PointCloud2Stamp stamp = StampOf(msg);
+  const FrameStamp stamp = StampOf(msg);
   EXPECT_EQ(stamp.frame_id, "xtion_rgb_optical_frame");
   EXPECT_EQ(std::chrono::duration_cast<std::chrono::nanoseconds>(stamp.capture_time.time_since_epoch()).count(),
             1'700'000'000'000'000'005LL);

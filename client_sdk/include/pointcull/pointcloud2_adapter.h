@@ -28,6 +28,7 @@
 #include <string>
 #include <type_traits>
 
+#include "pointcull/frame_stamp.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
@@ -43,13 +44,6 @@ enum class PointFieldType : std::uint8_t {
   kUInt32 = 6,
   kFloat32 = 7,
   kFloat64 = 8,
-};
-
-/// The message's header: when the sensor captured it and in which frame (for the robot's
-/// transform tree). ROS 1's stamp has sec/nsec, ROS 2's sec/nanosec; both are read.
-struct PointCloud2Stamp {
-  std::chrono::system_clock::time_point capture_time{};
-  std::string frame_id;
 };
 
 namespace pointcloud2_detail {
@@ -223,9 +217,10 @@ Result<PointCloud> FromPointCloud2(const Msg& msg) {
   return cloud;
 }
 
-/// The message header's capture time and frame id.
+/// The message header's capture time and frame id, for Session::Submit (ROS 1's stamp has
+/// sec/nsec, ROS 2's sec/nanosec; both are read).
 template <typename Msg>
-PointCloud2Stamp StampOf(const Msg& msg) {
+FrameStamp StampOf(const Msg& msg) {
   const auto& stamp = msg.header.stamp;
   std::int64_t nanoseconds = 0;
   if constexpr (pointcloud2_detail::HasNanosec<std::decay_t<decltype(stamp)>>::value) {  // ROS 2
@@ -233,7 +228,7 @@ PointCloud2Stamp StampOf(const Msg& msg) {
   } else {  // ROS 1: ros::Time
     nanoseconds = static_cast<std::int64_t>(stamp.sec) * 1'000'000'000 + static_cast<std::int64_t>(stamp.nsec);
   }
-  PointCloud2Stamp out;
+  FrameStamp out;
   out.capture_time = std::chrono::system_clock::time_point(
       std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::nanoseconds(nanoseconds)));
   out.frame_id = msg.header.frame_id;

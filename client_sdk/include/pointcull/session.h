@@ -17,8 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "pointcull/export.h"
 #include "pointcull/culler.h"
+#include "pointcull/export.h"
+#include "pointcull/frame_stamp.h"
 #include "pointcull/point_cloud.h"
 #include "pointcull/status.h"
 
@@ -96,6 +97,10 @@ struct FrameResultInfo {
   /// robot's wall clock (Frame.capture_time) and the server echoes it.
   std::chrono::steady_clock::time_point capture_time{};
   std::chrono::steady_clock::duration capture_to_result{};
+  /// The frame's stamp as the server echoed it: capture_time is the FrameStamp given to Submit()
+  /// (or, without one, the wall-clock reading of the steady capture time), frame_id its frame id.
+  /// The objects' boxes and centroids are in that frame, at that time.
+  FrameStamp stamp;
 };
 
 /// Why the server moved the threshold (the wire's ThresholdChangeReason).
@@ -245,6 +250,15 @@ class POINTCULL_EXPORT Session {
   /// Thread-safety: one caller at a time.
   /// `info`, when given, receives the frame's entropy, threshold and sizes (or the error).
   SubmitOutcome Submit(const PointCloud& frame,
+                       std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now(),
+                       SubmitInfo* info = nullptr);
+  /// The same, with the sensor's own stamp (e.g. a ROS header's, pointcloud2_adapter.h's StampOf):
+  /// its capture time goes out as Frame.capture_time instead of this process's clock reading (the
+  /// server's capture-to-result latency then counts from the sensor), its frame id as
+  /// Frame.frame_id, and both come back on the FrameResultInfo. `capture_time` is still the
+  /// steady-clock time FrameResultInfo::capture_to_result counts from. A frame id longer than
+  /// kMaxFrameIdBytes returns kError (kInvalidArgument) without culling the frame.
+  SubmitOutcome Submit(const PointCloud& frame, const FrameStamp& stamp,
                        std::chrono::steady_clock::time_point capture_time = std::chrono::steady_clock::now(),
                        SubmitInfo* info = nullptr);
 
