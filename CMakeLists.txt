@@ -16,6 +16,16 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(POINTCULL_BUILD_TESTS "Build the test suite" ON)
+# The lean robot SDK: -DPOINTCULL_BUILD_SERVER=OFF -DPOINTCULL_WITH_PCL=OFF builds only what a
+# robot links (wire + cull + session), with neither PCL nor VTK; -DPOINTCULL_WITH_DRACO=OFF drops
+# Draco too. The server, its tools and the test suite need the full build.
+option(POINTCULL_BUILD_SERVER "Build the server, its tools and the test suite (needs PCL)" ON)
+option(POINTCULL_WITH_PCL "SDK: the PCL octree codec and the opt-in PCD library (pointcull::pcd)" ON)
+option(POINTCULL_WITH_DRACO "SDK: the Draco codec" ON)
+if(POINTCULL_BUILD_SERVER AND NOT (POINTCULL_WITH_PCL AND POINTCULL_WITH_DRACO))
+  message(FATAL_ERROR "the server needs PCL and Draco: with POINTCULL_WITH_PCL=OFF or POINTCULL_WITH_DRACO=OFF "
+                      "also set POINTCULL_BUILD_SERVER=OFF (the lean robot SDK)")
+endif()
 option(POINTCULL_FUZZ "Build only the SDK and its libFuzzer targets, with ASan and UBSan (clang)" OFF)
 set(POINTCULL_FUZZ_SANITIZERS "address,undefined" CACHE STRING
     "Sanitizers of the fuzz build; \"undefined\" alone for long runs of the helper-contained decoders")
@@ -80,6 +90,10 @@ endif()
 
 add_subdirectory(protos)
 add_subdirectory(client_sdk)
+if(NOT POINTCULL_BUILD_SERVER)
+  message(STATUS "PointCull: the robot SDK alone (POINTCULL_BUILD_SERVER=OFF): no server, tools or tests")
+  return()
+endif()
 add_subdirectory(service)
 add_subdirectory(tools)  # the simulator is also what pointcull-train renders training views with
 if(POINTCULL_BUILD_TESTS)

@@ -43,16 +43,24 @@ add_library(pointcull_wire SHARED
   wire/payload_header.cc
   wire/codec.cc
   wire/raw_codec.cc
-  wire/draco_codec.cc
   wire/rans_coder.cc
   wire/voxel_codec.cc
-  wire/pcl_octree_codec.cc
+  wire/absent_codecs.cc  # the encoders and decoders of the codecs this build leaves out
 )
 pointcull_sdk_library(pointcull_wire wire)
-# PCL's octree compression is instantiated in pcl_octree_codec.cc (not taken from libpcl_io).
-target_link_libraries(pointcull_wire PRIVATE draco::draco pcl_common pcl_octree Eigen3::Eigen)
-target_include_directories(pointcull_wire SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(pointcull_wire PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(pointcull_wire PRIVATE Eigen3::Eigen)
+if(POINTCULL_WITH_DRACO)
+  target_sources(pointcull_wire PRIVATE wire/draco_codec.cc)
+  target_compile_definitions(pointcull_wire PRIVATE POINTCULL_HAVE_DRACO=1)
+  target_link_libraries(pointcull_wire PRIVATE draco::draco)
+endif()
+if(POINTCULL_WITH_PCL)
+  # PCL's octree compression is instantiated in pcl_octree_codec.cc (not taken from libpcl_io).
+  target_sources(pointcull_wire PRIVATE wire/pcl_octree_codec.cc)
+  target_compile_definitions(pointcull_wire PRIVATE POINTCULL_HAVE_PCL=1 ${PCL_DEFINITIONS})
+  target_link_libraries(pointcull_wire PRIVATE pcl_common pcl_octree)
+  target_include_directories(pointcull_wire SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+endif()
 
 add_library(pointcull_cull SHARED
   cull/scene_entropy.cc
@@ -69,11 +77,15 @@ add_library(pointcull_session SHARED session/session.cc session/session_error.cc
 pointcull_sdk_library(pointcull_session session)
 target_link_libraries(pointcull_session PUBLIC pointcull_cull PRIVATE pointcull::proto gRPC::grpc++)
 
-add_library(pointcull_pcd SHARED pcd/pcd_io.cc)
-pointcull_sdk_library(pointcull_pcd pcd)
-target_link_libraries(pointcull_pcd PUBLIC pointcull_wire PRIVATE pcl_common pcl_io)
-target_include_directories(pointcull_pcd SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(pointcull_pcd PRIVATE ${PCL_DEFINITIONS})
+set(_pointcull_sdk_libraries pointcull_wire pointcull_cull pointcull_session)
+if(POINTCULL_WITH_PCL)
+  add_library(pointcull_pcd SHARED pcd/pcd_io.cc)
+  pointcull_sdk_library(pointcull_pcd pcd)
+  target_link_libraries(pointcull_pcd PUBLIC pointcull_wire PRIVATE pcl_common pcl_io)
+  target_include_directories(pointcull_pcd SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(pointcull_pcd PRIVATE ${PCL_DEFINITIONS})
+  list(APPEND _pointcull_sdk_libraries pointcull_pcd)
+endif()
 
 add_library(pointcull_client_sdk INTERFACE)
 add_library(pointcull::client_sdk ALIAS pointcull_client_sdk)
@@ -82,13 +94,18 @@ target_link_libraries(pointcull_client_sdk INTERFACE pointcull_wire pointcull_cu
 
 # Install component "sdk": what a robot needs, and nothing of the server.
 include(CMakePackageConfigHelpers)
-install(TARGETS pointcull_wire pointcull_cull pointcull_session pointcull_pcd pointcull_client_sdk
+install(TARGETS ${_pointcull_sdk_libraries} pointcull_client_sdk
   EXPORT PointCullTargets COMPONENT sdk
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT sdk)
+# Without PCL the PCL-only headers are not installed (pcd_io.h needs pointcull::pcd).
+set(_pointcull_excluded_headers)
+if(NOT POINTCULL_WITH_PCL)
+  set(_pointcull_excluded_headers PATTERN "pcl_adapter.h" EXCLUDE PATTERN "pcd_io.h" EXCLUDE)
+endif()
 install(DIRECTORY include/pointcull DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk
-  FILES_MATCHING PATTERN "*.h")
+  FILES_MATCHING PATTERN "*.h" ${_pointcull_excluded_headers})
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/pointcull/version.h"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pointcull COMPONENT sdk)
 install(EXPORT PointCullTargets NAMESPACE pointcull::

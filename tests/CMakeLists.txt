@@ -133,6 +133,14 @@ add_test(NAME SdkBoundaryTest.TheSdkInstallsNoServerPartAndServiceNeverIncludesT
 set_tests_properties(SdkBoundaryTest.TheSdkInstallsNoServerPartAndServiceNeverIncludesTools PROPERTIES
   LABELS integration TIMEOUT 120 PASS_REGULAR_EXPRESSION "sdk boundary: clean")
 
+# The lean robot SDK beside the main build: no PCL, no VTK in any installed library, and a robot
+# program built against it works (tests/integration/lean_sdk_test.sh; a build of its own, ~30 s with
+# ccache warm, run alone so its compiler does not starve the timing-sensitive tests).
+add_test(NAME LeanSdkTest.BuildsWithoutPclAndARobotProgramRunsOnIt
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/lean_sdk_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(LeanSdkTest.BuildsWithoutPclAndARobotProgramRunsOnIt PROPERTIES
+  LABELS integration TIMEOUT 900 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "lean sdk: clean")
+
 # The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute
 # run is `scripts/soak.sh 600`.

@@ -30,6 +30,10 @@ enum class Codec : std::uint8_t {
 POINTCULL_EXPORT const char* CodecName(Codec codec);
 /// Parses CodecName's output. kInvalidArgument for anything else.
 POINTCULL_EXPORT Result<Codec> ParseCodec(const char* name);
+/// Whether this build of the SDK encodes and decodes `codec`: raw and voxel always; draco and
+/// pcl_octree unless the SDK was built without them (POINTCULL_WITH_DRACO / POINTCULL_WITH_PCL
+/// OFF, the lean robot build), when their encoder and decoder answer kCodecMismatch.
+POINTCULL_EXPORT bool CodecInThisBuild(Codec codec);
 
 /// PCL octree compression profiles (pcl::io::*_ONLINE_COMPRESSION_WITH_COLOR).
 enum class PclOctreeProfile { kLowRes, kMedRes, kHighRes };
