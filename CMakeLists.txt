@@ -47,6 +47,13 @@ endif()
 set(POINTCULL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real test data (PCL frames, mOSD scenes); POINTCULL_DATA_DIR in the environment overrides it at run time")
 
+# Debian's Python for the bindings (python3-numpy and python3-pytest are installed for it), not one
+# earlier on PATH (pyenv and the like), unless the caller names one.
+if(NOT DEFINED Python_EXECUTABLE AND NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
 include(PointCullCompilerSettings)
 include(PointCullDependencies)
 include(GNUInstallDirs)

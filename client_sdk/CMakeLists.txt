@@ -118,3 +118,7 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/PointCullConfigVer
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfig.cmake"
   "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/PointCull COMPONENT sdk)
+
+# Python bindings (client_sdk/python): the same libraries, from Python.
+add_subdirectory(python)
+set(POINTCULL_PYTHON_MODULE_DIR "${POINTCULL_PYTHON_MODULE_DIR}" PARENT_SCOPE)

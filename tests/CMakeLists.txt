@@ -141,6 +141,22 @@ add_test(NAME LeanSdkTest.BuildsWithoutPclAndARobotProgramRunsOnIt
 set_tests_properties(LeanSdkTest.BuildsWithoutPclAndARobotProgramRunsOnIt PROPERTIES
   LABELS integration TIMEOUT 900 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "lean sdk: clean")
 
+# The Python module (client_sdk/python) with Debian's pytest: against the C++ SDK's payloads and a
+# real server on loopback.
+# (Not under a sanitizer: an instrumented module cannot be loaded into Debian's uninstrumented python3.)
+if(TARGET pointcull_python AND NOT POINTCULL_SANITIZER)
+  add_executable(pointcull_python_parity support/python_parity_main.cc)
+  target_link_libraries(pointcull_python_parity PRIVATE pointcull::client_sdk pointcull_warnings)
+  add_test(NAME PythonSdkTest.PytestOnTheModule
+    COMMAND /usr/bin/env PYTHONPATH=${POINTCULL_PYTHON_MODULE_DIR} POINTCULL_SERVER=$<TARGET_FILE:pointcull-server>
+            POINTCULL_PARITY=$<TARGET_FILE:pointcull_python_parity>
+            ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(PythonSdkTest.PytestOnTheModule PROPERTIES LABELS integration TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "[0-9]+ passed" FAIL_REGULAR_EXPRESSION "[0-9]+ (failed|errors?|skipped)")
+elseif(NOT POINTCULL_SANITIZER)
+  message(WARNING "no Python module (pybind11-dev missing): the Python tests are not run")
+endif()
+
 # The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute
 # run is `scripts/soak.sh 600`.
