@@ -73,11 +73,14 @@ add_library(pointcull_cull SHARED
 pointcull_sdk_library(pointcull_cull cull)
 target_link_libraries(pointcull_cull PUBLIC pointcull_wire PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX)
 
-add_library(pointcull_session SHARED session/session.cc session/session_error.cc session/wire_conversions.cc)
-pointcull_sdk_library(pointcull_session session)
-target_link_libraries(pointcull_session PUBLIC pointcull_cull PRIVATE pointcull::proto gRPC::grpc++)
+set(_pointcull_sdk_libraries pointcull_wire pointcull_cull)
+if(POINTCULL_WITH_SESSION)
+  add_library(pointcull_session SHARED session/session.cc session/session_error.cc session/wire_conversions.cc)
+  pointcull_sdk_library(pointcull_session session)
+  target_link_libraries(pointcull_session PUBLIC pointcull_cull PRIVATE pointcull::proto gRPC::grpc++)
+  list(APPEND _pointcull_sdk_libraries pointcull_session)
+endif()
 
-set(_pointcull_sdk_libraries pointcull_wire pointcull_cull pointcull_session)
 if(POINTCULL_WITH_PCL)
   add_library(pointcull_pcd SHARED pcd/pcd_io.cc)
   pointcull_sdk_library(pointcull_pcd pcd)
@@ -90,7 +93,10 @@ endif()
 add_library(pointcull_client_sdk INTERFACE)
 add_library(pointcull::client_sdk ALIAS pointcull_client_sdk)
 set_target_properties(pointcull_client_sdk PROPERTIES EXPORT_NAME client_sdk)
-target_link_libraries(pointcull_client_sdk INTERFACE pointcull_wire pointcull_cull pointcull_session)
+target_link_libraries(pointcull_client_sdk INTERFACE pointcull_wire pointcull_cull)
+if(POINTCULL_WITH_SESSION)
+  target_link_libraries(pointcull_client_sdk INTERFACE pointcull_session)
+endif()
 
 # Install component "sdk": what a robot needs, and nothing of the server.
 include(CMakePackageConfigHelpers)
@@ -103,6 +109,9 @@ install(TARGETS ${_pointcull_sdk_libraries} pointcull_client_sdk
 set(_pointcull_excluded_headers)
 if(NOT POINTCULL_WITH_PCL)
   set(_pointcull_excluded_headers PATTERN "pcl_adapter.h" EXCLUDE PATTERN "pcd_io.h" EXCLUDE)
+endif()
+if(NOT POINTCULL_WITH_SESSION)
+  list(APPEND _pointcull_excluded_headers PATTERN "session.h" EXCLUDE)
 endif()
 install(DIRECTORY include/pointcull DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk
   FILES_MATCHING PATTERN "*.h" ${_pointcull_excluded_headers})
@@ -119,6 +128,9 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfig.cmake"
   "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/PointCull COMPONENT sdk)
 
-# Python bindings (client_sdk/python): the same libraries, from Python.
-add_subdirectory(python)
+# Python bindings (client_sdk/python): the same libraries, from Python (not in a cross build: the
+# module would need the target's Python).
+if(POINTCULL_WITH_SESSION AND NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(python)
+endif()
 set(POINTCULL_PYTHON_MODULE_DIR "${POINTCULL_PYTHON_MODULE_DIR}" PARENT_SCOPE)

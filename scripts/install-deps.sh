@@ -13,6 +13,7 @@ build_packages=(
   libpcl-dev libeigen3-dev libsvm-dev prometheus-cpp-dev libdraco-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
   libsensor-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
+  crossbuild-essential-arm64 qemu-user-static file
 )
 runtime_packages=(
   libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7

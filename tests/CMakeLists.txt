@@ -144,18 +144,26 @@ set_tests_properties(LeanSdkTest.BuildsWithoutPclAndARobotProgramRunsOnIt PROPER
 # The Python module (client_sdk/python) with Debian's pytest: against the C++ SDK's payloads and a
 # real server on loopback.
 # (Not under a sanitizer: an instrumented module cannot be loaded into Debian's uninstrumented python3.)
+add_executable(pointcull_payload_parity support/payload_parity_main.cc)
+target_link_libraries(pointcull_payload_parity PRIVATE pointcull::client_sdk pointcull_warnings)
 if(TARGET pointcull_python AND NOT POINTCULL_SANITIZER)
-  add_executable(pointcull_python_parity support/python_parity_main.cc)
-  target_link_libraries(pointcull_python_parity PRIVATE pointcull::client_sdk pointcull_warnings)
   add_test(NAME PythonSdkTest.PytestOnTheModule
     COMMAND /usr/bin/env PYTHONPATH=${POINTCULL_PYTHON_MODULE_DIR} POINTCULL_SERVER=$<TARGET_FILE:pointcull-server>
-            POINTCULL_PARITY=$<TARGET_FILE:pointcull_python_parity>
+            POINTCULL_PARITY=$<TARGET_FILE:pointcull_payload_parity>
             ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(PythonSdkTest.PytestOnTheModule PROPERTIES LABELS integration TIMEOUT 300
     PASS_REGULAR_EXPRESSION "[0-9]+ passed" FAIL_REGULAR_EXPRESSION "[0-9]+ (failed|errors?|skipped)")
 elseif(NOT POINTCULL_SANITIZER)
   message(WARNING "no Python module (pybind11-dev missing): the Python tests are not run")
 endif()
+
+# The SDK cross-built for arm64, its unit tests under qemu-aarch64, payloads compared with x86-64's
+# (tests/integration/cross_arm64_test.sh; a build of its own, ~1 min, run alone like the lean one).
+add_test(NAME CrossArm64Test.SdkUnitTestsUnderQemuAndPayloadsIdenticalToX86
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cross_arm64_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:pointcull_payload_parity>)
+set_tests_properties(CrossArm64Test.SdkUnitTestsUnderQemuAndPayloadsIdenticalToX86 PROPERTIES
+  LABELS integration TIMEOUT 900 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "arm64 sdk: clean")
 
 # The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute

@@ -1,0 +1,25 @@
+# The SDK's own unit tests, which need nothing of the server, for the SDK-only builds (the lean one,
+# the arm64 cross build run under qemu). GoogleTest is built from Debian's sources
+# (/usr/src/googletest, libgtest-dev), so a cross build gets it for its target too.
+if(NOT EXISTS /usr/src/googletest/CMakeLists.txt)
+  message(FATAL_ERROR "/usr/src/googletest not found: install libgtest-dev")
+endif()
+set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+add_subdirectory(/usr/src/googletest "${CMAKE_BINARY_DIR}/googletest" EXCLUDE_FROM_ALL)
+target_compile_options(gtest PRIVATE -w)  # its own warnings (GCC 12 -Wrestrict in gtest.cc) are not ours
+
+add_executable(pointcull_sdk_unit_tests
+  ../unit/cull_policy_test.cc
+  ../unit/culler_test.cc
+  ../unit/frame_filter_test.cc
+  ../unit/object_guard_test.cc
+  ../unit/payload_header_test.cc
+  ../unit/scene_entropy_test.cc
+)
+target_link_libraries(pointcull_sdk_unit_tests PRIVATE pointcull::wire pointcull::cull gtest_main pointcull_warnings)
+# A cross build runs it through CMAKE_CROSSCOMPILING_EMULATOR (qemu), which CMake puts in front.
+add_test(NAME SdkUnitTests COMMAND pointcull_sdk_unit_tests)
+
+add_executable(pointcull_payload_parity ../support/payload_parity_main.cc)
+target_link_libraries(pointcull_payload_parity PRIVATE pointcull::wire pointcull::cull pointcull_warnings)
