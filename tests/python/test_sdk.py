@@ -145,12 +145,10 @@ def test_an_exception_in_a_callback_does_not_stop_the_session(server):
     session.stop()
 
 
-def test_another_python_thread_runs_while_cpp_works():
-    # The culler releases the GIL: a thread woken just before process() runs at once, while the call
-    # works (its wake-up lags the call's start by far less than the call takes). Were the GIL held
-    # through the call, the thread could only run once it returned.
-    culler = pointcull.Culler()
-    frames = [organized_frame(720, 1280, box) for box in (80, 200)]
+def runs_during(call):
+    """How many of ten calls a thread woken just before the call ran during it (its wake-up lagging
+    the call's start by under half the call). Were the GIL held through the call, the thread could
+    only run once it returned."""
     go = threading.Event()
     woke = []
 
@@ -167,10 +165,36 @@ def test_another_python_thread_runs_while_cpp_works():
         n = len(woke)
         started = time.perf_counter()
         go.set()
-        culler.process(frames[k % 2])
+        call(k)
         took = time.perf_counter() - started
         while len(woke) == n:
             time.sleep(0.001)
         early += woke[n] - started < took / 2
     thread.join()
+    return early
+
+
+FRAMES_720P = None
+
+
+def frames_720p():
+    global FRAMES_720P
+    if FRAMES_720P is None:
+        FRAMES_720P = [organized_frame(720, 1280, box) for box in (80, 200)]
+    return FRAMES_720P
+
+
+def test_another_python_thread_runs_while_the_culler_works():
+    culler = pointcull.Culler()
+    frames = frames_720p()
+    early = runs_during(lambda k: culler.process(frames[k % 2]))
     assert early >= 8, f"the other thread ran during {early} of 10 calls"
+
+
+def test_another_python_thread_runs_while_submit_works(server):
+    session = pointcull.Session(server, "python-robot-threads")
+    frames = frames_720p()
+    early = runs_during(lambda k: session.submit(frames[k % 2]))
+    assert session.flush(30)
+    session.stop()
+    assert early >= 8, f"the other thread ran during {early} of 10 submits"
