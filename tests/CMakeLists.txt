@@ -151,7 +151,8 @@ if(TARGET pointcull_python AND NOT POINTCULL_SANITIZER)
     COMMAND /usr/bin/env PYTHONPATH=${POINTCULL_PYTHON_MODULE_DIR} POINTCULL_SERVER=$<TARGET_FILE:pointcull-server>
             POINTCULL_PARITY=$<TARGET_FILE:pointcull_payload_parity>
             ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(PythonSdkTest.PytestOnTheModule PROPERTIES LABELS integration TIMEOUT 300
+  # Run alone: two of its tests time a second thread's wake-up against a call.
+set_tests_properties(PythonSdkTest.PytestOnTheModule PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
     PASS_REGULAR_EXPRESSION "[0-9]+ passed" FAIL_REGULAR_EXPRESSION "[0-9]+ (failed|errors?|skipped)")
 elseif(NOT POINTCULL_SANITIZER)
   message(WARNING "no Python module (pybind11-dev missing): the Python tests are not run")

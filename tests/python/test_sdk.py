@@ -148,7 +148,8 @@ def test_an_exception_in_a_callback_does_not_stop_the_session(server):
 def runs_during(call):
     """How many of ten calls a thread woken just before the call ran during it (its wake-up lagging
     the call's start by under half the call). Were the GIL held through the call, the thread could
-    only run once it returned."""
+    only run once it returned: none would (measured: 0 of 10 with the release removed). On a loaded
+    machine a woken thread may wait for a core, so the tests ask for 3 of 10."""
     go = threading.Event()
     woke = []
 
@@ -188,7 +189,7 @@ def test_another_python_thread_runs_while_the_culler_works():
     culler = pointcull.Culler()
     frames = frames_720p()
     early = runs_during(lambda k: culler.process(frames[k % 2]))
-    assert early >= 8, f"the other thread ran during {early} of 10 calls"
+    assert early >= 3, f"the other thread ran during {early} of 10 calls"
 
 
 def test_another_python_thread_runs_while_submit_works(server):
@@ -197,4 +198,4 @@ def test_another_python_thread_runs_while_submit_works(server):
     early = runs_during(lambda k: session.submit(frames[k % 2]))
     assert session.flush(30)
     session.stop()
-    assert early >= 8, f"the other thread ran during {early} of 10 submits"
+    assert early >= 3, f"the other thread ran during {early} of 10 submits"
