@@ -397,11 +397,16 @@ Attempt Session::Impl::RunStream() {
     const std::size_t bytes = request->frame().payload().size();
     if (f.resends > 0) ++counters.resent;
     in_flight.push_back(std::move(f));
-    lock.unlock();
-    if (!stream->Write(*request)) break;
-    lock.lock();
+    // Counted before the write: its answer can arrive (and a Flush return) before Write() does.
     ++counters.sent;
     counters.wire_bytes += bytes;
+    lock.unlock();
+    if (!stream->Write(*request)) {
+      lock.lock();
+      --counters.sent;  // never written: the stream had ended
+      counters.wire_bytes -= bytes;
+      break;
+    }
   }
   // Only Stop() cancels an accepted stream. The stream ended by itself otherwise (the reader saw
   // its end, or a write failed, which only a finished stream does): a cancel racing the server's
