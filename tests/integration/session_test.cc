@@ -571,6 +571,18 @@ double Sample(const std::string& text, const std::string& series) {
   return -1;
 }
 
+// The registry's text once `series` reads `value` (metrics are observed on the server's threads,
+// after the robot has its answer), or after 2 s.
+std::string ScrapeOnce(prometheus::Registry& registry, const std::string& series, double value) {
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    text = Scrape(registry);
+    if (Sample(text, series) == value) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return text;
+}
+
 // The capture time given to Submit() is the frame's on the wire (the server measures from it) and
 // comes back as the result's capture_to_result, on the robot's steady clock.
 TEST(SessionCaptureTimeTest, ResultsCarryTheLatencySinceTheCallersCaptureTime) {
@@ -594,12 +606,7 @@ TEST(SessionCaptureTimeTest, ResultsCarryTheLatencySinceTheCallersCaptureTime) {
   (*session)->Stop();
   // The server measured from the same instant: the frame carried the caller's capture time, not
   // the time it was sent.
-  std::string text;
-  for (int i = 0; i < 100; ++i) {
-    text = Scrape(*registry);
-    if (Sample(text, "pointcull_capture_to_result_seconds_count") == 1) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const std::string text = ScrapeOnce(*registry, "pointcull_capture_to_result_seconds_count", 1);
   EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 1);
   EXPECT_GE(Sample(text, "pointcull_capture_to_result_seconds_sum"), 0.3);
   EXPECT_LE(Sample(text, "pointcull_capture_to_result_seconds_sum"),
@@ -647,12 +654,7 @@ TEST(SessionStampTest, ResultsCarryTheSensorsStampAndFrameId) {
   EXPECT_EQ((*session)->counters().captured, 2U) << "refused before the culler saw it";
   (*session)->Stop();
   // The server measured the stamped frame from the sensor's time: over 2 s.
-  std::string text;
-  for (int i = 0; i < 100; ++i) {
-    text = Scrape(*registry);
-    if (Sample(text, "pointcull_capture_to_result_seconds_count") == 2) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const std::string text = ScrapeOnce(*registry, "pointcull_capture_to_result_seconds_count", 2);
   EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 2);
   EXPECT_GE(Sample(text, "pointcull_capture_to_result_seconds_sum"), 2.0);
 }
