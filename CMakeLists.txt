@@ -12,6 +12,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No fused multiply-add unless the source asks for it: GCC contracts a*b+c into one FMA on arm64
+# but cannot on baseline x86-64, so the same frame could voxelize, fit its plane and encode
+# differently on a robot and on the server. Payloads must be byte-identical across the two.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(POINTCULL_WERROR "Treat warnings as errors (CI turns this on)" OFF)

@@ -5,7 +5,7 @@
 FROM debian:bookworm AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/install-deps.sh
-RUN scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN scripts/install-deps.sh --build && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN POINTCULL_BUILD_DIR=/build scripts/build.sh -DPOINTCULL_BUILD_TESTS=OFF \
  && cmake --install /build --prefix /opt/pointcull --component server

@@ -5,7 +5,7 @@
 #   scripts/dashboard-snapshot.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh >/dev/null
+scripts/install-deps.sh --build >/dev/null
 scripts/build.sh >/dev/null
 build_dir=${POINTCULL_BUILD_DIR:-build}
 POINTCULL_DASHBOARD_SECONDS=${1:-60} POINTCULL_DASHBOARD_PNG="$PWD/docs/images/dashboard_panels.png" \

@@ -7,7 +7,7 @@
 # `scripts/demo.sh --stream` instead prints every frame's result of one session (pointcull-stream).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
+scripts/install-deps.sh --build
 scripts/build.sh
 build_dir=${POINTCULL_BUILD_DIR:-build}
 

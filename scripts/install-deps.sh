@@ -3,7 +3,8 @@
 # This is the one list of dependencies: README, .ci/run and the Dockerfile all call it.
 # Idempotent: packages already present are skipped without touching the network.
 #
-#   scripts/install-deps.sh            build + test + demo packages
+#   scripts/install-deps.sh            build + test + demo packages, and the arm64 robot SDK's
+#   scripts/install-deps.sh --build    build + test + demo packages only (the image's build stage)
 #   scripts/install-deps.sh --runtime  only the shared libraries the server needs at run time
 set -euo pipefail
 
@@ -23,8 +24,17 @@ runtime_packages=(
   libpcl-sample-consensus1.13 libgomp1 tini
 )
 
-packages=("${build_packages[@]}")
-if [[ "${1:-}" == "--runtime" ]]; then packages=("${runtime_packages[@]}"); fi
+# The robot SDK cross-built for arm64 with its session and Draco (tests/integration/
+# cross_arm64_test.sh): Debian's arm64 libraries installed beside this machine's (multiarch).
+# libgomp1:arm64 because the programs then run under qemu on that arm64 C library, not the
+# cross toolchain's (see cmake/aarch64-linux-gnu.cmake).
+arm64_packages=(libgrpc++-dev:arm64 libprotobuf-dev:arm64 libdraco-dev:arm64 libgomp1:arm64)
+
+packages=("${build_packages[@]}" "${arm64_packages[@]}")
+case "${1:-}" in
+  --runtime) packages=("${runtime_packages[@]}") ;;
+  --build) packages=("${build_packages[@]}") ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
@@ -39,5 +49,8 @@ echo "install-deps: installing ${missing[*]}"
 sudo_cmd=()
 if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
 export DEBIAN_FRONTEND=noninteractive
+if [[ " ${missing[*]} " == *":arm64 "* ]] && ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  "${sudo_cmd[@]}" dpkg --add-architecture arm64
+fi
 "${sudo_cmd[@]}" apt-get update -q
 "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -158,12 +158,13 @@ elseif(NOT POINTCULL_SANITIZER)
   message(WARNING "no Python module (pybind11-dev missing): the Python tests are not run")
 endif()
 
-# The SDK cross-built for arm64, its unit tests under qemu-aarch64, payloads compared with x86-64's
-# (tests/integration/cross_arm64_test.sh; a build of its own, ~1 min, run alone like the lean one).
-add_test(NAME CrossArm64Test.SdkUnitTestsUnderQemuAndPayloadsIdenticalToX86
+# The SDK cross-built for arm64 (session and Draco included), its unit tests under qemu-aarch64,
+# its session against this machine's server, payloads compared with x86-64's
+# (tests/integration/cross_arm64_test.sh; a build of its own, ~1-2 min, run alone like the lean one).
+add_test(NAME CrossArm64Test.SdkUnitTestsUnderQemuSessionToX86ServerAndPayloadsIdentical
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cross_arm64_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-          $<TARGET_FILE:pointcull_payload_parity>)
-set_tests_properties(CrossArm64Test.SdkUnitTestsUnderQemuAndPayloadsIdenticalToX86 PROPERTIES
+          $<TARGET_FILE:pointcull_payload_parity> $<TARGET_FILE:pointcull-server>)
+set_tests_properties(CrossArm64Test.SdkUnitTestsUnderQemuSessionToX86ServerAndPayloadsIdentical PROPERTIES
   LABELS integration TIMEOUT 900 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "arm64 sdk: clean")
 
 # The soak run, short: 20 robots (a connection each) at 5 frames/s for 30 s against a real server

@@ -23,3 +23,10 @@ add_test(NAME SdkUnitTests COMMAND pointcull_sdk_unit_tests)
 
 add_executable(pointcull_payload_parity ../support/payload_parity_main.cc)
 target_link_libraries(pointcull_payload_parity PRIVATE pointcull::wire pointcull::cull pointcull_warnings)
+
+# The session against a real server: the arm64 build runs it under qemu against this machine's
+# x86-64 server (tests/integration/cross_arm64_test.sh).
+if(POINTCULL_WITH_SESSION)
+  add_executable(pointcull_session_probe ../support/session_probe_main.cc)
+  target_link_libraries(pointcull_session_probe PRIVATE pointcull::client_sdk pointcull_warnings)
+endif()
