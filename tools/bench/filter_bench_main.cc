@@ -52,10 +52,37 @@ const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
 bool speed_ok = true, codec_ok = true, quality_ok = true;
 std::string codec_notes;
 
+constexpr double kTargetMs = 2.0;
+constexpr double kTargetFloorRatio = 6.0;
+
+// The memory-read floor: the median time to read every byte of the frame once (summed as 32-bit
+// words, which the compiler vectorises), measured like the decision: the same frame, warm, in the
+// same run. No decision can take less.
+double MemoryReadFloorMs(const PointCloud& cloud, int reps) {
+  const std::size_t words = cloud.points.size() * sizeof(PointXYZRGB) / sizeof(std::uint32_t);
+  std::vector<double> times;
+  volatile std::uint32_t sink = 0;
+  for (int r = 0; r < reps + 2; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::uint32_t sum = 0;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(cloud.points.data());
+    for (std::size_t i = 0; i < words; ++i) {
+      std::uint32_t w;
+      std::memcpy(&w, bytes + 4 * i, sizeof w);
+      sum += w;
+    }
+    sink = sink + sum;
+    if (r >= 2) times.push_back(bench::MsSince(t0));
+  }
+  return bench::Percentile(times, 0.5);
+}
+
 void SpeedTable(const Args& a) {
   std::printf("\n== Decision time per VGA frame (one core; filter + voxelize + entropy + object guard + decide) ==\n");
-  std::printf("%-38s %8s %8s %8s %8s %9s %9s %8s\n", "frame", "points", "kept_vx", "sdk_med",
-              "sdk_p90", "stock_ms", "stock_sor", "speedup");
+  std::printf("targets: sdk_med <= %.0f ms and <= %.0fx floor_ms (reading the frame once, same run)\n", kTargetMs,
+              kTargetFloorRatio);
+  std::printf("%-38s %8s %8s %8s %8s %8s %7s %9s %9s %8s\n", "frame", "points", "kept_vx", "sdk_med",
+              "sdk_p90", "floor_ms", "x_floor", "stock_ms", "stock_sor", "speedup");
   for (const std::string& name : kFrames) {
     auto cloud = LoadPcd(a.data + "/real/" + name);
     if (!cloud.ok()) {
@@ -85,6 +112,7 @@ void SpeedTable(const Args& a) {
       }
     }
     const double med = bench::Percentile(times, 0.5);
+    const double floor = MemoryReadFloorMs(*cloud, a.reps);
     double stock = 0, sor = 0;
     if (a.reference) {
       std::vector<double> st, so;
@@ -96,14 +124,15 @@ void SpeedTable(const Args& a) {
       stock = bench::Percentile(st, 0.5);
       sor = bench::Percentile(so, 0.5);
     }
-    std::printf("%-38s %8zu %8u %8.2f %8.2f %9.1f %9.1f %7.0fx\n", name.c_str(), cloud->size(),
-                out.stats.kept_voxels, med, bench::Percentile(times, 0.9), stock, sor,
+    std::printf("%-38s %8zu %8u %8.2f %8.2f %8.3f %6.1fx %9.1f %9.1f %7.0fx\n", name.c_str(), cloud->size(),
+                out.stats.kept_voxels, med, bench::Percentile(times, 0.9), floor, med / floor, stock, sor,
                 stock > 0 ? stock / med : 0.0);
     std::printf("    stages (last run, us): bin %u, outliers %u, plane %u, output %u; object guard median %.0f us (%u objects)%s\n",
                 out.stats.bin_us, out.stats.outlier_us, out.stats.plane_us, out.stats.output_us,
                 1000 * bench::Percentile(guard_times, 0.5), counted,
                 out.cloud.size() > ObjectGuardOptions{}.max_voxels ? " - over max_voxels: the entropy test decides alone" : "");
-    if (med > 5.0 || (a.reference && stock / med < 50)) speed_ok = false;
+    // Issue 20's targets: 2 ms per VGA frame on one core, at most 6x the time to read the frame once.
+    if (med > kTargetMs || med > kTargetFloorRatio * floor || (a.reference && stock / med < 50)) speed_ok = false;
   }
 }
 
