@@ -24,6 +24,7 @@ add_executable(pointcull_unit_tests
   support/test_main.cc
   unit/payload_header_test.cc
   unit/codec_test.cc
+  unit/draco_wire_test.cc
   unit/decoder_helper_test.cc
   unit/server_config_test.cc
   unit/flag_table_test.cc
@@ -58,7 +59,7 @@ target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointc
 target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc"
   "${PROJECT_SOURCE_DIR}/tools/train/clutter_scenes.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
-target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB)
+target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB draco::draco)
 # The PointCloud2 adapter against Debian's real ROS 1 message type (libsensor-msgs-dev, headers only;
 # install-deps.sh installs it). Without it that one test says it is skipped.
 find_path(POINTCULL_ROS1_MSGS_INCLUDE sensor_msgs/PointCloud2.h)

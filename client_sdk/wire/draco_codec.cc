@@ -1,6 +1,13 @@
-// Draco body: one byte with the colour bits kept, then a Draco point cloud stream with a float32
-// POSITION attribute (quantized by Draco) and a uint8 COLOR attribute pre-shifted to that many bits
-// (Draco only quantizes float attributes, and colour dominates the bits of a filtered frame).
+// Draco body: exactly a Draco point-cloud bitstream (2.x), as any Draco 1.5 encoder writes it, so a
+// robot that already has one (draco3d, ROS point_cloud_transport's draco plugin) sends its bytes
+// as they are. POSITION (3 components) is required; COLOR (3 or 4 components; uint8, uint16 or
+// float in 0..1, its depth read from the stream) is optional. Our encoder writes float32 positions
+// quantized by Draco and uint8 colours; with draco_color_bits < 8 each channel is reduced to its
+// bin's centre value before Draco sees it (Draco only quantizes float attributes), so any decoder
+// still reads full-range 8-bit colours. docs/wire-format.md is the byte-level description.
+//
+// Bodies of SDK 0.1 carried one byte of colour bits before the stream; they are still read (the
+// stream's magic tells the two apart) so robots in the field keep working.
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/point_cloud/point_cloud_builder.h>
@@ -47,12 +54,26 @@ Status CheckOptions(const EncodeOptions& o) {
   return Status();
 }
 
-// Reconstructs a channel quantized to `bits` at the centre of its bin.
-std::uint8_t ExpandChannel(std::uint8_t v, int shift) {
+// The value a channel reduced to `bits` bits is sent as: its bin's centre on the 8-bit scale.
+std::uint8_t ReduceChannel(std::uint8_t v, int bits) {
+  if (bits >= 8) return v;
+  const int shift = 8 - bits;
+  return static_cast<std::uint8_t>(((v >> shift) << shift) | (1 << (shift - 1)));
+}
+
+// SDK 0.1's colour channels, pre-shifted to `shift` fewer bits: back to the bin's centre.
+std::uint8_t ExpandLegacyChannel(std::uint8_t v, int shift) {
   if (shift == 0) return v;
   const int max_in = (1 << (8 - shift)) - 1;
   const int value = v > max_in ? max_in : v;
   return static_cast<std::uint8_t>((value << shift) | (1 << (shift - 1)));
+}
+
+constexpr char kDracoMagic[] = "DRACO";
+constexpr std::size_t kDracoMagicBytes = 5;
+
+bool StartsWithDracoMagic(std::span<const std::uint8_t> bytes) {
+  return bytes.size() >= kDracoMagicBytes && std::memcmp(bytes.data(), kDracoMagic, kDracoMagicBytes) == 0;
 }
 
 }  // namespace
@@ -60,11 +81,11 @@ std::uint8_t ExpandChannel(std::uint8_t v, int shift) {
 Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
                        std::vector<std::uint8_t>& out) {
   if (Status s = CheckOptions(options); !s.ok()) return s;
-  out.push_back(static_cast<std::uint8_t>(options.draco_color_bits));
-  // Draco cannot encode an empty cloud; the header's zero point count says all there is to say.
+  // Draco cannot encode an empty cloud: the body is empty and the header's zero point count says
+  // all there is to say.
   if (cloud.points.empty()) return Status();
   const auto n = static_cast<draco::PointIndex::ValueType>(cloud.points.size());
-  const int shift = 8 - options.draco_color_bits;
+  const int bits = options.draco_color_bits;
   std::vector<float> xyz(static_cast<std::size_t>(n) * 3);
   std::vector<std::uint8_t> rgb(static_cast<std::size_t>(n) * 3);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
@@ -72,9 +93,9 @@ Status AppendDracoBody(const PointCloud& cloud, const EncodeOptions& options,
     xyz[3 * i] = p.x;
     xyz[3 * i + 1] = p.y;
     xyz[3 * i + 2] = p.z;
-    rgb[3 * i] = static_cast<std::uint8_t>(p.r >> shift);
-    rgb[3 * i + 1] = static_cast<std::uint8_t>(p.g >> shift);
-    rgb[3 * i + 2] = static_cast<std::uint8_t>(p.b >> shift);
+    rgb[3 * i] = ReduceChannel(p.r, bits);
+    rgb[3 * i + 1] = ReduceChannel(p.g, bits);
+    rgb[3 * i + 2] = ReduceChannel(p.b, bits);
   }
   draco::PointCloudBuilder builder;
   builder.Start(n);
@@ -111,7 +132,7 @@ Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t poin
   // "DRACO", version major, minor, encoder type, method, flags (u16), then the int32 point count.
   constexpr std::size_t kHeader = 11;
   if (stream.size() < kHeader + 4) return Status(ErrorCode::kTruncated, "draco stream shorter than its header");
-  if (std::memcmp(stream.data(), "DRACO", 5) != 0) return Status(ErrorCode::kCorrupt, "draco stream lacks its magic");
+  if (!StartsWithDracoMagic(stream)) return Status(ErrorCode::kCorrupt, "draco body does not start with \"DRACO\"");
   const std::uint8_t major = stream[5], type = stream[7], method = stream[8];
   const std::uint16_t flags = static_cast<std::uint16_t>(stream[9] | (stream[10] << 8));
   if (major != 2 || type != 0 /* POINT_CLOUD */ || method > 1 || flags != 0) {
@@ -126,12 +147,45 @@ Status CheckDracoHeader(std::span<const std::uint8_t> stream, std::uint32_t poin
   return Status();
 }
 
-// Draco itself, in a helper process.
+// One colour channel of any depth Draco carries, on the 8-bit scale.
+bool ReadColour(const draco::PointAttribute& col, draco::AttributeValueIndex index, int legacy_shift,
+                std::array<std::uint8_t, 3>& rgb) {
+  switch (col.data_type()) {
+    case draco::DT_FLOAT32:
+    case draco::DT_FLOAT64: {
+      std::array<float, 3> f{};
+      if (!col.ConvertValue<float>(index, 3, f.data())) return false;
+      for (int c = 0; c < 3; ++c) {
+        const float v = std::isfinite(f[c]) ? std::clamp(f[c], 0.0F, 1.0F) : 0.0F;  // normalized
+        rgb[c] = static_cast<std::uint8_t>(std::lround(v * 255.0F));
+      }
+      return true;
+    }
+    case draco::DT_UINT16:
+    case draco::DT_INT16: {
+      std::array<std::uint16_t, 3> w{};
+      if (!col.ConvertValue<std::uint16_t>(index, 3, w.data())) return false;
+      for (int c = 0; c < 3; ++c) rgb[c] = static_cast<std::uint8_t>(w[c] >> 8);
+      return true;
+    }
+    default: {
+      if (!col.ConvertValue<std::uint8_t>(index, 3, rgb.data())) return false;
+      for (int c = 0; c < 3; ++c) rgb[c] = ExpandLegacyChannel(rgb[c], legacy_shift);
+      return true;
+    }
+  }
+}
+
+// Draco itself, in a helper process. `body` is the Draco stream, or SDK 0.1's colour-bits byte
+// followed by it.
 Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point_count, PointCloud& out) {
-  const int color_bits = body[0];
-  const int shift = 8 - color_bits;
+  int legacy_shift = 0;
+  if (!StartsWithDracoMagic(body)) {
+    legacy_shift = 8 - body[0];
+    body = body.subspan(1);
+  }
   draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(body.data() + 1), body.size() - 1);
+  buffer.Init(reinterpret_cast<const char*>(body.data()), body.size());
   draco::Decoder decoder;
   auto decoded = decoder.DecodePointCloudFromBuffer(&buffer);
   if (!decoded.ok()) {
@@ -150,12 +204,13 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point
   if (pos == nullptr || pos->num_components() != 3) {
     return Status(ErrorCode::kCorrupt, "draco stream has no 3-component POSITION attribute");
   }
-  if (col != nullptr && col->num_components() < 3) {
-    return Status(ErrorCode::kCorrupt, "draco COLOR attribute has fewer than 3 components");
+  if (col != nullptr && col->num_components() != 3 && col->num_components() != 4) {
+    return Status(ErrorCode::kCorrupt, "draco COLOR attribute has " + std::to_string(col->num_components()) +
+                                           " components (3 or 4)");
   }
   out.points.resize(pc->num_points());
   std::array<float, 3> xyz{};
-  std::array<std::uint8_t, 4> rgb{0, 0, 0, 255};
+  std::array<std::uint8_t, 3> rgb{0, 0, 0};
   for (draco::PointIndex i(0); i < pc->num_points(); ++i) {
     PointXYZRGB& p = out.points[i.value()];
     // Draco does not bounds-check mapped indices; a hostile stream must not read past its buffer.
@@ -169,13 +224,12 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point
     p.z = xyz[2];
     if (col != nullptr) {
       const draco::AttributeValueIndex col_index = col->mapped_index(i);
-      if (col_index.value() >= col->size() ||
-          !col->ConvertValue<std::uint8_t>(col_index, 3, rgb.data())) {
+      if (col_index.value() >= col->size() || !ReadColour(*col, col_index, legacy_shift, rgb)) {
         return Status(ErrorCode::kCorrupt, "draco COLOR value unreadable");
       }
-      p.r = ExpandChannel(rgb[0], shift);
-      p.g = ExpandChannel(rgb[1], shift);
-      p.b = ExpandChannel(rgb[2], shift);
+      p.r = rgb[0];
+      p.g = rgb[1];
+      p.b = rgb[2];
     }
   }
   out.width = static_cast<std::uint32_t>(out.points.size());
@@ -187,13 +241,16 @@ Status DecodeDracoStream(std::span<const std::uint8_t> body, std::uint32_t point
 
 Status DecodeDracoBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                        const BodyDecoderRunner* runner, PointCloud& out) {
-  if (body.size() < 2) return Status(ErrorCode::kTruncated, "draco body too short");
-  const int color_bits = body[0];
-  if (color_bits < 1 || color_bits > 8) {
-    return Status(ErrorCode::kCorrupt, "draco body declares " + std::to_string(color_bits) +
-                                           " colour bits (1..8)");
+  std::span<const std::uint8_t> stream = body;
+  if (!StartsWithDracoMagic(body)) {
+    // SDK 0.1: one byte of colour bits (1..8), then the stream.
+    if (body.size() < 1 + kDracoMagicBytes || body[0] < 1 || body[0] > 8 || !StartsWithDracoMagic(body.subspan(1))) {
+      if (body.size() < kDracoMagicBytes) return Status(ErrorCode::kTruncated, "draco body shorter than Draco's magic");
+      return Status(ErrorCode::kCorrupt, "draco body does not start with \"DRACO\"");
+    }
+    stream = body.subspan(1);
   }
-  if (Status s = CheckDracoHeader(body.subspan(1), header.point_count); !s.ok()) return s;
+  if (Status s = CheckDracoHeader(stream, header.point_count); !s.ok()) return s;
   // Past the header checks Draco still trusts its stream (BodyDecoderRunner).
   if (runner != nullptr) return runner->Run(Codec::kDraco, DecodeDracoStream, body, header.point_count, out);
   return DecodeDracoStream(body, header.point_count, out);

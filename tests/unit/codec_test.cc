@@ -234,8 +234,8 @@ TEST(CodecTest, ADracoStreamDeclaringMorePointsThanTheHeaderIsRefusedBeforeDecod
   one.points.push_back(PointXYZRGB{0.1F, 0.2F, 1.5F, 10, 20, 30, 255});
   auto payload = EncodePayload(one, EncodeOptions{.codec = Codec::kDraco});
   ASSERT_TRUE(payload.ok());
-  // Body: colour bits (1 byte), then Draco's 11-byte header, then its int32 point count.
-  const std::size_t count_at = kPayloadHeaderBytes + 1 + 11;
+  // Body: Draco's 11-byte header, then its int32 point count.
+  const std::size_t count_at = kPayloadHeaderBytes + 11;
   ASSERT_EQ((*payload)[count_at], 1);
   const std::int32_t huge = 0x05050505;
   std::memcpy(payload->data() + count_at, &huge, sizeof(huge));

@@ -49,6 +49,8 @@ struct EncodeOptions {
   /// 3 m box is ~1.5 mm.
   int draco_position_bits = 11;
   /// Draco: bits kept of each 8-bit colour channel (1..8); the descriptor needs no more than ~5.
+  /// Each channel is sent as its bin's centre on the 8-bit scale, so the body stays a plain Draco
+  /// stream that any Draco decoder reads (fewer distinct values are what makes it smaller).
   int draco_color_bits = 8;
   /// Voxel codec: edge of its world-aligned voxels, metres (match the filter's voxel size).
   double voxel_size_m = 0.01;
