@@ -25,6 +25,7 @@ add_executable(pointcull_unit_tests
   unit/payload_header_test.cc
   unit/codec_test.cc
   unit/draco_wire_test.cc
+  unit/invalid_pixels_test.cc
   unit/decoder_helper_test.cc
   unit/server_config_test.cc
   unit/flag_table_test.cc

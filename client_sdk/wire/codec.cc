@@ -1,5 +1,6 @@
 #include "pointcull/codec.h"
 
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -32,13 +33,25 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
   if (cloud.points.size() > UINT32_MAX) {
     return Status(ErrorCode::kTooManyPoints, "a payload holds at most 2^32-1 points");
   }
+  // An organized RAW frame may keep its invalid (NaN) pixels in place, flagged; anything else must
+  // be finite.
+  const bool organized_raw = options.codec == Codec::kRaw && cloud.IsOrganized() &&
+                             cloud.width <= UINT16_MAX && cloud.height <= UINT16_MAX;
+  bool invalid_pixels = false;
   for (const PointXYZRGB& p : cloud.points) {
-    if (!p.IsFinite()) {
-      return Status(ErrorCode::kNonFinitePoint,
-                    "cloud holds non-finite points: filter them (RemoveNonFinite) before encoding");
+    if (p.IsFinite()) continue;
+    if (organized_raw && IsInvalidPixel(p.x, p.y, p.z) && !std::isinf(p.x) && !std::isinf(p.y) &&
+        !std::isinf(p.z)) {
+      invalid_pixels = true;
+      continue;
     }
+    return Status(ErrorCode::kNonFinitePoint,
+                  organized_raw ? "cloud holds an infinite coordinate (NaN pixels are fine, infinities are not)"
+                                : "cloud holds non-finite points: filter them (RemoveNonFinite) before encoding, "
+                                  "or send the organized frame as RAW");
   }
   PayloadHeader header;
+  if (invalid_pixels) header.flags |= kPayloadFlagInvalidPoints;
   header.codec = options.codec;
   header.point_count = static_cast<std::uint32_t>(cloud.points.size());
   std::vector<std::uint8_t> out(kPayloadHeaderBytes);
@@ -46,7 +59,7 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
   try {
     switch (options.codec) {
       case Codec::kRaw:
-        if (cloud.IsOrganized() && cloud.width <= UINT16_MAX && cloud.height <= UINT16_MAX) {
+        if (organized_raw) {
           header.width = static_cast<std::uint16_t>(cloud.width);
           header.height = static_cast<std::uint16_t>(cloud.height);
         }
@@ -115,8 +128,17 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
                   "decoded " + std::to_string(cloud.points.size()) + " points, header declares " +
                       std::to_string(header->point_count));
   }
+  const bool invalid_allowed = (header->flags & kPayloadFlagInvalidPoints) != 0;
   for (const PointXYZRGB& p : cloud.points) {
-    if (!p.IsFinite()) return Status(ErrorCode::kNonFinitePoint, "payload holds a non-finite point");
+    if (p.IsFinite()) continue;
+    if (invalid_allowed && IsInvalidPixel(p.x, p.y, p.z) && !std::isinf(p.x) && !std::isinf(p.y) &&
+        !std::isinf(p.z)) {
+      continue;
+    }
+    return Status(ErrorCode::kNonFinitePoint,
+                  invalid_allowed ? "payload holds an infinite coordinate (only NaN marks an invalid pixel)"
+                                  : "payload holds a non-finite point (an organized RAW frame with NaN pixels "
+                                    "sets the header's invalid-points flag, bit 0)");
   }
   return cloud;
 }

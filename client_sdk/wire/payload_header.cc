@@ -109,9 +109,9 @@ Result<PayloadHeader> ParsePayloadHeader(std::span<const std::uint8_t> payload,
   }
   h.codec = static_cast<Codec>(p[5]);
   h.flags = GetU16(p + 6);
-  if (h.flags != 0) {
+  if ((h.flags & ~kPayloadKnownFlags) != 0) {
     return Status(ErrorCode::kUnsupportedVersion,
-                  "payload header has reserved flags set: " + std::to_string(h.flags));
+                  "payload header has flags this build does not know: " + std::to_string(h.flags));
   }
   h.point_count = GetU32(p + 8);
   h.body_bytes = GetU32(p + 12);
@@ -133,6 +133,12 @@ Result<PayloadHeader> ParsePayloadHeader(std::span<const std::uint8_t> payload,
     return Status(ErrorCode::kTooManyPoints, "payload declares " + std::to_string(h.point_count) +
                                                  " points, limit is " +
                                                  std::to_string(limits.max_points));
+  }
+  if ((h.flags & kPayloadFlagInvalidPoints) != 0 && (h.codec != Codec::kRaw || h.width == 0)) {
+    return Status(ErrorCode::kCorrupt,
+                  "payload header's invalid-points flag is for organized RAW frames only (codec " +
+                      std::string(CodecName(h.codec)) + ", " + std::to_string(h.width) + "x" +
+                      std::to_string(h.height) + ")");
   }
   if ((h.width == 0) != (h.height == 0) ||
       (h.width != 0 && static_cast<std::uint64_t>(h.width) * h.height != h.point_count)) {

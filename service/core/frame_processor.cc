@@ -61,6 +61,13 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
     cloud = sandbox::DecodeUntrustedPayload(bytes, options_.limits, options_.sandbox, input.isolation_key);
     if (!cloud.ok()) out.error = cloud.status();
   }
+  if (out.error.ok() && (header->flags & kPayloadFlagInvalidPoints) != 0) {
+    // An organized frame's invalid pixels, kept in place on the wire: the pipeline takes points.
+    std::erase_if(cloud->points, [](const PointXYZRGB& p) { return !p.IsFinite(); });
+    cloud->width = static_cast<std::uint32_t>(cloud->points.size());
+    cloud->height = 1;
+    if (cloud->points.empty()) out.error = Status(ErrorCode::kEmpty, "organized frame holds only invalid (NaN) pixels");
+  }
   out.times.decode_us = MicrosSince(start);
   if (!out.error.ok()) return out;
   out.decoded_points = static_cast<std::uint32_t>(cloud->size());

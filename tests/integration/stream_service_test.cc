@@ -96,6 +96,32 @@ TEST_F(StreamServiceTest, RealFramesAreDecodedAndAnsweredInOrder) {
   EXPECT_TRUE(stream.Finish().ok());
 }
 
+// Organized frames as the sensor made them, NaN pixels and all, sent as RAW with the payload
+// header's invalid-points flag (what a client that skips the SDK's filter sends): answered, and
+// the server counts only the valid points it decoded.
+TEST_F(StreamServiceTest, OrganizedRealFramesWithNaNPixelsAreAnswered) {
+  TestStream stream(*stub_);
+  ASSERT_TRUE(stream.Start("robot-organized"));
+  std::uint64_t sequence = 0;
+  for (const std::string& file : RealFrameFiles()) {
+    POINTCULL_NEED_DATA(file);
+    auto cloud = LoadPcd(DataPath(file));
+    ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
+    const std::size_t finite = RemoveNonFinite(*cloud).size();
+    if (!cloud->IsOrganized() || finite == cloud->size()) continue;  // no pixels to keep in place
+    ++sequence;
+    ASSERT_TRUE(stream.SendFrame(sequence, Codec::kRaw, Encode(*cloud, Codec::kRaw),
+                                 static_cast<std::uint32_t>(cloud->size())));
+    v1::FrameResult result;
+    ASSERT_TRUE(stream.ReadResult(&result));
+    EXPECT_EQ(result.sequence(), sequence);
+    EXPECT_FALSE(result.has_error()) << file << ": " << result.error().message();
+    EXPECT_EQ(result.decoded_point_count(), finite) << file;
+  }
+  EXPECT_GE(sequence, 3U) << "the real VGA frames (organized, with NaN pixels) were not all found";
+  EXPECT_TRUE(stream.Finish().ok());
+}
+
 // The in-process server's decoder helpers: the decoder launcher's children (the test binary
 // starts one), or this process's own if it is not running. Each thread lists the children it forked.
 std::set<int> ChildProcesses() {

@@ -80,7 +80,9 @@ struct DecodeLimits {
 };
 
 /// Encodes `cloud` as header + body. Non-finite points are an error (kNonFinitePoint): filter
-/// them first (RemoveNonFinite). Thread-safety: safe to call concurrently.
+/// them first (RemoveNonFinite). The exception is an organized cloud sent as RAW: its NaN pixels
+/// stay in place and the header says so (kPayloadFlagInvalidPoints); infinities are still an
+/// error. Thread-safety: safe to call concurrently.
 POINTCULL_EXPORT Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud, const EncodeOptions& options);
 
 /// One codec's body decoder: `body` follows a header whose sizes, limits and checksum were
@@ -105,7 +107,8 @@ class POINTCULL_EXPORT BodyDecoderRunner {
 /// decoders (RAW, voxel) on hostile input: it returns a specific error instead. Draco and PCL
 /// octree bodies go through `untrusted_runner` when given and run in this process otherwise, which
 /// is right for payloads this program made (tests, replays of its own recordings) and wrong for
-/// bytes from the network. Decoded clouds contain only finite points.
+/// bytes from the network. Decoded clouds contain only finite points, except the NaN pixels of an
+/// organized RAW frame whose header sets kPayloadFlagInvalidPoints (kept in place).
 /// Thread-safety: safe to call concurrently.
 POINTCULL_EXPORT Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const DecodeLimits& limits,
                                                   const BodyDecoderRunner* untrusted_runner = nullptr);

@@ -6,9 +6,10 @@
 /// safely decode before the codec runs.
 ///
 /// Layout (little endian, 24 bytes):
-///   0  magic "PCUL"      4  version (1)     5  codec (pointcull::Codec)   6  flags (reserved, 0)
+///   0  magic "PCUL"      4  version (1)     5  codec (pointcull::Codec)   6  flags (see below)
 ///   8  point_count       12 body_bytes      16 CRC-32 of the body          20 width  22 height
 /// width/height describe an organized cloud (RAW keeps the order); 0/0 for unorganized.
+/// docs/wire-format.md is the byte-level specification of the header and of every codec's body.
 
 #include <cstddef>
 #include <cstdint>
@@ -22,6 +23,18 @@ namespace pointcull {
 
 inline constexpr std::size_t kPayloadHeaderBytes = 24;
 inline constexpr std::uint8_t kPayloadVersion = 1;
+
+/// Flag bit: an organized RAW frame whose invalid pixels are kept in place, as sensors, PCD files
+/// and `is_dense = false` PointCloud2 messages hold them: points with a NaN coordinate. Without
+/// it every point must be finite. Only with codec RAW and width x height set; infinities are
+/// never valid. The decoder keeps such points where they are; pointcull-server drops them before
+/// its pipeline runs. EncodePayload sets it by itself for such a frame.
+inline constexpr std::uint16_t kPayloadFlagInvalidPoints = 1U << 0;
+/// Every flag this build knows; any other bit set is refused (kUnsupportedVersion).
+inline constexpr std::uint16_t kPayloadKnownFlags = kPayloadFlagInvalidPoints;
+
+/// True when `p` is an invalid pixel as kPayloadFlagInvalidPoints means it: a NaN coordinate.
+inline bool IsInvalidPixel(float x, float y, float z) { return x != x || y != y || z != z; }
 
 struct PayloadHeader {
   std::uint8_t version = kPayloadVersion;
