@@ -25,6 +25,8 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
   t.Int("max-message-bytes", &c.max_message_bytes, 1024u, kU32Max, "largest accepted message")
       .Env("POINTCULL_MAX_MESSAGE_BYTES");
   t.Int("max-points", &c.max_points_per_frame, 1u, kU32Max, "most points a frame may carry").Env("POINTCULL_MAX_POINTS");
+  t.Int("max-frame-voxels", &c.max_frame_voxels, 1u, kU32Max,
+        "voxels of a frame the pipeline works on; beyond, the nearest are kept").Env("POINTCULL_MAX_FRAME_VOXELS");
   t.Int("max-in-flight", &c.max_in_flight_frames, 1u, kU32Max, "frames held per session before reading stops")
       .Env("POINTCULL_MAX_IN_FLIGHT");
   t.String("tls-cert", &c.tls_cert_file, "PEM certificate chain: TLS on the gRPC port").Env("POINTCULL_TLS_CERT");

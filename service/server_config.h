@@ -36,6 +36,10 @@ struct ServerConfig {
   int worker_threads = 0;  ///< 0 = one per core.
   std::uint32_t max_message_bytes = 16u << 20;
   std::uint32_t max_points_per_frame = 500000;
+  /// Voxels of one frame the vision pipeline works on (after voxelizing a dense frame at the
+  /// session's edge): a frame over it keeps its voxels nearest the sensor, so no frame a client may
+  /// send costs more than a room the SDK filtered (office1: 33 k voxels).
+  std::uint32_t max_frame_voxels = 40000;
   std::uint32_t max_in_flight_frames = 8;
   /// Sessions a replica holds at once, and sessions one robot id may hold on it; beyond either a
   /// new stream ends with RESOURCE_EXHAUSTED (a robot that reconnects in a loop cannot crowd out

@@ -43,6 +43,7 @@ add_executable(pointcull_unit_tests
   unit/descriptor_test.cc
   unit/tracking_test.cc
   unit/session_pipeline_test.cc
+  unit/arrival_bounds_test.cc
   unit/rim_merge_test.cc
   unit/convexity_segmenter_test.cc
   unit/unknown_label_test.cc

@@ -14,11 +14,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using detail::MicrosSince;
 
-FilterOptions LeftoverPlaneFilter(float voxel) {
+FilterOptions ArrivalFilter(float voxel, bool plane) {
   FilterOptions f;
   f.range_enabled = false;
   f.outlier_enabled = false;
-  f.plane_enabled = true;
+  f.plane_enabled = plane;
   f.plane_min_fraction = 0.3F;
   f.plane_min_points = 2000;
   f.voxel_size_m = voxel;
@@ -49,32 +49,51 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
   DescribedFrame out;
   SupportPlane plane = support;
   auto start = Clock::now();
-  if (options.remove_leftover_plane && input.size() >= 2000) {
+  const bool plane_wanted = options.remove_leftover_plane && input.size() >= 2000;
+  if (plane_wanted || options.voxelize_dense_frames) {
     // One filter per worker thread and voxel edge (sessions may differ): its buffers are reused
     // frame after frame instead of being mapped and faulted in anew (which also serialises
     // threads on the kernel's mm lock). A few edges are kept; a further one replaces the oldest.
     struct CachedFilter {
       float voxel = 0;
+      bool plane = false;
       std::unique_ptr<FrameFilter> filter;
     };
     constexpr std::size_t kCachedFilters = 4;
     thread_local std::vector<CachedFilter> filters;
-    auto it = std::find_if(filters.begin(), filters.end(),
-                           [&](const CachedFilter& c) { return c.voxel == options.voxel_size_m; });
+    auto it = std::find_if(filters.begin(), filters.end(), [&](const CachedFilter& c) {
+      return c.voxel == options.voxel_size_m && c.plane == plane_wanted;
+    });
     if (it == filters.end()) {
       if (filters.size() == kCachedFilters) filters.erase(filters.begin());
-      filters.push_back(CachedFilter{options.voxel_size_m,
-                                     std::make_unique<FrameFilter>(LeftoverPlaneFilter(options.voxel_size_m))});
+      filters.push_back(CachedFilter{options.voxel_size_m, plane_wanted,
+                                     std::make_unique<FrameFilter>(ArrivalFilter(options.voxel_size_m, plane_wanted))});
       it = filters.end() - 1;
     }
     FrameFilter* filter = it->filter.get();
     FilteredFrame cleaned;
     filter->Apply(input, cleaned);
-    if (cleaned.stats.plane_found) {
-      out.plane_removed = true;
+    // Voxels holding several points: the frame is denser than the grid (kept plus plane points
+    // are all of its points, the range and outlier stages being off).
+    out.voxelized = options.voxelize_dense_frames && cleaned.stats.kept_points > cleaned.stats.kept_voxels;
+    out.plane_removed = cleaned.stats.plane_found;
+    if (out.plane_removed || out.voxelized) {
       out.cleaned = std::move(cleaned.cloud);
-      if (!plane) plane = cleaned.stats.plane;
+      if (out.plane_removed && !plane) plane = cleaned.stats.plane;
     }
+  }
+  if (out.points(input).size() > options.max_frame_voxels && options.max_frame_voxels > 0) {
+    // Bounded work: the nearest voxels are the ones a robot acts on.
+    if (!(out.plane_removed || out.voxelized)) out.cleaned = input;
+    std::vector<PointXYZRGB>& pts = out.cleaned.points;
+    const auto keep = static_cast<std::ptrdiff_t>(options.max_frame_voxels);
+    auto range2 = [](const PointXYZRGB& p) { return p.x * p.x + p.y * p.y + p.z * p.z; };
+    std::nth_element(pts.begin(), pts.begin() + keep, pts.end(),
+                     [&](const PointXYZRGB& a, const PointXYZRGB& b) { return range2(a) < range2(b); });
+    out.voxels_left_out = static_cast<std::uint32_t>(pts.size() - options.max_frame_voxels);
+    pts.resize(options.max_frame_voxels);
+    out.cleaned.width = options.max_frame_voxels;
+    out.cleaned.height = 1;
   }
   const PointCloud& cloud = out.points(input);
   const Neighbourhood neighbours =

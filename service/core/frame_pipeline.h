@@ -31,6 +31,13 @@ struct PipelineOptions {
   RimMergeOptions rim_merge;
   /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
   bool remove_leftover_plane = true;
+  /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it
+  /// was, not the SDK's filtered one) is voxelized at that grid on arrival, so the server's cost
+  /// follows the scene's voxels and not the sensor's resolution. A filtered frame (one point per
+  /// voxel) passes unchanged.
+  bool voxelize_dense_frames = true;
+  /// Then at most this many voxels go on, the nearest to the sensor (ServerConfig::max_frame_voxels).
+  std::uint32_t max_frame_voxels = 40000;
   /// Each session's tracker (SessionVision) is built with these.
   TrackerOptions tracker;
 };
@@ -81,9 +88,15 @@ class FramePipeline {
   };
   struct DescribedFrame {
     bool plane_removed = false;
-    PointCloud cleaned;  ///< the frame without its leftover plane, when one was removed
+    /// The frame held several points per voxel (a client sent it unfiltered) and was voxelized.
+    bool voxelized = false;
+    /// Voxels beyond max_frame_voxels, the farthest from the sensor, left out.
+    std::uint32_t voxels_left_out = 0;
+    PointCloud cleaned;  ///< the frame voxelized and/or without its leftover plane, when either happened
     std::vector<Cluster> clusters;
-    const PointCloud& points(const PointCloud& input) const { return plane_removed ? cleaned : input; }
+    const PointCloud& points(const PointCloud& input) const {
+      return plane_removed || voxelized || voxels_left_out > 0 ? cleaned : input;
+    }
   };
   /// `support`: the plane the robot removed, if any; a leftover plane the server removes itself
   /// serves when it is absent. With this pipeline's options, or `options` (a session's).

@@ -59,6 +59,12 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   return o;
 }
 
+PipelineOptions PipelineFromConfig(const ServerConfig& config) {
+  PipelineOptions o;
+  o.max_frame_voxels = config.max_frame_voxels;
+  return o;
+}
+
 int WorkerCount(const ServerConfig& config) {
   if (config.worker_threads > 0) return config.worker_threads;
   return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
@@ -69,7 +75,7 @@ int WorkerCount(const ServerConfig& config) {
 struct GrpcServer::Impl {
   Impl(const ServerConfig& config, std::unique_ptr<SvmClassifier> model)
       : classifier(std::move(model)),
-        pipeline(PipelineOptions{}, classifier.get()),
+        pipeline(PipelineFromConfig(config), classifier.get()),
         processor(ProcessorOptions(config), &pipeline),
         pool(WorkerCount(config), [] { SvmClassifier::SingleThreadedKernels(); }) {
     context.config = config;

@@ -89,7 +89,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadHeaderCase{"BadMagic", [](auto& b) { b[0] = 'X'; }, ErrorCode::kCorrupt},
         BadHeaderCase{"FutureVersion", [](auto& b) { b[4] = 9; }, ErrorCode::kUnsupportedVersion},
         BadHeaderCase{"UnknownCodec", [](auto& b) { b[5] = 77; }, ErrorCode::kCodecMismatch},
-        BadHeaderCase{"ReservedFlags", [](auto& b) { b[6] = 1; }, ErrorCode::kUnsupportedVersion},
+        BadHeaderCase{"UnknownFlag", [](auto& b) { b[6] = 2; }, ErrorCode::kUnsupportedVersion},
+        BadHeaderCase{"UnknownHighFlag", [](auto& b) { b[7] = 0x80; }, ErrorCode::kUnsupportedVersion},
+        // Bit 0 (invalid points) is for organized RAW frames: this one is unorganized.
+        BadHeaderCase{"InvalidPointsFlagOnAnUnorganizedFrame", [](auto& b) { b[6] = 1; }, ErrorCode::kCorrupt},
         BadHeaderCase{"BodyCut", [](auto& b) { b.pop_back(); }, ErrorCode::kTruncated},
         BadHeaderCase{"TrailingBytes", [](auto& b) { b.push_back(0); }, ErrorCode::kCorrupt},
         BadHeaderCase{"HugePointCount",

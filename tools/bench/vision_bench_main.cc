@@ -56,14 +56,64 @@ bool ok_speed = true, ok_segmentation = true, ok_model = true;
 
 service::FrameOutcome ProcessOnce(const service::FrameProcessor& processor,
                                   const std::vector<std::uint8_t>& payload, std::uint32_t points,
-                                  const service::SupportPlane& plane, service::SessionVision& session) {
+                                  const service::SupportPlane& plane, service::SessionVision& session,
+                                  Codec codec = Codec::kVoxel) {
   service::FrameInput in;
   in.sequence = 1;
-  in.codec = Codec::kVoxel;
+  in.codec = codec;
   in.payload = std::string_view(reinterpret_cast<const char*>(payload.data()), payload.size());
   in.declared_points = points;
   in.support_plane = plane;
   return processor.Process(in, &session);
+}
+
+// What a frame costs the server when the client did not filter it: the sensor's whole organized
+// VGA frame, NaN pixels and all, as RAW (issue 21: bounded by voxelizing on arrival).
+void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, const FramePipeline& pipeline) {
+  std::printf("\n== Unfiltered frames: the sensor's whole VGA frame as RAW (NaN pixels flagged), one core ==\n");
+  std::printf("%-38s %7s %7s %8s %8s | %8s %8s %8s %8s\n", "frame", "points", "valid", "med_ms", "p99_ms",
+              "decode", "segment", "normals", "describe");
+  for (const std::string name : {"milk_cartoon_all_small_clorox.pcd", "table_scene_mug_stereo_textured.pcd",
+                                 "office1.pcd"}) {
+    auto raw = LoadPcd(a.data + "/real/" + name);
+    if (!raw.ok()) {
+      ok_speed = false;
+      continue;
+    }
+    auto payload = EncodePayload(*raw, EncodeOptions{.codec = Codec::kRaw});
+    if (!payload.ok()) {
+      std::printf("%-38s %s\n", name.c_str(), payload.status().ToString().c_str());
+      ok_speed = false;
+      continue;
+    }
+    service::SessionVision session(pipeline.options(), service::ThresholdPolicyConfig{}, 0.02);
+    std::vector<double> times;
+    std::vector<double> stage_sum(4, 0);
+    std::uint32_t valid = 0;
+    const int reps = std::max(5, a.reps / 3);
+    for (int r = 0; r < reps + 1; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto out = ProcessOnce(processor, *payload, static_cast<std::uint32_t>(raw->size()), std::nullopt,
+                                   session, Codec::kRaw);
+      const double ms = bench::MsSince(t0);
+      if (!out.error.ok()) {
+        std::printf("%-38s %s\n", name.c_str(), out.error.ToString().c_str());
+        ok_speed = false;
+        break;
+      }
+      if (r < 1) continue;
+      valid = out.decoded_points;
+      times.push_back(ms);
+      const std::uint32_t st[4] = {out.times.decode_us, out.times.segment_us, out.times.normals_us,
+                                   out.times.describe_us};
+      for (int k = 0; k < 4; ++k) stage_sum[static_cast<std::size_t>(k)] += st[k] / 1000.0;
+    }
+    if (times.empty()) continue;
+    const double n = static_cast<double>(times.size());
+    std::printf("%-38s %7zu %7u %8.2f %8.2f | %8.2f %8.2f %8.2f %8.2f\n", name.c_str(), raw->size(), valid,
+                bench::Percentile(times, 0.5), bench::Percentile(times, 0.99), stage_sum[0] / n,
+                stage_sum[1] / n, stage_sum[2] / n, stage_sum[3] / n);
+  }
 }
 
 void SpeedTable(const Args& a, const service::SvmClassifier& model) {
@@ -126,6 +176,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
     const bool typical = name != "office1.pcd";
     if ((typical && med > 6.0) || (!typical && med > 50.0) || stock_med / med < 2.0) ok_speed = false;
   }
+  if (!only_throughput) UnfilteredTable(a, processor, pipeline);
   // Two sessions on two threads against one on one thread: frames per second.
   if (payloads.size() >= 2) {
     auto run = [&](int sessions) {
