@@ -13,12 +13,14 @@ ThresholdStep ThresholdController::Apply(const std::vector<ClusterVote>& cluster
     if (!c.has_match || c.label_id < 0 || c.match_label_id < 0) continue;
     if (c.label_id != c.match_label_id) {
       ++step.mismatches;
-      threshold_ = std::max(0.0, threshold_ - policy_.delta);
     } else {
       ++step.matches;
-      if (threshold_ < policy_.max) threshold_ = std::min(policy_.max, threshold_ + policy_.delta);
     }
   }
+  // The frame's net move, bounded once: clamping cluster by cluster made the result depend on the
+  // clusters' order (at the ceiling, matches were lost and the mismatches after them were not).
+  const double net = (static_cast<double>(step.matches) - static_cast<double>(step.mismatches)) * policy_.delta;
+  if (net != 0.0) threshold_ = std::clamp(threshold_ + net, 0.0, std::max(0.0, policy_.max));
   step.after = threshold_;
   return step;
 }

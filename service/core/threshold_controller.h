@@ -1,10 +1,11 @@
 #ifndef POINTCULL_SERVICE_CORE_THRESHOLD_CONTROLLER_H_
 #define POINTCULL_SERVICE_CORE_THRESHOLD_CONTROLLER_H_
 
-// The paper's Algorithm 2, per session: for every cluster of a frame, a label that differs from
-// its match's label lowers the entropy threshold by delta; otherwise the threshold rises by delta
-// while below max. The threshold never goes below 0 nor above max. A cluster without a match (the
-// first frame, or a previous frame with no clusters) does not step.
+// The paper's Algorithm 2, per session and per frame: of the frame's clusters, each whose label
+// differs from its match's label counts a mismatch, each that agrees a match; the threshold moves
+// by (matches - mismatches) * delta, then is held in [0, max]. A cluster without a match (the
+// first frame, or a previous frame with no clusters) or with an unknown label does not vote.
+// (protos/pointcull/v1/classifier.proto, ThresholdPolicy, is the written contract.)
 
 #include <cstdint>
 #include <vector>
@@ -36,7 +37,7 @@ class ThresholdController {
       : policy_(policy), threshold_(start) {}
 
   /// Algorithm 2 over a frame's clusters: each matched cluster whose label and whose track's
-  /// label are both known steps the threshold (down on a mismatch, up on a match).
+  /// label are both known votes (a mismatch down, a match up); the net move is then bounded.
   ThresholdStep Apply(const std::vector<ClusterVote>& clusters);
   double threshold() const { return threshold_; }
   const ThresholdPolicyConfig& policy() const { return policy_; }

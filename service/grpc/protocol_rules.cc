@@ -78,13 +78,16 @@ absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start
   v1::SessionAccepted& a = out.accepted;
   a.set_session_id(resume ? start.session_id() : ids.IssueSessionId(start.robot_id()));
   a.set_resumed(resume);
-  // A resumed session continues from the robot's echoed threshold: that is the state any
-  // replica needs to take the session over. A new session starts from the deployment's value.
-  const double threshold = resume ? std::min(start.entropy_threshold(), config.threshold_max)
-                                  : config.threshold_initial;
+  // The robot's threshold when it sends one (a resumed session continues from it: the state any
+  // replica needs to take the session over; a new one starts where the robot is), held within the
+  // policy; the deployment's initial value when it sends none (classifier.proto, SessionStart).
+  const double policy_max = std::max(0.0, config.threshold_max);
+  const bool robot_sent = start.entropy_threshold() > 0;
+  const double threshold = robot_sent ? std::clamp(start.entropy_threshold(), 0.0, policy_max)
+                                      : std::clamp(config.threshold_initial, 0.0, policy_max);
   a.set_entropy_threshold(threshold);
-  out.robot_threshold = start.entropy_threshold();
-  out.threshold_changed = threshold != start.entropy_threshold();
+  out.robot_threshold = robot_sent ? start.entropy_threshold() : 0.0;
+  out.threshold_changed = !robot_sent || threshold != start.entropy_threshold();
   out.voxel_size_m = static_cast<float>(voxel);
   out.acknowledged_sequence = resume ? start.last_acknowledged_sequence() : 0;
 

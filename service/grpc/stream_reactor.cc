@@ -334,9 +334,8 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
           v1::ThresholdUpdate* u = update.mutable_threshold_update();
           u->set_threshold(outcome.step.after);
           u->set_previous_threshold(outcome.step.before);
-          u->set_reason(outcome.step.mismatches > outcome.step.matches
-                            ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
-                            : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
+          u->set_reason(outcome.step.after < outcome.step.before ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
+                                                                  : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
           u->set_caused_by_sequence(outcome.sequence);
           u->set_mismatches(outcome.step.mismatches);
           u->set_matches(outcome.step.matches);

@@ -158,8 +158,9 @@ TEST(SessionTest, AServerRestartIsSurvivedWithTheSameSessionAndThreshold) {
   const SessionCounters c = (*session)->counters();
   EXPECT_GE(c.reconnects, 1U);
   EXPECT_EQ((*session)->session_id(), id) << "resumed, not a new session";
-  // The new replica took the echoed threshold as it was: it set one only when the session began.
-  EXPECT_EQ(session_starts.load(), 1);
+  // The new replica took the echoed threshold as it was, and so did the first at the start (the
+  // robot's threshold lies within the policy): no replica set one of its own.
+  EXPECT_EQ(session_starts.load(), 0);
   EXPECT_GE(threshold_before, 0.0);
   EXPECT_EQ(static_cast<std::uint64_t>(lost.load()), c.lost);
   ExpectAccounted(c);

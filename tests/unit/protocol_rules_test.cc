@@ -41,19 +41,37 @@ TEST(WallTimeTest, ASteadyInstantMapsOntoTheSystemClockAtTheSameDistanceFromNow)
   EXPECT_LE(ago, std::chrono::microseconds(300000 + 2000));
 }
 
-TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndTheDeploymentThreshold) {
+TEST(ProtocolRulesTest, NewSessionGetsAFreshIdAndStartsAtTheRobotsThreshold) {
   ServerConfig config;
   auto a = AcceptSessionStart(ValidStart(), config, "replica-a", Model("model-x"), Ids());
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_EQ(a->accepted.session_id().size(), 32U);
   EXPECT_FALSE(a->accepted.resumed());
-  EXPECT_DOUBLE_EQ(a->accepted.entropy_threshold(), config.threshold_initial);
-  EXPECT_TRUE(a->threshold_changed);
+  EXPECT_DOUBLE_EQ(a->accepted.entropy_threshold(), 0.05);  // the robot's, within the policy
+  EXPECT_FALSE(a->threshold_changed);
   EXPECT_EQ(a->accepted.replica_id(), "replica-a");
   EXPECT_EQ(a->accepted.model().model_id(), "model-x");
   EXPECT_EQ(a->accepted.model().labels(0), "box");
   EXPECT_DOUBLE_EQ(a->accepted.threshold_policy().delta(), config.threshold_delta);
   EXPECT_EQ(a->accepted.limits().max_points_per_frame(), config.max_points_per_frame);
+}
+
+TEST(ProtocolRulesTest, ANewSessionsThresholdIsClampedToThePolicyAndTheInitialOneWhenNoneIsSent) {
+  ServerConfig config;
+  v1::SessionStart high = ValidStart();
+  high.set_entropy_threshold(0.5);
+  auto a = AcceptSessionStart(high, config, "replica-a", Model("model-x"), Ids());
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_DOUBLE_EQ(a->accepted.entropy_threshold(), config.threshold_max);
+  EXPECT_TRUE(a->threshold_changed);
+  EXPECT_DOUBLE_EQ(a->robot_threshold, 0.5);
+
+  v1::SessionStart none = ValidStart();
+  none.clear_entropy_threshold();  // what a client that leaves the field out sends: 0
+  auto b = AcceptSessionStart(none, config, "replica-a", Model("model-x"), Ids());
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_DOUBLE_EQ(b->accepted.entropy_threshold(), config.threshold_initial);
+  EXPECT_TRUE(b->threshold_changed);
 }
 
 TEST(ProtocolRulesTest, ResumeKeepsTheIdAndTheEchoedThresholdClampedToMax) {

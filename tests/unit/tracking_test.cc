@@ -37,6 +37,29 @@ TEST(ThresholdControllerTest, CappedAtMaxAndFlooredAtZero) {
   EXPECT_FALSE(c.Apply({Vote(1, 2)}).changed());
 }
 
+// The bounds apply to the frame's net move: clamped cluster by cluster, a net-match frame at the
+// ceiling came out lower (matches lost to the cap, the mismatch after them not) and a tie drifted
+// by rounding. Both are order-independent now.
+TEST(ThresholdControllerTest, AtTheCeilingANetMatchFrameDoesNotLowerTheThreshold) {
+  for (const std::vector<ClusterVote>& frame :
+       {std::vector<ClusterVote>{Vote(1, 1), Vote(2, 2), Vote(3, 4)},
+        std::vector<ClusterVote>{Vote(3, 4), Vote(1, 1), Vote(2, 2)}}) {
+    ThresholdController c({.delta = 0.002, .initial = 0.02, .max = 0.1}, 0.1);
+    const ThresholdStep step = c.Apply(frame);
+    EXPECT_EQ(step.matches, 2U);
+    EXPECT_EQ(step.mismatches, 1U);
+    EXPECT_FALSE(step.changed()) << step.after;
+    EXPECT_EQ(c.threshold(), 0.1);
+  }
+}
+
+TEST(ThresholdControllerTest, ATieMovesNothingExactly) {
+  ThresholdController c({.delta = 0.002, .initial = 0.02, .max = 0.1}, 0.02);
+  const ThresholdStep step = c.Apply({Vote(1, 1), Vote(2, 3)});
+  EXPECT_FALSE(step.changed());
+  EXPECT_EQ(c.threshold(), 0.02);  // bit for bit: no +delta-delta rounding drift
+}
+
 TEST(ThresholdControllerTest, ClustersWithoutAMatchDoNotStep) {
   ThresholdController c({.delta = 0.01, .initial = 0.05, .max = 0.1}, 0.05);
   EXPECT_FALSE(c.Apply({ClusterVote{false, 1, -1}, ClusterVote{false, 2, -1}}).changed());
