@@ -15,7 +15,11 @@ build_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
   libsensor-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
   crossbuild-essential-arm64 qemu-user-static file
+  python3-grpcio python3-protobuf draco nodejs
 )
+# The Node example's npm: Debian's, unless an npm came with another Node.js (NodeSource's nodejs
+# bundles one and conflicts with Debian's npm package).
+if ! command -v npm >/dev/null; then build_packages+=(npm); fi
 runtime_packages=(
   libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7
   libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0

@@ -161,6 +161,15 @@ elseif(NOT POINTCULL_SANITIZER)
   message(WARNING "no Python module (pybind11-dev missing): the Python tests are not run")
 endif()
 
+# The integrator examples (examples/): a Python client (Debian's python3-grpcio, stubs from
+# Debian's protoc) and a Node client (@grpc/grpc-js, draco3d from npm) stream RAW and Draco frames
+# to a real server and read every result.
+add_test(NAME ExamplesTest.PythonAndNodeClientsStreamRawAndDracoFrames
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/examples_test.sh $<TARGET_FILE:pointcull-server>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/examples-cache)
+set_tests_properties(ExamplesTest.PythonAndNodeClientsStreamRawAndDracoFrames PROPERTIES
+  LABELS integration TIMEOUT 600 PASS_REGULAR_EXPRESSION "examples: clean")
+
 # The SDK cross-built for arm64 (session and Draco included), its unit tests under qemu-aarch64,
 # its session against this machine's server, payloads compared with x86-64's
 # (tests/integration/cross_arm64_test.sh; a build of its own, ~1-2 min, run alone like the lean one).
