@@ -115,6 +115,9 @@ absl::Status CheckFrameMessage(const v1::Frame& frame, std::uint64_t last_sequen
     return absl::InvalidArgumentError("Frame " + std::to_string(frame.sequence()) +
                                       ": unknown codec " + std::to_string(frame.codec()));
   }
+  if (frame.sequence() == 0) {
+    return absl::InvalidArgumentError("Frame.sequence 0: a session's frames are numbered from 1, strictly increasing");
+  }
   if (frame.sequence() <= acknowledged_sequence) {
     return absl::InvalidArgumentError("Frame.sequence " + std::to_string(frame.sequence()) +
                                       " is at or below the resumed session's last_acknowledged_sequence " +

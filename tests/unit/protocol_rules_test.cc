@@ -145,6 +145,13 @@ TEST(ProtocolRulesTest, FrameRules) {
   EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
   f.set_codec(static_cast<v1::Codec>(42));
   EXPECT_EQ(CheckFrameMessage(f, 0).code(), absl::StatusCode::kInvalidArgument);
+  // A new session's first frame numbered 0: refused, saying where numbering starts (it said "the
+  // resumed session's last_acknowledged_sequence 0", which a new session does not have).
+  f.set_codec(v1::CODEC_RAW);
+  f.set_sequence(0);
+  const absl::Status zero = CheckFrameMessage(f, 0);
+  EXPECT_EQ(zero.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(zero.message().find("numbered from 1"), std::string::npos) << zero.message();
 }
 
 // The robot's voxel edge is the session's, within the documented range; 0 leaves the server's.
