@@ -103,7 +103,7 @@ void StreamReactor::OnReadDone(bool ok) {
     reading_ = false;
     if (!ok) {
       reads_done_ = true;  // client half-closed, or the stream broke
-    } else if (!finish_status_) {
+    } else if (!finish_status_ && !ending_status_) {
       if (request_->kind_case() == v1::StreamRequest::kStart && !started_) {
         start = std::move(request_);
         request_ = std::make_unique<v1::StreamRequest>();
@@ -241,9 +241,10 @@ void StreamReactor::HandleRequestLocked() {
 }
 
 void StreamReactor::FailLocked(const absl::Status& status) {
-  if (finish_status_) return;
-  finish_status_ = ToGrpcStatus(status);
-  ClearPendingLocked();  // frames not yet started are abandoned with the stream
+  if (finish_status_ || ending_status_) return;
+  // The frames accepted before the misuse are the robot's good frames: they are answered before
+  // the status (AdvanceLocked), or a robot loses results the replica computed.
+  ending_status_ = ToGrpcStatus(status);
 }
 
 void StreamReactor::ClearPendingLocked() {
@@ -409,6 +410,10 @@ void StreamReactor::AdvanceLocked(Actions& actions) {
   if (!write_in_flight_ && !writes_.empty()) {
     write_in_flight_ = true;
     actions.push_back(Op{Op::Kind::kWrite, &writes_.front(), {}});
+  }
+  if (ending_status_ && !finish_status_) {
+    if (processing_ || !pending_.empty()) return;  // answered first; nothing new is read
+    finish_status_ = ending_status_;
   }
   if (finish_status_) {
     // Results already computed are flushed before the status; nothing new is read.

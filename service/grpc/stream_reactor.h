@@ -113,6 +113,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   std::deque<v1::StreamResponse> writes_;  // front is in flight when write_in_flight_
   bool write_in_flight_ = false;
   std::optional<grpc::Status> finish_status_;  // set: stream is ending with this status
+  // Set by a misuse (FailLocked): nothing more is read, the frames already accepted are still
+  // processed and answered, and then the stream finishes with this status.
+  std::optional<grpc::Status> ending_status_;
   bool finish_called_ = false;
   std::deque<Op> ops_;
   bool running_ops_ = false;

@@ -1,6 +1,8 @@
 // The v1 stream against a real GrpcServer on 127.0.0.1:0 through a real TCP channel.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -493,6 +495,75 @@ TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   EXPECT_NE(status.error_message().find("draining"), std::string::npos) << status.error_message();
 }
 
+
+// A stream ended for misuse while good frames are still being processed: every frame accepted
+// before the misuse gets its result before the final status (issue 21: 4-11 of 20 arrived). Each
+// misuse, many times, with two frames held by a slow worker when the misuse arrives.
+TEST(MisuseTest, FramesAcceptedBeforeAMisuseAreAnsweredBeforeTheStatus) {
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.debug_frame_delay_ms = 15;
+  TestServer server(config);
+  auto stub = server.NewStub();
+  const PointCloud cloud = SmallCloud();
+  const auto points = static_cast<std::uint32_t>(cloud.size());
+  const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kRaw);
+  struct Misuse {
+    const char* name;
+    std::function<v1::StreamRequest()> request;
+    grpc::StatusCode code;
+  };
+  const std::vector<Misuse> misuses = {
+      {"repeated sequence",
+       [&] {
+         v1::StreamRequest r;
+         r.mutable_frame()->set_sequence(2);
+         r.mutable_frame()->set_codec(v1::CODEC_RAW);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"codec 99",
+       [&] {
+         v1::StreamRequest r;
+         r.mutable_frame()->set_sequence(3);
+         r.mutable_frame()->set_codec(static_cast<v1::Codec>(99));
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"second SessionStart",
+       [&] {
+         v1::StreamRequest r;
+         r.mutable_start()->set_robot_id("robot-misuse");
+         return r;
+       },
+       grpc::StatusCode::FAILED_PRECONDITION},
+      {"empty request", [&] { return v1::StreamRequest{}; }, grpc::StatusCode::INVALID_ARGUMENT},
+  };
+  int streams = 0, complete = 0;
+  for (int round = 0; round < 13; ++round) {
+    for (const Misuse& m : misuses) {
+      if (streams == 50) break;
+      ++streams;
+      TestStream stream(*stub);
+      ASSERT_TRUE(stream.Start("robot-misuse"));
+      ASSERT_TRUE(stream.SendFrame(1, Codec::kRaw, payload, points));
+      ASSERT_TRUE(stream.SendFrame(2, Codec::kRaw, payload, points));
+      ASSERT_TRUE(stream.Write(m.request()));
+      std::vector<std::uint64_t> answered;
+      v1::StreamResponse response;
+      while (stream.Read(&response)) {
+        if (response.has_result()) {
+          EXPECT_FALSE(response.result().has_error()) << m.name << ": " << response.result().error().message();
+          answered.push_back(response.result().sequence());
+        }
+      }
+      const grpc::Status status = stream.Finish();
+      EXPECT_EQ(status.error_code(), m.code) << m.name << ": " << status.error_message();
+      EXPECT_EQ(answered, (std::vector<std::uint64_t>{1, 2})) << m.name << " (stream " << streams << ")";
+      if (answered.size() == 2) ++complete;
+    }
+  }
+  EXPECT_EQ(complete, 50) << "streams whose accepted frames were all answered, of 50";
+}
 
 TEST(SessionLimitsTest, ARobotOverItsLimitOrAFullReplicaIsRefusedAndAnEndedSessionFreesItsPlace) {
   service::ServerConfig config = TestServer::DefaultConfig();
