@@ -26,6 +26,7 @@ add_executable(pointcull_unit_tests
   unit/codec_test.cc
   unit/draco_wire_test.cc
   unit/invalid_pixels_test.cc
+  unit/wire_vectors_test.cc
   unit/decoder_helper_test.cc
   unit/server_config_test.cc
   unit/flag_table_test.cc
@@ -62,6 +63,12 @@ target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/se
   "${PROJECT_SOURCE_DIR}/tools/train/clutter_scenes.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB draco::draco)
+# docs/wire-format.md's conformance vectors, read from the source tree; their generator is built so
+# it keeps compiling (`build/tests/pointcull_make_vectors tests/vectors` rewrites them).
+add_executable(pointcull_make_vectors vectors/make_vectors.cc)
+target_link_libraries(pointcull_make_vectors PRIVATE pointcull::wire draco::draco pointcull_warnings)
+set_source_files_properties(unit/wire_vectors_test.cc PROPERTIES
+  COMPILE_DEFINITIONS "POINTCULL_VECTORS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/vectors\"")
 # The PointCloud2 adapter against Debian's real ROS 1 message type (libsensor-msgs-dev, headers only;
 # install-deps.sh installs it). Without it that one test says it is skipped.
 find_path(POINTCULL_ROS1_MSGS_INCLUDE sensor_msgs/PointCloud2.h)
