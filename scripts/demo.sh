@@ -31,7 +31,7 @@ if [[ ! -s "$work/port" ]]; then
   cat "$work/server.log" >&2
   exit 1
 fi
-port=$(cat "$work/port")
+port=$(head -n1 "$work/port")
 echo "demo: pointcull-server on 127.0.0.1:$port"
 if [[ "${1:-}" == "--stream" ]]; then
   shift

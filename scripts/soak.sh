@@ -28,7 +28,7 @@ trap cleanup EXIT
 server_pid=$!
 for _ in $(seq 100); do [[ -s "$work/port" ]] && break; sleep 0.1; done
 [[ -s "$work/port" ]] || { echo "soak: server did not start"; cat "$work/server.log"; exit 1; }
-port=$(cat "$work/port")
+port=$(head -n1 "$work/port")
 
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$server_pid/status"; }
 fds() { find "/proc/$server_pid/fd" -mindepth 1 -maxdepth 1 | wc -l; }

@@ -78,11 +78,18 @@ int Run(int argc, char** argv) {
     std::cerr << "pointcull-server: " << server.status().message() << "\n";
     return 1;
   }
-  std::cout << "pointcull-server listening on port " << (*server)->port() << std::endl;
+  std::cout << "pointcull-server listening on port " << (*server)->port();
+  if (endpoint != nullptr) std::cout << ", metrics on port " << endpoint->port();
+  std::cout << std::endl;
   if (!config->port_file.empty()) {
     // Written then renamed, so a reader never sees a half-written port.
     const std::string tmp = config->port_file + ".tmp";
-    std::ofstream(tmp) << (*server)->port() << "\n";
+    // Line 1: the gRPC port (what every reader takes); line 2, when metrics are served: "metrics
+    // PORT", the port --metrics-listen bound (so ":0" is usable too).
+    std::ofstream out(tmp);
+    out << (*server)->port() << "\n";
+    if (endpoint != nullptr && endpoint->port() > 0) out << "metrics " << endpoint->port() << "\n";
+    out.close();
     std::rename(tmp.c_str(), config->port_file.c_str());
   }
 

@@ -19,7 +19,7 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
       .Env("POINTCULL_METRICS_LISTEN");
   t.String("model", &c.model_path, "classifier model file (default: the built-in model)").Env("POINTCULL_MODEL");
   t.String("replica-id", &c.replica_id, "name shown to clients (default: host name)").Env("POINTCULL_REPLICA_ID");
-  t.String("port-file", &c.port_file, "write the bound gRPC port to this file").Env("POINTCULL_PORT_FILE");
+  t.String("port-file", &c.port_file, "write the bound gRPC port to this file (line 2: \"metrics PORT\" when metrics are served)").Env("POINTCULL_PORT_FILE");
   t.Int("workers", &c.worker_threads, 0, std::numeric_limits<int>::max(), "frame processing threads (0 = one per core)")
       .Env("POINTCULL_WORKERS");
   t.Int("max-message-bytes", &c.max_message_bytes, 1024u, kU32Max, "largest accepted message")

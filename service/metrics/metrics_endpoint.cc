@@ -5,6 +5,7 @@
 #include <prometheus/registry.h>
 
 #include <exception>
+#include <vector>
 
 #include "pointcull/version.h"
 
@@ -35,6 +36,11 @@ Result<std::unique_ptr<MetricsEndpoint>> MetricsEndpoint::Start(
       .Set(1);
   impl->exposer->RegisterCollectable(impl->registry);
   return std::unique_ptr<MetricsEndpoint>(new MetricsEndpoint(std::move(impl)));
+}
+
+int MetricsEndpoint::port() const {
+  const std::vector<int> ports = impl_->exposer->GetListeningPorts();
+  return ports.empty() ? 0 : ports.front();
 }
 
 }  // namespace pointcull::service

@@ -20,6 +20,8 @@ class MetricsEndpoint {
   static Result<std::unique_ptr<MetricsEndpoint>> Start(const std::string& address,
                                                         std::shared_ptr<prometheus::Registry> registry);
   ~MetricsEndpoint();
+  /// The port it listens on (the one the system chose for a ":0" address).
+  int port() const;
 
  private:
   struct Impl;

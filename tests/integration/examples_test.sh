@@ -66,7 +66,7 @@ port=
 for _ in $(seq 300); do  # up to 30 s: the built-in model loads at start
   kill -0 "$server_pid" 2>/dev/null || { server_log_tail; fail "pointcull-server exited at start"; }
   if [[ -s "$scratch/port" ]]; then
-    port=$(tr -dc 0-9 <"$scratch/port")
+    port=$(head -n1 "$scratch/port" | tr -dc 0-9)
     if [[ -n "$port" ]] && (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then break; fi
   fi
   port=

@@ -27,4 +27,4 @@ fi
 server=$!
 trap 'kill $server 2>/dev/null; wait $server 2>/dev/null; rm -rf "$scratch"' EXIT
 for _ in $(seq 1 200); do [[ -s "$scratch/port" ]] && break; sleep 0.05; done
-"$scratch/build/robot_cull" --target "127.0.0.1:$(cat "$scratch/port")" "$frame" "$frame" "$frame"
+"$scratch/build/robot_cull" --target "127.0.0.1:$(head -n1 "$scratch/port")" "$frame" "$frame" "$frame"

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "support/child_process.h"
+#include "support/http_client.h"
 #include "support/test_server.h"
 #include "health/health_check.h"
 
@@ -82,6 +83,28 @@ TEST(ServerProcessTest, HealthProbeToolAgreesWithTheServer) {
   p.Signal(SIGTERM);
   EXPECT_EQ(p.WaitExit(std::chrono::seconds(15)), 0);
   EXPECT_NE(std::system(probe.c_str()), 0);
+  std::filesystem::remove(port_file);
+}
+
+// --metrics-listen ...:0 is usable: the port the system chose is the port file's second line.
+TEST(ServerProcessTest, AMetricsPortChosenByTheSystemIsInThePortFile) {
+  const std::string port_file = TempPath("pointcull-port");
+  ServerProcess p({"--listen=127.0.0.1:0", "--metrics-listen=127.0.0.1:0", "--port-file=" + port_file});
+  const int port = WaitForPortFile(port_file);
+  ASSERT_GT(port, 0);
+  std::ifstream in(port_file);
+  int grpc_port = 0, metrics_port = 0;
+  std::string word;
+  in >> grpc_port >> word >> metrics_port;
+  EXPECT_EQ(grpc_port, port);
+  ASSERT_EQ(word, "metrics");
+  ASSERT_GT(metrics_port, 0);
+  EXPECT_NE(metrics_port, grpc_port);
+  const HttpResponse scrape = HttpGet(metrics_port, "/metrics");
+  EXPECT_EQ(scrape.status, 200);
+  EXPECT_NE(scrape.body.find("pointcull_build_info"), std::string::npos);
+  p.Signal(SIGTERM);
+  EXPECT_EQ(p.WaitExit(std::chrono::seconds(15)), 0);
   std::filesystem::remove(port_file);
 }
 
