@@ -37,3 +37,24 @@ if(POINTCULL_SANITIZER STREQUAL "thread")
   set_source_files_properties("${_gen_dir}/pointcull/v1/classifier.pb.cc" TARGET_DIRECTORY pointcull_proto
     PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
 endif()
+
+# gRPC reflection v1 (protos/grpc/reflection/v1), for the server only: Debian's gRPC 1.51 serves
+# v1alpha and ships no v1 service, which service/grpc/reflection_v1.cc provides.
+if(POINTCULL_BUILD_SERVER)
+  add_library(pointcull_reflection_proto STATIC)
+  set(_reflection_gen_dir "${CMAKE_CURRENT_BINARY_DIR}/reflection_gen")
+  file(MAKE_DIRECTORY "${_reflection_gen_dir}")
+  target_sources(pointcull_reflection_proto PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/grpc/reflection/v1/reflection.proto")
+  protobuf_generate(TARGET pointcull_reflection_proto LANGUAGE cpp
+    IMPORT_DIRS "${CMAKE_CURRENT_SOURCE_DIR}" PROTOC_OUT_DIR "${_reflection_gen_dir}")
+  protobuf_generate(TARGET pointcull_reflection_proto LANGUAGE grpc
+    GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+    PLUGIN "protoc-gen-grpc=${POINTCULL_GRPC_CPP_PLUGIN}"
+    IMPORT_DIRS "${CMAKE_CURRENT_SOURCE_DIR}" PROTOC_OUT_DIR "${_reflection_gen_dir}")
+  target_include_directories(pointcull_reflection_proto PUBLIC "${_reflection_gen_dir}")
+  target_link_libraries(pointcull_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+  if(POINTCULL_SANITIZER STREQUAL "thread")  # as classifier.pb.cc above
+    set_source_files_properties("${_reflection_gen_dir}/grpc/reflection/v1/reflection.pb.cc"
+      TARGET_DIRECTORY pointcull_reflection_proto PROPERTIES COMPILE_OPTIONS -fno-sanitize=thread)
+  endif()
+endif()

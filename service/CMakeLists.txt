@@ -63,11 +63,12 @@ add_library(pointcull_service_grpc STATIC
   grpc/session_registry.cc
   grpc/robot_auth.cc
   grpc/grpc_server.cc
+  grpc/reflection_v1.cc
 )
 add_library(pointcull::service_grpc ALIAS pointcull_service_grpc)
 target_link_libraries(pointcull_service_grpc
-  PUBLIC pointcull::service_core pointcull::service_metrics pointcull::proto gRPC::grpc++ absl::status
-    absl::statusor
+  PUBLIC pointcull::service_core pointcull::service_metrics pointcull::proto pointcull_reflection_proto
+    gRPC::grpc++ absl::status absl::statusor
   PRIVATE pointcull_warnings gRPC::grpc++_reflection pointcull_default_model OpenSSL::Crypto)
 
 add_library(pointcull_service_metrics STATIC metrics/metrics_endpoint.cc metrics/server_metrics.cc)

@@ -84,6 +84,7 @@ gtest_discover_tests(pointcull_unit_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE ${
 add_executable(pointcull_integration_tests
   support/test_main.cc
   integration/stream_service_test.cc
+  integration/reflection_test.cc
   integration/server_process_test.cc
   integration/filter_quality_test.cc
   integration/vision_stream_test.cc

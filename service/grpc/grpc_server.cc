@@ -18,6 +18,7 @@
 #include "core/svm_classifier.h"
 #include "models/default_model.h"
 #include "core/worker_pool.h"
+#include "grpc/reflection_v1.h"
 #include "grpc/service_context.h"
 #include "grpc/stream_reactor.h"
 
@@ -104,6 +105,7 @@ struct GrpcServer::Impl {
   WorkerPool pool;
   SessionRegistry sessions;
   std::unique_ptr<ClassifierService> service;
+  std::unique_ptr<ReflectionV1Service> reflection_v1;
   std::unique_ptr<grpc::Server> server;
   int port = 0;
   std::once_flag shutdown_once;
@@ -216,6 +218,11 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
   grpc::ServerBuilder builder;
   builder.AddListeningPort(config.listen_address, *credentials, &impl->port);
   builder.RegisterService(impl->service.get());
+  // Reflection v1 beside gRPC's v1alpha (the plugin above): grpcurl and newer clients ask v1 first.
+  impl->reflection_v1 = std::make_unique<ReflectionV1Service>(std::vector<std::string>{
+      "pointcull.v1.ClassifierService", "grpc.health.v1.Health", "grpc.reflection.v1.ServerReflection",
+      "grpc.reflection.v1alpha.ServerReflection"});
+  builder.RegisterService(impl->reflection_v1.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
   // Robots ping every few seconds to notice dead links, also while they cull every frame and send
   // no data. gRPC's default (one ping per 5 minutes without data, two strikes) would answer them
