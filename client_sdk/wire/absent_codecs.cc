@@ -16,7 +16,7 @@ namespace {
 }  // namespace
 
 #ifndef POINTCULL_HAVE_PCL
-Status AppendPclOctreeBody(const PointCloud&, const EncodeOptions&, std::vector<std::uint8_t>&) {
+Status AppendPclOctreeBody(const PointCloud&, const EncodeOptions&, std::vector<std::uint8_t>&, std::uint32_t&) {
   return Absent("pcl_octree", "POINTCULL_WITH_PCL");
 }
 Status DecodePclOctreeBody(std::span<const std::uint8_t>, const PayloadHeader&, const BodyDecoderRunner*,

@@ -71,9 +71,12 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
       case Codec::kVoxel:
         status = detail::AppendVoxelBody(cloud, options, out);
         break;
-      case Codec::kPclOctree:
-        status = detail::AppendPclOctreeBody(cloud, options, out);
+      case Codec::kPclOctree: {
+        std::uint32_t written = 0;
+        status = detail::AppendPclOctreeBody(cloud, options, out, written);
+        if (status.ok() && !cloud.points.empty()) header.point_count = written;
         break;
+      }
       default:
         status = Status(ErrorCode::kCodecMismatch,
                         std::string("codec ") + CodecName(options.codec) + " is not available");

@@ -31,8 +31,10 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
 Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                        PointCloud& out);
 
+/// `points_written`: the points the body holds, which PCL's low-resolution profile makes fewer
+/// than the cloud's (one per voxel): the payload header must declare these.
 Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
-                           std::vector<std::uint8_t>& out);
+                           std::vector<std::uint8_t>& out, std::uint32_t& points_written);
 Status DecodePclOctreeBody(std::span<const std::uint8_t> body, const PayloadHeader& header,
                            const BodyDecoderRunner* runner, PointCloud& out);
 

@@ -113,7 +113,8 @@ Status DecodePclOctreeStream(std::span<const std::uint8_t> body, std::uint32_t /
 }  // namespace
 
 Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options,
-                           std::vector<std::uint8_t>& out) {
+                           std::vector<std::uint8_t>& out, std::uint32_t& points_written) {
+  points_written = 0;
   if (cloud.points.empty()) return Status();  // PCL cannot encode nothing; the header says 0
   PclCloud::Ptr input(new PclCloud(ToPcl<pcl::PointXYZRGB>(cloud)));
   input->width = static_cast<std::uint32_t>(input->size());
@@ -123,6 +124,16 @@ Status AppendPclOctreeBody(const PointCloud& cloud, const EncodeOptions& options
   std::ostringstream stream;
   encoder.encodePointCloud(input, stream);
   const std::string bytes = stream.str();
+  // The count PCL wrote in its frame header is what its decoder gives back: the cloud's, or one
+  // point per occupied voxel with the low-resolution profile.
+  PclFrameHeader written{};
+  if (bytes.size() < sizeof(written)) return Status(ErrorCode::kInternal, "PCL wrote no frame header");
+  std::memcpy(&written, bytes.data(), sizeof(written));
+  if (written.point_count == 0 || written.point_count > cloud.points.size()) {
+    return Status(ErrorCode::kInternal, "PCL's frame header declares " + std::to_string(written.point_count) +
+                                            " points for a cloud of " + std::to_string(cloud.points.size()));
+  }
+  points_written = static_cast<std::uint32_t>(written.point_count);
   out.insert(out.end(), bytes.begin(), bytes.end());
   return Status();
 }

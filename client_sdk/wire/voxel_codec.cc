@@ -367,6 +367,7 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
     }
   }
   const double inverse = 1.0 / voxel;
+  const int steps = 1 << offset_bits;
   std::array<double, 3> lo{};
   std::int64_t extent = 0;
   for (std::size_t a = 0; a < 3; ++a) {
@@ -376,7 +377,12 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
       return Status(ErrorCode::kInvalidArgument, "point too far from the origin for the voxel codec");
     }
     lo[a] = low;
-    extent = std::max(extent, static_cast<std::int64_t>(high - low));
+    // The largest cell is computed by the very expression each point's cell is (make_keys below;
+    // both are monotonic in the coordinate): floor(max * inverse) - low can be one less when
+    // max * inverse lies a rounding step below a whole number and the subtraction rounds up,
+    // and a cell past 2^depth - 1 wrapped into the Morton code of another place.
+    const double top = max_xyz[a] * inverse - low;
+    extent = std::max(extent, static_cast<std::int64_t>(top * steps) >> offset_bits);
   }
   int depth = 1;
   while (depth < kMortonMaxDepth && (std::int64_t{1} << depth) <= extent) ++depth;
@@ -413,7 +419,6 @@ Status AppendVoxelBody(const PointCloud& cloud, const EncodeOptions& options,
   }
 
   // One pass: voxel, payload, sort key.
-  const int steps = 1 << offset_bits;
   UninitializedVector<std::uint64_t> keys(n);
   UninitializedVector<std::uint64_t> payloads(payload_in_key ? 0 : n);
   auto make_keys = [&](auto morton_code) {
@@ -548,7 +553,9 @@ Status DecodeVoxelBody(std::span<const std::uint8_t> body, const PayloadHeader& 
                             static_cast<double>(static_cast<std::int32_t>(GetU32(p + 12)))};
   const int depth = p[16], offset_bits = p[17], color_bits = p[18];
   const std::uint8_t flags = p[19];
-  if (!(voxel >= 1e-4 && voxel <= 10.0) || depth < 1 || depth > kMortonMaxDepth ||
+  // The limits as float32, the edge's type on the wire: the encoder's 1e-4 arrives as
+  // 9.99999975e-05, which a double comparison refused.
+  if (!(voxel_f >= 1e-4F && voxel_f <= 10.0F) || depth < 1 || depth > kMortonMaxDepth ||
       offset_bits > kMaxOffsetBits || color_bits < 1 || color_bits > 8 ||
       (flags & ~kOnePointPerVoxel) != 0) {
     return Status(ErrorCode::kCorrupt, "voxel body parameters out of range");

@@ -97,6 +97,31 @@ TEST(VoxelCodecTest, RoundTripKeepsEveryPointInItsVoxelWithinTheOffsetStep) {
   }
 }
 
+// Found writing docs/wire-format.md: a cloud spanning exactly 2^depth - 1 voxels whose farthest
+// point lies a rounding step below a voxel boundary put that point in cell 2^depth, which wrapped
+// into the Morton code of another place: it decoded without an error, 27 m away.
+TEST(VoxelCodecTest, APointARoundingStepBelowABoundaryAtTheGridsEdgeStaysWhereItIs) {
+  const float xmax = 0.3499999940395355F;
+  const double voxel = static_cast<double>(xmax) / 13;
+  const double lo = 13 - (1 << 10);  // a 1023-voxel span: depth 10 exactly full
+  const auto xmin = static_cast<float>((lo + 0.5) * voxel);
+  PointCloud cloud;
+  cloud.points = {PointXYZRGB{xmin, 0, 0, 10, 20, 30, 255}, PointXYZRGB{xmax, 0, 0, 200, 100, 50, 255}};
+  EncodeOptions options{.codec = Codec::kVoxel};
+  options.voxel_size_m = voxel;
+  options.voxel_offset_bits = 0;
+  options.voxel_color_bits = 8;
+  auto payload = EncodePayload(cloud, options);
+  ASSERT_TRUE(payload.ok()) << payload.status().ToString();
+  auto decoded = DecodePayload(*payload, DecodeLimits{});
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  ASSERT_EQ(decoded->size(), 2U);
+  for (const PointXYZRGB& q : decoded->points) {
+    const PointXYZRGB& p = q.r == 10 ? cloud.points[0] : cloud.points[1];
+    EXPECT_NEAR(q.x, p.x, 1.01 * voxel) << "colour " << int{q.r};
+  }
+}
+
 TEST(VoxelCodecTest, SeveralPointsInOneVoxelAreAllKept) {
   PointCloud cloud;
   for (int i = 0; i < 10; ++i) cloud.points.push_back(PointXYZRGB{0.001F * i, 0.002F, 1.0F});
@@ -206,6 +231,23 @@ TEST(VoxelCodecTest, EveryTruncationIsRejected) {
     SetBody(p, *header);
     EXPECT_FALSE(DecodePayload(p, DecodeLimits{}).ok()) << keep;
   }
+}
+
+// PCL's low-resolution profile keeps one point per occupied voxel: the payload header declares
+// those (it declared the input's count, and the SDK's own decoder refused the payload).
+TEST(PclOctreeCodecTest, TheLowResolutionProfileDeclaresThePointsItKeeps) {
+  PointCloud cloud;
+  for (int i = 0; i < 30; ++i) cloud.points.push_back(PointXYZRGB{0.001F * i, 0.0F, 1.0F, 10, 20, 30, 255});
+  EncodeOptions options{.codec = Codec::kPclOctree};
+  options.pcl_octree_profile = PclOctreeProfile::kLowRes;
+  auto payload = EncodePayload(cloud, options);
+  ASSERT_TRUE(payload.ok()) << payload.status().ToString();
+  const auto header = ParsePayloadHeader(*payload, DecodeLimits{});
+  ASSERT_TRUE(header.ok());
+  EXPECT_LT(header->point_count, 30U);
+  auto decoded = DecodePayload(*payload, DecodeLimits{});
+  ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+  EXPECT_EQ(decoded->size(), header->point_count);
 }
 
 TEST(PclOctreeCodecTest, RoundTripsThroughTheIsolatedDecoder) {

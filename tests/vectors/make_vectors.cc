@@ -519,12 +519,12 @@ void VoxelVectors() {
   Refused("voxel_bad_parameters", colour9, "colour bits 9 in the voxel body header", ErrorCode::kCorrupt);
   {
     Bytes small_edge = many_payload;
-    const float edge = 1e-4F;  // 9.99999975e-05: below the 1e-4 limit once widened to double
+    const float edge = 9e-5F;  // below the limit, float32(1e-4) (the limit itself decodes)
     std::uint32_t bits = 0;
     std::memcpy(&bits, &edge, 4);
     PutU32(small_edge, kBody, bits);
     Reseal(small_edge);
-    Refused("voxel_edge_below_limit", small_edge, "voxel edge float32(1e-4) = 9.99999975e-05 < 1e-4",
+    Refused("voxel_edge_below_limit", small_edge, "voxel edge float32(9e-5), below the limit float32(1e-4)",
             ErrorCode::kCorrupt);
   }
   {
@@ -667,10 +667,17 @@ void PclOctreeVectors() {
     for (int i = 0; i < 30; ++i) points.push_back(P(0.03F * (i % 6), 0.03F * (i / 6), 1.0F, 8 * i, 255 - 8 * i, 100));
     Decodes("pcl_octree_low_res_distinct_voxels", Encode(Unorganized(points), Pcl(PclOctreeProfile::kLowRes)),
             "LOW_RES_ONLINE_COMPRESSION_WITH_COLOR, every point in its own voxel: voxel centres come back");
+    // Points sharing voxels: the SDK's header declares the voxels PCL kept, and a header that
+    // declares the input's points instead (as SDK 0.1 wrote it) is refused.
     std::vector<PointXYZRGB> shared;
     for (int i = 0; i < 30; ++i) shared.push_back(P(0.001F * i, 0.0F, 1.0F, 10, 20, 30));
-    Refused("pcl_octree_low_res_shared_voxels", Encode(Unorganized(shared), Pcl(PclOctreeProfile::kLowRes)),
-            "LOW_RES profile, 30 points in 4 voxels: PCL's frame says 4 points, the header 30",
+    const Bytes low = Encode(Unorganized(shared), Pcl(PclOctreeProfile::kLowRes));
+    Decodes("pcl_octree_low_res_voxel_count", low,
+            "LOW_RES profile, 30 points in 3 voxels: the header declares the 3 points PCL's frame holds");
+    Bytes declared_input = low;
+    PutU32(declared_input, kPointsAt, 30);
+    Refused("pcl_octree_low_res_shared_voxels", declared_input,
+            "LOW_RES profile, 30 points in 3 voxels, the header declaring 30: PCL's frame says 3",
             ErrorCode::kPointCountMismatch);
   }
   CommonRefusals("pcl_octree", many_payload, med);
