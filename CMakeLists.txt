@@ -1,6 +1,18 @@
 cmake_minimum_required(VERSION 3.25)
 # C is enabled only because PCL 1.13 finds VTK, which finds MPI::MPI_C.
-project(PointCull VERSION 0.1.0 LANGUAGES C CXX)
+project(PointCull VERSION 0.2.0 LANGUAGES C CXX)
+
+# Version policy (README.md, "Versions"): below 1.0 a minor release may break the wire or the
+# libraries' ABI, so the shared libraries' soname carries the minor (libpointcull_wire.so.0.2)
+# and an installed SDK is found only by programs built for the same minor; from 1.0 on, the
+# major alone.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(POINTCULL_SOVERSION "0.${PROJECT_VERSION_MINOR}")
+  set(POINTCULL_PACKAGE_COMPATIBILITY SameMinorVersion)
+else()
+  set(POINTCULL_SOVERSION "${PROJECT_VERSION_MAJOR}")
+  set(POINTCULL_PACKAGE_COMPATIBILITY SameMajorVersion)
+endif()
 
 # Release unless told otherwise: the performance targets are Release numbers.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -20,7 +20,7 @@ function(pointcull_sdk_library target export_name)
   set_target_properties(${target} PROPERTIES
     EXPORT_NAME ${export_name}
     VERSION ${PROJECT_VERSION}
-    SOVERSION ${PROJECT_VERSION_MAJOR}
+    SOVERSION ${POINTCULL_SOVERSION}
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON
     INSTALL_RPATH "$ORIGIN")
@@ -123,7 +123,7 @@ configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/PointCullConfig.cmake
   "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/PointCull)
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/PointCullConfigVersion.cmake"
-  COMPATIBILITY SameMajorVersion)
+  COMPATIBILITY ${POINTCULL_PACKAGE_COMPATIBILITY})
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfig.cmake"
   "${CMAKE_CURRENT_BINARY_DIR}/PointCullConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/PointCull COMPONENT sdk)

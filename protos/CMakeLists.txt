@@ -18,7 +18,7 @@ protobuf_generate(TARGET pointcull_proto LANGUAGE grpc
 target_include_directories(pointcull_proto PUBLIC "$<BUILD_INTERFACE:${_gen_dir}>"
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 set_target_properties(pointcull_proto PROPERTIES EXPORT_NAME proto VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR})
+  SOVERSION ${POINTCULL_SOVERSION})
 install(TARGETS pointcull_proto EXPORT PointCullTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)
 # In-tree users compile against the generated headers; an installed SDK only needs the library.

@@ -15,6 +15,7 @@
 
 #include "decode/decode_sandbox.h"
 #include "pointcull/codec.h"
+#include "pointcull/version.h"
 #include "grpc/grpc_server.h"
 #include "grpc/robot_auth.h"
 #include "metrics/metrics_endpoint.h"
@@ -35,6 +36,10 @@ int Run(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 1 && args[0] == "--version") {
+    std::cout << "pointcull-server " << POINTCULL_VERSION_STRING << "\n";
+    return 0;
+  }
   if (args.size() == 2 && args[0] == "--hash-token") {
     // The token comes on stdin, not argv, to stay out of shell history and `ps`.
     std::string token;

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "pointcull/version.h"
 #include "support/child_process.h"
 #include "support/http_client.h"
 #include "support/test_server.h"
@@ -34,6 +35,15 @@ int HealthStatus(const std::string& address, const std::string& service) {
 TEST(ServerProcessTest, HelpExitsZero) {
   ServerProcess p({"--help"});
   EXPECT_EQ(p.WaitExit(std::chrono::seconds(10)), 0);
+}
+
+TEST(ServerProcessTest, VersionPrintsTheReleaseAndExitsZero) {
+  FILE* out = popen(POINTCULL_SERVER_BINARY " --version", "r");
+  ASSERT_NE(out, nullptr);
+  char line[128] = {};
+  ASSERT_NE(std::fgets(line, sizeof line, out), nullptr);
+  EXPECT_EQ(pclose(out), 0);
+  EXPECT_EQ(std::string(line), std::string("pointcull-server ") + POINTCULL_VERSION_STRING + "\n");
 }
 
 TEST(ServerProcessTest, UnknownFlagExitsTwo) {
