@@ -1,6 +1,6 @@
 # PointCull server image. Build stage = the same install script and build as CI; runtime stage =
 # runtime libraries only, a non-root user, and a gRPC health check.
-#   docker build -t pointcull-server .
+#   docker build -t pointcull-server:0.2.0 .
 #   docker run -p 50051:50051 -p 9464:9464 pointcull-server
 FROM debian:bookworm AS build
 WORKDIR /src
@@ -11,6 +11,13 @@ RUN POINTCULL_BUILD_DIR=/build scripts/build.sh -DPOINTCULL_BUILD_TESTS=OFF \
  && cmake --install /build --prefix /opt/pointcull --component server
 
 FROM debian:bookworm AS runtime
+# The release, as CMakeLists.txt's project() says it (docker build --build-arg VERSION=...; tag the
+# image with the same: pointcull-server:0.2.0).
+ARG VERSION=0.2.0
+LABEL org.opencontainers.image.title="pointcull-server" \
+      org.opencontainers.image.description="PointCull classifier: point cloud culling for robot vision under communication constraints" \
+      org.opencontainers.image.version="${VERSION}" \
+      org.opencontainers.image.licenses="Apache-2.0"
 COPY scripts/install-deps.sh /tmp/install-deps.sh
 RUN /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
 COPY --from=build /opt/pointcull /opt/pointcull

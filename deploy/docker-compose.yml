@@ -10,8 +10,17 @@ services:
     build:
       context: ..
       dockerfile: Dockerfile
-    image: pointcull-server:latest
+    image: pointcull-server:0.2.0
     scale: 3
+    # Hardened as in deploy/k8s: read-only root (tmpfs /tmp for model loading), no new
+    # privileges, no capabilities.
+    read_only: true
+    tmpfs:
+      - /tmp:size=64m
+    security_opt:
+      - no-new-privileges:true
+    cap_drop:
+      - ALL
     environment:
       POINTCULL_LISTEN: 0.0.0.0:50051
       POINTCULL_METRICS_LISTEN: 0.0.0.0:9464

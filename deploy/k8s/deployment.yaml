@@ -24,10 +24,17 @@ spec:
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        runAsGroup: 10001
+        seccompProfile: {type: RuntimeDefault}
       containers:
         - name: classifier
-          image: pointcull-server:latest
+          # A release tag, never :latest (CHANGELOG.md; the image carries it as an OCI label).
+          image: pointcull-server:0.2.0
           imagePullPolicy: IfNotPresent
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities: {drop: [ALL]}
           envFrom:
             - configMapRef: {name: pointcull-settings}
           env:
@@ -56,6 +63,11 @@ spec:
             limits: {cpu: "2", memory: 1Gi}
           volumeMounts:
             - {name: model, mountPath: /models, readOnly: true}
+            # The only place the server writes: libsvm reads a model from a file, so loading one
+            # goes through /tmp.
+            - {name: tmp, mountPath: /tmp}
       volumes:
         - name: model
           configMap: {name: pointcull-model, optional: true}
+        - name: tmp
+          emptyDir: {medium: Memory, sizeLimit: 64Mi}

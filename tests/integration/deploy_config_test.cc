@@ -10,10 +10,14 @@
 #include <unistd.h>
 
 #include <array>
+#include <fstream>
+#include <iterator>
 #include <atomic>
 #include <map>
 #include <thread>
 #include <vector>
+
+#include "pointcull/version.h"
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -157,6 +161,38 @@ TEST(DeployConfigTest, KubernetesManifestsPassAClientSideDryRun) {
                               "poddisruptionbudget.policy/pointcull-classifier",
                               "ingress.networking.k8s.io/pointcull-classifier"}) {
     EXPECT_NE(out.find(created), std::string::npos) << created << " in:\n" << out;
+  }
+}
+
+// What the manifests promise an operator, checked in the files themselves (no cluster runs here):
+// the image is the release's tag everywhere, and the classifier runs without root, privileges,
+// capabilities or a writable root filesystem, under the runtime's seccomp profile.
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(DeployConfigTest, TheImageIsTheReleasesTagAndTheClassifierRunsHardened) {
+  const std::string tag = std::string("pointcull-server:") + POINTCULL_VERSION_STRING;
+  const std::string k8s = ReadText(kSource + "/deploy/k8s/deployment.yaml");
+  const std::string compose = ReadText(kSource + "/deploy/docker-compose.yml");
+  const std::string dockerfile = ReadText(kSource + "/Dockerfile");
+  ASSERT_FALSE(k8s.empty());
+  ASSERT_FALSE(compose.empty());
+  ASSERT_FALSE(dockerfile.empty());
+  for (const auto& [name, text] : {std::pair{"deployment.yaml", k8s}, std::pair{"docker-compose.yml", compose}}) {
+    EXPECT_NE(text.find("image: " + tag), std::string::npos) << name << " does not run " << tag;
+    EXPECT_EQ(text.find("pointcull-server:latest"), std::string::npos) << name;
+  }
+  EXPECT_NE(dockerfile.find(std::string("ARG VERSION=") + POINTCULL_VERSION_STRING), std::string::npos);
+  EXPECT_NE(dockerfile.find("org.opencontainers.image.version=\"${VERSION}\""), std::string::npos);
+  for (const char* setting : {"runAsNonRoot: true", "readOnlyRootFilesystem: true", "allowPrivilegeEscalation: false",
+                              "seccompProfile: {type: RuntimeDefault}", "capabilities: {drop: [ALL]}",
+                              "mountPath: /tmp"}) {
+    EXPECT_NE(k8s.find(setting), std::string::npos) << "deployment.yaml lacks " << setting;
+  }
+  for (const char* setting : {"read_only: true", "no-new-privileges:true", "cap_drop:", "/tmp:size="}) {
+    EXPECT_NE(compose.find(setting), std::string::npos) << "docker-compose.yml lacks " << setting;
   }
 }
 
