@@ -524,11 +524,19 @@ void StreamReactor::OnCancel() {
 void StreamReactor::OnDone() {
   detail::TsanTakeover(this);
   std::optional<std::string> admitted;
+  grpc::StatusCode code = grpc::StatusCode::OK;
+  bool session_counted = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
     admitted = admitted_robot_;  // StartSession wrote it under mu_, on another thread
-    if (session_counted_ && context_.metrics != nullptr) {
-      const grpc::StatusCode code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
+    code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
+    session_counted = session_counted_;
+  }
+  // Outside mu_: the metrics' families take their own locks.
+  if (context_.metrics != nullptr) {
+    // Every stream, refused ones too: a wave of UNAUTHENTICATED or RESOURCE_EXHAUSTED shows.
+    context_.metrics->StreamEnded(absl::StatusCodeToString(static_cast<absl::StatusCode>(code)));
+    if (session_counted) {
       context_.metrics->SessionEnded(code == grpc::StatusCode::OK          ? "completed"
                                      : code == grpc::StatusCode::CANCELLED ? "cancelled"
                                                                            : "error");

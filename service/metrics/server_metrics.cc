@@ -70,6 +70,8 @@ struct ServerMetrics::Impl {
                              .Help("Sessions accepted, by whether they resumed an earlier one").Register(*registry)),
         sessions_ended(prometheus::BuildCounter().Name("pointcull_sessions_ended_total")
                            .Help("Session streams ended, by reason").Register(*registry)),
+        streams_ended(prometheus::BuildCounter().Name("pointcull_streams_ended_total")
+                          .Help("Streams ended, accepted or refused, by gRPC status code").Register(*registry)),
         frames_received(prometheus::BuildCounter().Name("pointcull_frames_received_total")
                             .Help("Frame messages received, by codec").Register(*registry)),
         frames_decoded(prometheus::BuildCounter().Name("pointcull_frames_decoded_total")
@@ -134,6 +136,10 @@ struct ServerMetrics::Impl {
     for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
     for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
     for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
+    for (const char* code : {"OK", "CANCELLED", "INVALID_ARGUMENT", "FAILED_PRECONDITION", "UNAUTHENTICATED",
+                             "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "UNAVAILABLE", "INTERNAL"}) {
+      streams_ended.Add({{"code", code}});
+    }
     // This server's own SDK version and the catch-alls exist from the start too.
     for (const std::string& version : {SdkVersionLabel(POINTCULL_VERSION_STRING), std::string("unknown"),
                                        std::string("other")}) {
@@ -169,6 +175,7 @@ struct ServerMetrics::Impl {
   prometheus::Gauge& sessions_active;
   prometheus::Family<prometheus::Counter>& sessions_started;
   prometheus::Family<prometheus::Counter>& sessions_ended;
+  prometheus::Family<prometheus::Counter>& streams_ended;
   prometheus::Family<prometheus::Counter>& frames_received;
   prometheus::Counter& frames_decoded;
   prometheus::Family<prometheus::Counter>& frames_rejected;
@@ -217,6 +224,8 @@ void ServerMetrics::SessionEnded(const std::string& reason) {
   impl_->sessions_active.Decrement();
   impl_->sessions_ended.Add({{"reason", reason}}).Increment();
 }
+
+void ServerMetrics::StreamEnded(const std::string& code) { impl_->streams_ended.Add({{"code", code}}).Increment(); }
 
 void ServerMetrics::FrameReceived(const ReceivedFrame& f) {
   impl_->frames_received.Add({{"codec", CodecName(f.codec)}}).Increment();

@@ -49,6 +49,8 @@ class ServerMetrics {
   /// `sdk_version`: the robot's SessionStart.sdk_version (SdkVersionLabel).
   void SessionStarted(bool resumed, std::string_view sdk_version = {});
   void SessionEnded(const std::string& reason);
+  /// A stream ended (accepted or refused) with this gRPC status code name, e.g. "UNAUTHENTICATED".
+  void StreamEnded(const std::string& code);
   /// A frame message arrived.
   void FrameReceived(const ReceivedFrame& frame);
   void FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us, double threshold,

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <thread>
 
+#include "grpc/robot_auth.h"
+#include "pointcull/version.h"
 #include "metrics/metrics_endpoint.h"
 #include "metrics/server_metrics.h"
 #include "support/http_client.h"
@@ -89,6 +91,43 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
   EXPECT_EQ(Sample(text, "pointcull_queue_wait_seconds_count"), 4);
   EXPECT_EQ(Sample(text, "pointcull_session_threshold_count"), 3);
   EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"3 (pointcull-train --sim 36 --scenes 12 --seed 1)\"}"), 1);
+}
+
+// Streams end by gRPC code, refused ones included: a wave of UNAUTHENTICATED robots (a token
+// rotated badly) or of misuse is visible, where the sessions counter sees only accepted sessions.
+TEST(MetricsTest, StreamsEndedAreCountedByTheirGrpcCodeRefusedOnesToo) {
+  auto registry = std::make_shared<prometheus::Registry>();
+  service::ServerMetrics metrics(registry);
+  service::ServerConfig config = TestServer::DefaultConfig();
+  config.auth_tokens_inline = service::RobotAuthenticator::TokenFileLine("robot-good", "secret");
+  config.session_key = "00112233445566778899aabbccddeeff";
+  TestServer server(config, &metrics);
+  auto stub = server.NewStub();
+  for (int i = 0; i < 3; ++i) {
+    TestStream wrong(*stub, "not-the-token");
+    EXPECT_FALSE(wrong.Start("robot-good"));
+    EXPECT_EQ(wrong.Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  }
+  {
+    TestStream misuse(*stub, "secret");
+    ASSERT_TRUE(misuse.Start("robot-good"));
+    ASSERT_TRUE(misuse.Write(v1::StreamRequest{}));  // neither start nor frame
+    EXPECT_EQ(misuse.Finish().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
+  std::string text;
+  for (int i = 0; i < 100; ++i) {
+    text = Scrape(*registry);
+    if (Sample(text, "pointcull_streams_ended_total{code=\"UNAUTHENTICATED\"}") == 3 &&
+        Sample(text, "pointcull_streams_ended_total{code=\"INVALID_ARGUMENT\"}") == 1) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"UNAUTHENTICATED\"}"), 3);
+  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"INVALID_ARGUMENT\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"OK\"}"), 0);
+  // The accepted one also ended as a session; the refused ones never were sessions.
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{reason=\"error\"}"), 1);
 }
 
 // A Draco frame that runs past its (here absurd, 1 ms) deadline ends its helper: operators see
@@ -229,7 +268,8 @@ TEST(MetricsTest, TheEndpointServesTheRegistryOverHttp) {
   const HttpResponse response = HttpGet(port, "/metrics");
   EXPECT_EQ(response.status, 200) << response.body.substr(0, 200);
   const std::string& body = response.body;
-  EXPECT_NE(body.find("pointcull_build_info{version=\"0.1.0\"} 1"), std::string::npos);
+  EXPECT_NE(body.find(std::string("pointcull_build_info{version=\"") + POINTCULL_VERSION_STRING + "\"} 1"),
+            std::string::npos);
   EXPECT_NE(body.find("pointcull_model_info{model_id=\"m\",version=\"v\"} 1"), std::string::npos);
   EXPECT_NE(body.find("# TYPE pointcull_stage_seconds histogram"), std::string::npos);
 }
