@@ -52,7 +52,7 @@ struct ServerConfig {
   std::uint32_t max_sessions_per_robot = 4;
   std::uint32_t max_expansion_ratio = 256;
   /// Deadlines of the contained Draco and PCL octree decoders (helper processes): a frame over
-  /// them is answered FRAME_ERROR_CORRUPT_PAYLOAD. Raise them on slow hardware.
+  /// them is answered FRAME_ERROR_CORRUPT. Raise them on slow hardware.
   std::uint32_t draco_timeout_ms = 250;
   std::uint32_t pcl_octree_timeout_ms = 2000;
   /// Idle decoder helper processes kept for reuse (each serves one stream only); 0 forks one per
