@@ -78,6 +78,9 @@ int Run(int argc, char** argv) {
     endpoint = std::move(started).value();
   }
 
+  std::cout << "pointcull-server " << POINTCULL_VERSION_STRING << " configuration:";
+  for (const std::string& line : pointcull::service::EffectiveConfiguration(*config)) std::cout << " " << line;
+  std::cout << std::endl;
   auto server = pointcull::service::GrpcServer::Start(*config, &metrics);
   if (!server.ok()) {
     std::cerr << "pointcull-server: " << server.status().message() << "\n";

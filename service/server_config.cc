@@ -38,8 +38,10 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
       .Env("POINTCULL_AUTH_TOKENS");
   t.String("auth-tokens-inline", &c.auth_tokens_inline,
            "the same '<robot_id> sha256:<digest>' lines directly, ';'-separated (e.g. from a Secret)")
+      .Secret()
       .Env("POINTCULL_AUTH_TOKENS_INLINE");
   t.String("session-key", &c.session_key, "32+ hex digits, the same on every replica: binds session ids to their robot")
+      .Secret()
       .Env("POINTCULL_SESSION_KEY");
   t.Real("max-frame-rate", &c.max_frames_per_second, 0, kAnyNonNegative,
          "frames per second one session may send (0 = no limit)")
@@ -108,6 +110,16 @@ Result<ServerConfig> ParseServerConfig(const std::vector<std::string>& args, con
   if (config.show_help) return config;  // help is printed whatever else the command line holds
   if (Status s = Validate(config); !s.ok()) return s;
   return config;
+}
+
+std::vector<std::string> EffectiveConfiguration(const ServerConfig& config) {
+  // Declared over a copy of the parsed configuration, the table's shown defaults are its values.
+  ServerConfig copy = config;
+  flags::FlagTable table("pointcull-server", kAbout);
+  DeclareFlags(table, copy);
+  std::vector<std::string> lines;
+  for (const auto& [name, value] : table.ShownValues()) lines.push_back(name + "=" + value);
+  return lines;
 }
 
 std::string ServerUsage() {

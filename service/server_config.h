@@ -90,6 +90,10 @@ Result<ServerConfig> ParseServerConfig(const std::vector<std::string>& args, con
 /// The --help text.
 std::string ServerUsage();
 
+/// One "flag=value" line per flag, as `config` holds them (secrets show "<redacted>"): what the
+/// server logs at start, so an operator sees what a replica runs with.
+std::vector<std::string> EffectiveConfiguration(const ServerConfig& config);
+
 }  // namespace pointcull::service
 
 #endif  // POINTCULL_SERVICE_SERVER_CONFIG_H_

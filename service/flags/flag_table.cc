@@ -213,6 +213,20 @@ Flag& FlagTable::AddValue(std::string name, std::string value_name, std::string 
   return Add(std::move(f));
 }
 
+Flag& Flag::Secret() {
+  secret_ = true;
+  return *this;
+}
+
+std::vector<std::pair<std::string, std::string>> FlagTable::ShownValues() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Flag& f : flags_) {
+    const std::string& value = f.default_text_;
+    out.emplace_back(f.name_, f.secret_ && !value.empty() ? std::string("<redacted>") : value);
+  }
+  return out;
+}
+
 Flag& FlagTable::String(std::string name, std::string* target, std::string help) {
   return AddValue(std::move(name), "TEXT", "", *target,
                   [target](std::string_view v) {

@@ -103,6 +103,8 @@ class Flag {
   Flag& DefaultText(std::string text);
   /// Parsing fails unless the command line or the environment gives this flag.
   Flag& Required();
+  /// Its value is never shown (ShownValues): keys, token digests.
+  Flag& Secret();
 
  private:
   friend class FlagTable;
@@ -111,6 +113,7 @@ class Flag {
   std::string name_, env_, help_, value_name_, expected_, default_text_;
   Kind kind_ = Kind::kValue;
   bool required_ = false;
+  bool secret_ = false;
   // Stores one value in the target; returns why it was refused, empty when it was accepted.
   std::function<std::string(std::string_view)> read_;
   // For kRepeated: empties the target before the first occurrence replaces its defaults.
@@ -255,6 +258,11 @@ class FlagTable {
 
   /// The --help text: `about`, then every flag with its variable, help, values and default.
   std::string Usage() const;
+
+  /// Every flag's name and the value its target held when the flag was declared (so a table
+  /// declared over a parsed configuration lists the effective values), in declaration order.
+  /// A Secret flag shows "<redacted>" when set and "" when empty.
+  std::vector<std::pair<std::string, std::string>> ShownValues() const;
 
   /// For a main(): parses argv over the process environment. Returns nullopt to go on, or the
   /// exit status to return now: 0 after printing Usage() for --help, 2 after UsageError() for a

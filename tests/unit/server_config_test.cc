@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <map>
 #include <string>
 
@@ -33,6 +35,30 @@ TEST(ServerConfigTest, FlagsInBothFormsAndEnvironmentWithFlagsWinning) {
   EXPECT_EQ(c->max_points_per_frame, 1000U);
   EXPECT_EQ(c->max_in_flight_frames, 3U);
   EXPECT_DOUBLE_EQ(c->threshold_delta, 0.005);
+}
+
+// What the server prints at start: every flag with the value this replica runs with, from the
+// command line or the environment, and secrets only as "<redacted>".
+TEST(ServerConfigTest, TheEffectiveConfigurationListsEveryFlagWithItsValueAndHidesSecrets) {
+  const std::string key = "00112233445566778899aabbccddeeff";
+  auto c = ParseServerConfig({"--max-points=1234", "--session-key=" + key, "--codecs=voxel,raw"},
+                             FakeEnv({{"POINTCULL_REPLICA_ID", "replica-7"}}));
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  const std::vector<std::string> lines = EffectiveConfiguration(*c);
+  auto has = [&](const std::string& line) { return std::find(lines.begin(), lines.end(), line) != lines.end(); };
+  EXPECT_TRUE(has("max-points=1234"));
+  EXPECT_TRUE(has("replica-id=replica-7"));
+  EXPECT_TRUE(has("codecs=voxel,raw"));
+  EXPECT_TRUE(has("session-key=<redacted>"));
+  EXPECT_TRUE(has("auth-tokens-inline="));  // empty: nothing to hide, and says it is off
+  for (const std::string& line : lines) EXPECT_EQ(line.find(key), std::string::npos) << line;
+  // Every flag --help lists is there (--help itself is no setting).
+  const std::string usage = ServerUsage();
+  std::size_t flags_in_usage = 0;
+  for (std::size_t at = usage.find("\n  --"); at != std::string::npos; at = usage.find("\n  --", at + 1)) {
+    if (usage.compare(at, 8, "\n  --hel") != 0) ++flags_in_usage;
+  }
+  EXPECT_EQ(lines.size(), flags_in_usage);
 }
 
 TEST(ServerConfigTest, ErrorsNameTheFlag) {

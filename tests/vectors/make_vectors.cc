@@ -696,7 +696,7 @@ void PclOctreeVectors() {
     Refused("pcl_octree_count_mismatch", count, "header declares 149 points, PCL's frame header 150",
             ErrorCode::kPointCountMismatch);
     Bytes cut = body;
-    cut.resize(cut.size() - 40);
+    cut.erase(cut.end() - 40, cut.end());  // (resize(size - 40) reads to GCC 12 -O2 as a huge memset)
     Refused("pcl_octree_stream_cut", Wrap(Codec::kPclOctree, 150, cut),
             "the PCL stream's last 40 bytes removed, header length and CRC consistent", ErrorCode::kTruncated);
     Refused("pcl_octree_short_frame_header", Wrap(Codec::kPclOctree, 150, Bytes(body.begin(), body.begin() + 60)),
