@@ -18,6 +18,7 @@
 #include <fstream>
 #include <thread>
 
+#include "pointcull/version.h"
 #include "pointcull/codec.h"
 #include "pointcull/session.h"
 #include "support/child_process.h"
@@ -240,7 +241,8 @@ TEST_F(PrometheusTest, ThePrometheusServerCountsWhatTheRobotSent) {
   EXPECT_EQ(Scalar(p, "pointcull_capture_time_skewed_total"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_frame_scene_entropy_nats_count"), sent);
   EXPECT_EQ(Scalar(p, "pointcull_frames_forced_total"), static_cast<double>(traffic_.forced));
-  EXPECT_EQ(Scalar(p, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1);
+  EXPECT_EQ(Scalar(p, "pointcull_sdk_sessions_total{sdk_version=\"" + std::to_string(POINTCULL_VERSION_MAJOR) + "." +
+                                std::to_string(POINTCULL_VERSION_MINOR) + "\"}"), 1);
   EXPECT_EQ(Scalar(p, "pointcull_sdk_sessions_total{sdk_version=\"unknown\"}"), 1);
 }
 

@@ -1,6 +1,7 @@
 // pointcull::Session against a real server on loopback: a whole session, a server restart, a slow
 // server, 50 sessions at once, and the errors a session reports (refusals that fail it, stream
 // ends it survives, frames the server could not process).
+#include "pointcull/version.h"
 #include "pointcull/session.h"
 
 #include <gtest/gtest.h>
@@ -613,7 +614,8 @@ TEST(SessionCaptureTimeTest, ResultsCarryTheLatencySinceTheCallersCaptureTime) {
   EXPECT_LE(Sample(text, "pointcull_capture_to_result_seconds_sum"),
             std::chrono::duration<double>(flushed - captured).count() + 0.05);
   EXPECT_EQ(Sample(text, "pointcull_capture_time_skewed_total"), 0);
-  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"0.1\"}"), 1) << "the SDK's own version";
+  EXPECT_EQ(Sample(text, "pointcull_sdk_sessions_total{sdk_version=\"" + std::to_string(POINTCULL_VERSION_MAJOR) + "." +
+                                std::to_string(POINTCULL_VERSION_MINOR) + "\"}"), 1) << "the SDK's own version";
 }
 
 // A frame submitted with the sensor's stamp (a ROS header's) gets it back on its result, exactly;
