@@ -467,10 +467,11 @@ TEST_F(StreamServiceTest, ClientCancellingMidStreamLeavesTheServerServing) {
 // telling the robot to reconnect elsewhere; nothing is cut while the grace lasts.
 TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   service::ServerConfig config = TestServer::DefaultConfig();
-  // Frames are still held when the drain starts: the first takes 600 ms, and all three were read
-  // in the 400 ms before it (50 ms was too short under ThreadSanitizer: a frame still in the
-  // transport at the drain is, by design, not the replica's to answer).
-  config.debug_frame_delay_ms = 600;
+  // Frames are still held when the drain starts: the first takes 1.5 s, and all three were read
+  // in the 1 s before it (50 ms, then 400 ms, were too short under ThreadSanitizer with the suite
+  // beside it: a frame still in the transport at the drain is, by design, not the replica's to
+  // answer).
+  config.debug_frame_delay_ms = 1500;
   TestServer server(config);
   auto stub = server.NewStub();
   TestStream stream(*stub);
@@ -478,7 +479,7 @@ TEST(DrainTest, HeldFramesAreAnsweredThenTheStreamEndsUnavailable) {
   const PointCloud cloud = SmallCloud();
   const auto points = static_cast<std::uint32_t>(cloud.size());
   for (std::uint64_t k = 1; k <= 3; ++k) ASSERT_TRUE(stream.SendFrame(k, Codec::kRaw, Encode(cloud, Codec::kRaw), points));
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   std::thread stopper([&] { server.server().Shutdown(std::chrono::seconds(10)); });
   std::vector<std::uint64_t> answered;
   v1::StreamResponse response;
