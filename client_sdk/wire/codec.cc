@@ -40,8 +40,7 @@ Result<std::vector<std::uint8_t>> EncodePayload(const PointCloud& cloud,
   bool invalid_pixels = false;
   for (const PointXYZRGB& p : cloud.points) {
     if (p.IsFinite()) continue;
-    if (organized_raw && IsInvalidPixel(p.x, p.y, p.z) && !std::isinf(p.x) && !std::isinf(p.y) &&
-        !std::isinf(p.z)) {
+    if (organized_raw && IsInvalidPixel(p.x, p.y, p.z)) {
       invalid_pixels = true;
       continue;
     }
@@ -134,8 +133,7 @@ Result<PointCloud> DecodePayload(std::span<const std::uint8_t> payload, const De
   const bool invalid_allowed = (header->flags & kPayloadFlagInvalidPoints) != 0;
   for (const PointXYZRGB& p : cloud.points) {
     if (p.IsFinite()) continue;
-    if (invalid_allowed && IsInvalidPixel(p.x, p.y, p.z) && !std::isinf(p.x) && !std::isinf(p.y) &&
-        !std::isinf(p.z)) {
+    if (invalid_allowed && IsInvalidPixel(p.x, p.y, p.z)) {
       continue;
     }
     return Status(ErrorCode::kNonFinitePoint,

@@ -11,6 +11,7 @@
 /// width/height describe an organized cloud (RAW keeps the order); 0/0 for unorganized.
 /// docs/wire-format.md is the byte-level specification of the header and of every codec's body.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -33,8 +34,12 @@ inline constexpr std::uint16_t kPayloadFlagInvalidPoints = 1U << 0;
 /// Every flag this build knows; any other bit set is refused (kUnsupportedVersion).
 inline constexpr std::uint16_t kPayloadKnownFlags = kPayloadFlagInvalidPoints;
 
-/// True when `p` is an invalid pixel as kPayloadFlagInvalidPoints means it: a NaN coordinate.
-inline bool IsInvalidPixel(float x, float y, float z) { return x != x || y != y || z != z; }
+/// True when (x, y, z) is an invalid pixel as kPayloadFlagInvalidPoints means it: a NaN
+/// coordinate and no infinite one (an infinity is never valid, flag or not).
+inline bool IsInvalidPixel(float x, float y, float z) {
+  return (std::isnan(x) || std::isnan(y) || std::isnan(z)) && !std::isinf(x) && !std::isinf(y) &&
+         !std::isinf(z);
+}
 
 struct PayloadHeader {
   std::uint8_t version = kPayloadVersion;
