@@ -45,6 +45,7 @@ add_library(pointcull_wire SHARED
   wire/raw_codec.cc
   wire/rans_coder.cc
   wire/voxel_codec.cc
+  wire/trace_context.cc
   wire/absent_codecs.cc  # the encoders and decoders of the codecs this build leaves out
 )
 pointcull_sdk_library(pointcull_wire wire)

@@ -20,6 +20,10 @@ build_packages=(
 # The Node example's npm: Debian's, unless an npm came with another Node.js (NodeSource's nodejs
 # bundles one and conflicts with Debian's npm package).
 if ! command -v npm >/dev/null; then build_packages+=(npm); fi
+# kubectl renders and dry-runs the Kubernetes overlays (kubectl 1.20's kustomize v2; the overlays
+# are written for it and for later ones): Debian's, unless a kubectl is already installed (a cloud
+# SDK's), which the package would overwrite.
+if ! command -v kubectl >/dev/null; then build_packages+=(kubernetes-client); fi
 runtime_packages=(
   libgrpc++1.51 libgrpc29 libprotobuf32 libsvm3 libdraco7
   libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0

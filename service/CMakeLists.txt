@@ -34,19 +34,21 @@ add_library(pointcull_service_core STATIC
   core/rim_merge.cc
   core/normals.cc
   core/svm_classifier.cc
+  core/model_store.cc
   core/svm_training.cc
   core/tracker.cc
   core/threshold_controller.cc
   core/frame_pipeline.cc
   core/training_data.cc
   core/clutter_samples.cc
+  logging/event_log.cc
   server_config.cc
 )
 add_library(pointcull::service_core ALIAS pointcull_service_core)
 target_include_directories(pointcull_service_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(pointcull_service_core
   PUBLIC pointcull::wire pointcull::cull pointcull::decode pointcull_internal Threads::Threads Eigen3::Eigen
-  PRIVATE pointcull_warnings pointcull::flags LibSVM::LibSVM OpenMP::OpenMP_CXX)
+  PRIVATE pointcull_warnings pointcull::flags LibSVM::LibSVM OpenMP::OpenMP_CXX pointcull_default_model)
 
 # The default model, embedded into the server (regenerate it with scripts/train-default-model.sh).
 set(_default_model "${CMAKE_CURRENT_SOURCE_DIR}/models/default-sim6.model")

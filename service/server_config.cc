@@ -1,5 +1,7 @@
 #include "server_config.h"
 
+#include <unistd.h>
+
 #include <limits>
 
 #include "flags/codec_choices.h"
@@ -18,6 +20,14 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
   t.String("metrics-listen", &c.metrics_listen, "Prometheus /metrics address; empty = off")
       .Env("POINTCULL_METRICS_LISTEN");
   t.String("model", &c.model_path, "classifier model file (default: the built-in model)").Env("POINTCULL_MODEL");
+  t.Real("model-watch", &c.model_watch_seconds, 0, kAnyNonNegative,
+         "seconds between checks of the --model file; a changed file is reloaded (0 = only on SIGHUP)")
+      .Env("POINTCULL_MODEL_WATCH");
+  t.Choice("log-format", &c.log_format, {"text", "json"}, "log lines for people (text) or collectors (json)")
+      .Env("POINTCULL_LOG_FORMAT");
+  t.Choice("log-level", &c.log_level, {"debug", "info", "warning", "error"},
+           "least severe level logged (debug adds a line per frame)")
+      .Env("POINTCULL_LOG_LEVEL");
   t.String("replica-id", &c.replica_id, "name shown to clients (default: host name)").Env("POINTCULL_REPLICA_ID");
   t.String("port-file", &c.port_file, "write the bound gRPC port to this file (line 2: \"metrics PORT\" when metrics are served)").Env("POINTCULL_PORT_FILE");
   t.Int("workers", &c.worker_threads, 0, std::numeric_limits<int>::max(), "frame processing threads (0 = one per core)")
@@ -120,6 +130,13 @@ std::vector<std::string> EffectiveConfiguration(const ServerConfig& config) {
   std::vector<std::string> lines;
   for (const auto& [name, value] : table.ShownValues()) lines.push_back(name + "=" + value);
   return lines;
+}
+
+std::string ReplicaName(const ServerConfig& config) {
+  if (!config.replica_id.empty()) return config.replica_id;
+  char name[256] = {};
+  if (gethostname(name, sizeof(name) - 1) != 0) return "unknown";
+  return name;
 }
 
 std::string ServerUsage() {

@@ -29,6 +29,11 @@ struct ServerConfig {
   std::string session_key;
   /// Classifier model file; empty uses the built-in default model.
   std::string model_path;
+  /// Seconds between checks of model_path for a new file (reloaded like on SIGHUP); 0 = only SIGHUP.
+  double model_watch_seconds = 0;
+  /// "text" or "json" (one object per line); "debug", "info", "warning" or "error".
+  std::string log_format = "text";
+  std::string log_level = "info";
   /// Shown to clients and operators; defaults to the host name.
   std::string replica_id;
   /// When set, the bound gRPC port is written here once the server listens (for port 0).
@@ -86,6 +91,9 @@ using EnvLookup = std::function<const char*(const char*)>;
 /// validates the result. Unknown flags and malformed values are kInvalidArgument errors naming
 /// the flag.
 Result<ServerConfig> ParseServerConfig(const std::vector<std::string>& args, const EnvLookup& env);
+
+/// config.replica_id, or the host name when it is empty: the name on every log line and metric.
+std::string ReplicaName(const ServerConfig& config);
 
 /// The --help text.
 std::string ServerUsage();

@@ -45,6 +45,9 @@ add_executable(pointcull_unit_tests
   unit/tracking_test.cc
   unit/session_pipeline_test.cc
   unit/arrival_bounds_test.cc
+  unit/event_log_test.cc
+  unit/trace_context_test.cc
+  unit/model_store_test.cc
   unit/rim_merge_test.cc
   unit/convexity_segmenter_test.cc
   unit/unknown_label_test.cc
@@ -98,6 +101,8 @@ add_executable(pointcull_integration_tests
   integration/auth_test.cc
   integration/fault_test.cc
   integration/drain_race_test.cc
+  integration/model_reload_test.cc
+  integration/event_log_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim
   pointcull_paper_bench

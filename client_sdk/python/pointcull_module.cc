@@ -122,6 +122,7 @@ py::dict ResultDict(const FrameResultInfo& r) {
   d["decoded_points"] = r.decoded_points;
   d["stamp"] = Seconds(r.stamp.capture_time);
   d["frame_id"] = r.stamp.frame_id;
+  d["model_id"] = r.model_id;
   d["capture_to_result_s"] = std::chrono::duration<double>(r.capture_to_result).count();
   return d;
 }
@@ -234,18 +235,25 @@ PYBIND11_MODULE(pointcull, m) {
 
   py::class_<PySession>(m, "Session")
       .def(py::init([](const std::string& target, const std::string& robot_id, float voxel_size_m,
-                       double initial_threshold, const std::string& codec, const std::string& bearer_token) {
+                       double initial_threshold, const std::string& codec, const std::string& bearer_token,
+                       const std::string& traceparent) {
              SessionOptions o;
              o.target = target;
              o.robot_id = robot_id;
              o.culler = CullerOptionsOf(voxel_size_m, initial_threshold, codec);
              o.bearer_token = bearer_token;
+             o.traceparent = traceparent;
              auto s = Session::Start(o);
              if (!s.ok()) Raise(s.status());
              return std::make_unique<PySession>(std::move(s).value());
            }),
            py::arg("target"), py::arg("robot_id"), py::arg("voxel_size_m") = 0.01F,
-           py::arg("initial_threshold") = 0.02, py::arg("codec") = "voxel", py::arg("bearer_token") = "")
+           py::arg("initial_threshold") = 0.02, py::arg("codec") = "voxel", py::arg("bearer_token") = "",
+           py::arg("traceparent") = "")
+      .def_property_readonly("trace_id", [](PySession& s) { return s.get().trace_id(); },
+                             "The session's W3C trace id: search the server's log for it.")
+      .def_property_readonly("model_id", [](PySession& s) { return s.get().model_id(); })
+      .def_property_readonly("session_id", [](PySession& s) { return s.get().session_id(); })
       .def(
           "on_result",
           [](PySession& s, py::function f) {

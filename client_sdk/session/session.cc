@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "pointcull/v1/classifier.grpc.pb.h"
+#include "pointcull/trace_context.h"
 #include "pointcull/version.h"
 #include "wire_conversions.h"
 
@@ -85,6 +86,11 @@ struct Session::Impl {
   grpc::ClientContext* current = nullptr;
   std::string session_id;
   std::string replica_id;
+  std::string model_id;
+  // The session's trace (SessionOptions::traceparent's, or its own); each stream is a new span of
+  // it. server_traceparent: what the replica that accepted the latest stream answered.
+  TraceContext trace;
+  std::string server_traceparent;
   std::vector<ObjectLabel> labels;
   std::deque<FrameResultInfo> polled;
   std::function<void(const FrameResultInfo&)> on_result;
@@ -125,9 +131,18 @@ Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
   if (options.max_queued_frames == 0 || options.max_in_flight_frames == 0) {
     return Status(ErrorCode::kInvalidArgument, "queue and in-flight limits must be at least 1");
   }
+  std::optional<TraceContext> trace = TraceContext::New();
+  if (!options.traceparent.empty()) {
+    trace = TraceContext::Parse(options.traceparent);
+    if (!trace) {
+      return Status(ErrorCode::kInvalidArgument,
+                    "SessionOptions.traceparent '" + options.traceparent + "' is not a W3C traceparent");
+    }
+  }
   auto culler = Culler::Create(options.culler);
   if (!culler.ok()) return culler.status();
   auto impl = std::make_unique<Impl>();
+  impl->trace = *trace;
   impl->options = options;
   impl->culler = std::move(culler).value();
   impl->counters.threshold = impl->culler->threshold();
@@ -325,6 +340,8 @@ Attempt Session::Impl::RunStream() {
   }
   grpc::ClientContext context;
   if (!options.bearer_token.empty()) context.AddMetadata("authorization", "Bearer " + options.bearer_token);
+  // Each stream is a span of the session's trace: the replica's log lines carry its trace id.
+  context.AddMetadata("traceparent", trace.Child().ToHeader());
   {
     std::lock_guard<std::mutex> lock(mu);
     if (stopping) return Attempt{};
@@ -366,6 +383,11 @@ Attempt Session::Impl::RunStream() {
     std::lock_guard<std::mutex> lock(mu);
     session_id = response.accepted().session_id();
     replica_id = response.accepted().replica_id();
+    model_id = response.accepted().model().model_id();
+    // The initial metadata came with the first response.
+    const auto& metadata = context.GetServerInitialMetadata();
+    const auto tp = metadata.find("traceparent");
+    server_traceparent = tp == metadata.end() ? std::string() : std::string(tp->second.data(), tp->second.size());
     limits = detail::FromWire(response.accepted().limits());
     counters.connected = true;
   }
@@ -542,6 +564,18 @@ std::optional<SessionError> Session::last_error() const {
 std::string Session::replica_id() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   return impl_->replica_id;
+}
+
+std::string Session::model_id() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->model_id;
+}
+
+std::string Session::trace_id() const { return impl_->trace.TraceIdHex(); }  // set once, in Start
+
+std::string Session::server_traceparent() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->server_traceparent;
 }
 
 std::string Session::session_id() const {

@@ -91,6 +91,7 @@ FrameResultInfo FromWire(const v1::FrameResult& r) {
   info.decoded_points = r.decoded_point_count();
   if (r.has_capture_time()) info.stamp.capture_time = WallTimeFromWire(r.capture_time());
   info.stamp.frame_id = r.frame_id();
+  info.model_id = r.model_id();
   if (r.has_error()) {
     const ErrorCode code = FrameErrorFromWire(r.error().code());
     // kInternal for a code this build cannot name: keep the wire's number for whoever reads it.

@@ -44,6 +44,12 @@ FramePipeline::FramePipeline(const PipelineOptions& options, const SvmClassifier
 
 FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, const SupportPlane& support,
                                                      StageTimes* times, const PipelineOptions& options) const {
+  return DescribeWith(input, support, times, options, classifier_ ? classifier_->descriptor() : DescriptorSettings{});
+}
+
+FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& input, const SupportPlane& support,
+                                                         StageTimes* times, const PipelineOptions& options,
+                                                         const DescriptorSettings& settings) const {
   StageTimes local;
   StageTimes& t = times ? *times : local;
   DescribedFrame out;
@@ -74,8 +80,12 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
     FilteredFrame cleaned;
     filter->Apply(input, cleaned);
     // Voxels holding several points: the frame is denser than the grid (kept plus plane points
-    // are all of its points, the range and outlier stages being off).
-    out.voxelized = options.voxelize_dense_frames && cleaned.stats.kept_points > cleaned.stats.kept_voxels;
+    // are all of its points, the range and outlier stages being off). Not any shared voxel: the
+    // SDK's own frames are voxel centroids, and float rounding puts a few of them a hair over an
+    // edge beside another (milk_cartoon: 2 of 1435). Those frames pass as they are; a frame the
+    // robot did not filter has several points in most voxels (VGA at 1 cm: 3 to 30).
+    const std::uint64_t kept = cleaned.stats.kept_points, voxels = cleaned.stats.kept_voxels;
+    out.voxelized = options.voxelize_dense_frames && 4 * kept > 5 * voxels;
     out.plane_removed = cleaned.stats.plane_found;
     if (out.plane_removed || out.voxelized) {
       out.cleaned = std::move(cleaned.cloud);
@@ -112,7 +122,6 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
   t.segment_us += MicrosSince(start);
 
   start = Clock::now();
-  const DescriptorSettings settings = classifier_ ? classifier_->descriptor() : DescriptorSettings{};
   out.clusters.reserve(clusters.size());
   for (auto& c : clusters) {
     Cluster cluster;
@@ -127,14 +136,16 @@ FramePipeline::DescribedFrame FramePipeline::Describe(const PointCloud& input, c
 FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane& support,
                                      SessionVision& session, StageTimes& times) const {
   FrameAnalysis analysis;
-  const DescribedFrame frame = Describe(input, support, &times, session.options);
+  const SvmClassifier* classifier = session.model ? session.model.get() : classifier_;
+  const DescribedFrame frame = DescribeWith(input, support, &times, session.options,
+                                            classifier ? classifier->descriptor() : DescriptorSettings{});
   const PointCloud& cloud = frame.points(input);
 
   auto start = Clock::now();
   std::vector<Prediction> predictions(frame.clusters.size());
-  if (classifier_ != nullptr) {
+  if (classifier != nullptr) {
     for (std::size_t i = 0; i < frame.clusters.size(); ++i) {
-      predictions[i] = classifier_->Predict(frame.clusters[i].descriptor);
+      predictions[i] = classifier->Predict(frame.clusters[i].descriptor);
     }
   }
   times.classify_us = MicrosSince(start);
@@ -145,7 +156,7 @@ FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane
     observations[i] = Observation{frame.clusters[i].descriptor, predictions[i].label_id};
   }
   const std::vector<TrackResult> tracks = session.tracker.Update(observations);
-  if (classifier_ != nullptr) {
+  if (classifier != nullptr) {
     std::vector<ClusterVote> votes(tracks.size());
     for (std::size_t i = 0; i < tracks.size(); ++i) {
       votes[i] = ClusterVote{tracks[i].has_match, predictions[i].label_id, tracks[i].match_label_id};
@@ -161,10 +172,10 @@ FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane
     o.track_id = tracks[i].track_id;
     o.label_id = predictions[i].label_id;
     o.confidence = predictions[i].confidence;
-    if (classifier_ != nullptr && o.label_id >= 0 &&
-        static_cast<std::size_t>(o.label_id) < classifier_->labels().size()) {
-      o.label = classifier_->labels()[static_cast<std::size_t>(o.label_id)];
-    } else if (classifier_ != nullptr) {
+    if (classifier != nullptr && o.label_id >= 0 &&
+        static_cast<std::size_t>(o.label_id) < classifier->labels().size()) {
+      o.label = classifier->labels()[static_cast<std::size_t>(o.label_id)];
+    } else if (classifier != nullptr) {
       o.label = kUnknownLabel;
     }
     const auto& idx = frame.clusters[i].indices;

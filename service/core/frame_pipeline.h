@@ -33,8 +33,9 @@ struct PipelineOptions {
   bool remove_leftover_plane = true;
   /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it
   /// was, not the SDK's filtered one) is voxelized at that grid on arrival, so the server's cost
-  /// follows the scene's voxels and not the sensor's resolution. A filtered frame (one point per
-  /// voxel) passes unchanged.
+  /// follows the scene's voxels and not the sensor's resolution. Dense: 1.25 points per occupied
+  /// voxel or more. A filtered frame (one point per voxel, bar a few rounded over an edge) passes
+  /// unchanged.
   bool voxelize_dense_frames = true;
   /// Then at most this many voxels go on, the nearest to the sensor (ServerConfig::max_frame_voxels).
   std::uint32_t max_frame_voxels = 40000;
@@ -57,10 +58,15 @@ inline SupportPlane SupportPlaneOf(const FilterStats& stats) {
 
 /// What a session keeps between frames, and how its frames are analysed: `options` are the
 /// session's (SessionPipelineOptions of the pipeline's), its tracker is built with options.tracker.
+/// `model`, when set, classifies the session's frames instead of the pipeline's classifier: the
+/// model the session was accepted with, kept until it ends (model_store.h).
 struct SessionVision {
-  SessionVision(const PipelineOptions& session_options, const ThresholdPolicyConfig& policy, double start)
-      : options(session_options), tracker(session_options.tracker), threshold(policy, start) {}
+  SessionVision(const PipelineOptions& session_options, const ThresholdPolicyConfig& policy, double start,
+                std::shared_ptr<const SvmClassifier> session_model = nullptr)
+      : options(session_options), model(std::move(session_model)), tracker(session_options.tracker),
+        threshold(policy, start) {}
   PipelineOptions options;
+  std::shared_ptr<const SvmClassifier> model;
   Tracker tracker;
   ThresholdController threshold;
 };
@@ -111,6 +117,10 @@ class FramePipeline {
   const SvmClassifier* classifier() const { return classifier_; }
 
  private:
+  // Describe() with the descriptor settings of the classifier that will label the clusters.
+  DescribedFrame DescribeWith(const PointCloud& cloud, const SupportPlane& support, StageTimes* times,
+                              const PipelineOptions& options, const DescriptorSettings& settings) const;
+
   PipelineOptions options_;
   const SvmClassifier* classifier_;
 };

@@ -4,7 +4,9 @@
 #include <svm.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -35,6 +37,85 @@ class TempFile {
 };
 
 void Silence(const char*) {}
+
+// libsvm's reader trusts its input: a file cut short repeats its last support vector into memory
+// sized for fewer (a reload of a half-copied file must be refused, not half-read). So the text is
+// checked first: the header libsvm needs, then exactly total_sv complete lines of nr_class - 1
+// coefficients and ascending index:value pairs within the descriptor, then nothing.
+Status CheckLibsvmText(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  long total_sv = -1, nr_class = -1, nr_sv_sum = -1;
+  bool rbf = false, c_svc = false;
+  for (;;) {
+    if (!std::getline(in, line)) return Status(ErrorCode::kInvalidArgument, "libsvm part ends before its SV list");
+    if (line == "SV") break;
+    std::istringstream fields(line);
+    std::string key;
+    fields >> key;
+    if (key == "svm_type") {
+      std::string v;
+      fields >> v;
+      c_svc = v == "c_svc";
+    } else if (key == "kernel_type") {
+      std::string v;
+      fields >> v;
+      rbf = v == "rbf";
+    } else if (key == "nr_class") {
+      fields >> nr_class;
+    } else if (key == "total_sv") {
+      fields >> total_sv;
+    } else if (key == "nr_sv") {
+      nr_sv_sum = 0;
+      for (long n = 0; fields >> n;) nr_sv_sum += n;
+    }
+  }
+  if (!c_svc || !rbf) return Status(ErrorCode::kInvalidArgument, "model is not a c_svc with an rbf kernel");
+  if (nr_class < 2 || nr_class > 1000) return Status(ErrorCode::kInvalidArgument, "model has a bad nr_class");
+  if (total_sv < 1 || total_sv > 10000000 || nr_sv_sum != total_sv) {
+    return Status(ErrorCode::kInvalidArgument, "model's total_sv does not match its nr_sv");
+  }
+  long lines = 0;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {
+      if (lines < total_sv) break;
+      continue;
+    }
+    if (lines == total_sv) return Status(ErrorCode::kInvalidArgument, "model has text after its support vectors");
+    if (in.eof()) break;  // the last line has no newline: cut short
+    std::istringstream fields(line);
+    std::string token;
+    long coefficients = 0, last_index = 0;
+    while (fields >> token) {
+      const std::size_t colon = token.find(':');
+      char* end = nullptr;
+      if (colon == std::string::npos) {
+        const double c = std::strtod(token.c_str(), &end);
+        if (last_index > 0 || *end != '\0' || !std::isfinite(c)) {
+          return Status(ErrorCode::kInvalidArgument, "model support vector " + std::to_string(lines + 1) + " is malformed");
+        }
+        ++coefficients;
+        continue;
+      }
+      const long index = std::strtol(token.c_str(), &end, 10);
+      const double value = end == token.c_str() + colon ? std::strtod(token.c_str() + colon + 1, &end) : 0.0;
+      if (*end != '\0' || index <= last_index || index > kLogVectorDim || !std::isfinite(value)) {
+        return Status(ErrorCode::kInvalidArgument, "model support vector " + std::to_string(lines + 1) +
+                                                       " has a bad feature '" + token + "'");
+      }
+      last_index = index;
+    }
+    if (coefficients != nr_class - 1) {
+      return Status(ErrorCode::kInvalidArgument, "model support vector " + std::to_string(lines + 1) + " is malformed");
+    }
+    ++lines;
+  }
+  if (lines != total_sv) {
+    return Status(ErrorCode::kInvalidArgument, "model is cut short: " + std::to_string(lines) + " of " +
+                                                   std::to_string(total_sv) + " support vectors");
+  }
+  return Status();
+}
 
 }  // namespace
 
@@ -93,7 +174,10 @@ Result<std::unique_ptr<SvmClassifier>> SvmClassifier::Parse(const std::string& t
   if (!(c->descriptor_.epsilon > 0 && c->descriptor_.epsilon < 1)) {
     return Status(ErrorCode::kInvalidArgument, "model epsilon out of range");
   }
+  if (c->model_id_.empty()) return Status(ErrorCode::kInvalidArgument, "model has no model_id");
+  if (c->labels_.empty()) return Status(ErrorCode::kInvalidArgument, "model has no labels");
   std::string svm_text((std::istreambuf_iterator<char>(in >> std::ws)), std::istreambuf_iterator<char>());
+  if (Status s = CheckLibsvmText(svm_text); !s.ok()) return s;
   TempFile tmp;
   if (tmp.path().empty()) return Status(ErrorCode::kIo, "cannot create a temporary file");
   std::ofstream(tmp.path()) << svm_text;

@@ -71,6 +71,12 @@ DecoderHelperCounts DecoderHelperCountsNow();
 /// process itself, which works but is slower to replace a helper.
 Status StartDecoderLauncher();
 
+/// Where the sandbox's warnings go (the launcher died, helpers fork from the server now); by
+/// default standard error. The server points it at its log so a JSON log stays JSON. `sink` must
+/// be callable from any thread and take no lock that a decode may hold.
+using WarningSink = void (*)(const std::string& message);
+void SetWarningSink(WarningSink sink);
+
 /// Ends the idle helpers of `isolation_key` now (its sender is gone) instead of when the pool
 /// needs their place.
 void RetireDecoderHelpers(std::uint64_t isolation_key);

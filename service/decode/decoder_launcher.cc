@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include <set>
 #include <string>
 
+#include "decode/decode_sandbox.h"
 #include "decode/decoder_helper_main.h"
 
 namespace pointcull::sandbox {
@@ -137,10 +139,12 @@ int ThreadsOfThisProcess() {
   return -1;
 }
 
+void WarnOnStandardError(const std::string& message) { std::fprintf(stderr, "pointcull: %s\n", message.c_str()); }
+std::atomic<WarningSink> warning_sink{&WarnOnStandardError};
+
 // Requires the lock. After this, helpers fork from the caller; those the launcher had die with it.
 void Stop(LauncherState& s, const std::string& why) {
-  std::fprintf(stderr, "pointcull: the decoder launcher %s; decoder helpers are forked from this process now\n",
-               why.c_str());
+  warning_sink.load()("the decoder launcher " + why + "; decoder helpers are forked from this process now");
   close(s.control);
   s.control = -1;
   s.running = false;
@@ -199,6 +203,8 @@ Result<Answer> Exchange(LauncherState& s, const Command& command, int* fd) {
 }
 
 }  // namespace
+
+void SetWarningSink(WarningSink sink) { warning_sink.store(sink != nullptr ? sink : &WarnOnStandardError); }
 
 Status StartLauncher() {
   LauncherState& s = State();

@@ -3,7 +3,11 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <condition_variable>
+#include <optional>
 
 #include <algorithm>
 #include <cstdio>
@@ -16,7 +20,8 @@
 #include "core/frame_pipeline.h"
 #include "core/frame_processor.h"
 #include "core/svm_classifier.h"
-#include "models/default_model.h"
+#include "core/model_store.h"
+#include "pointcull/trace_context.h"
 #include "core/worker_pool.h"
 #include "grpc/reflection_v1.h"
 #include "grpc/service_context.h"
@@ -32,21 +37,25 @@ class ClassifierService final : public v1::ClassifierService::CallbackService {
   grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>* Stream(
       grpc::CallbackServerContext* context) override {
     detail::TsanTakeover(this);  // GrpcServer::Start's handoff: the server's state, built before it started
-    std::vector<std::string> authorization;
-    const auto values = context->client_metadata().equal_range("authorization");
-    for (auto it = values.first; it != values.second; ++it) authorization.emplace_back(it->second.data(), it->second.size());
-    return new StreamReactor(context_, std::move(authorization));
+    StreamPeer peer;
+    const auto& metadata = context->client_metadata();
+    const auto values = metadata.equal_range("authorization");
+    for (auto it = values.first; it != values.second; ++it) peer.authorization.emplace_back(it->second.data(), it->second.size());
+    peer.peer = context->peer();
+    // W3C Trace Context: continue the robot's trace (a span of our own under its span), or start
+    // one; either way the robot learns it from the initial metadata.
+    std::optional<TraceContext> robot_trace;
+    if (const auto tp = metadata.find("traceparent"); tp != metadata.end()) {
+      robot_trace = TraceContext::Parse(std::string_view(tp->second.data(), tp->second.size()));
+    }
+    peer.trace = robot_trace ? robot_trace->Child() : TraceContext::New();
+    context->AddInitialMetadata("traceparent", peer.trace.ToHeader());
+    return new StreamReactor(context_, std::move(peer));
   }
 
  private:
   const ServiceContext& context_;
 };
-
-std::string HostName() {
-  char name[256] = {};
-  if (gethostname(name, sizeof(name) - 1) != 0) return "unknown";
-  return name;
-}
 
 FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
   FrameProcessorOptions o;
@@ -74,16 +83,15 @@ int WorkerCount(const ServerConfig& config) {
 }  // namespace
 
 struct GrpcServer::Impl {
-  Impl(const ServerConfig& config, std::unique_ptr<SvmClassifier> model)
-      : classifier(std::move(model)),
-        pipeline(PipelineFromConfig(config), classifier.get()),
+  Impl(const ServerConfig& config, std::unique_ptr<ModelStore> model_store)
+      : models(std::move(model_store)),
+        // No classifier of the pipeline's own: every session brings the model it was accepted with.
+        pipeline(PipelineFromConfig(config), nullptr),
         processor(ProcessorOptions(config), &pipeline),
         pool(WorkerCount(config), [] { SvmClassifier::SingleThreadedKernels(); }) {
     context.config = config;
-    context.replica_id = config.replica_id.empty() ? HostName() : config.replica_id;
-    context.model.set_model_id(classifier->model_id());
-    context.model.set_version(classifier->version());
-    for (const std::string& l : classifier->labels()) context.model.add_labels(l);
+    context.replica_id = ReplicaName(config);
+    context.models = models.get();
     context.policy = ThresholdPolicyConfig{config.threshold_delta, config.threshold_initial,
                                            config.threshold_max};
     char limit[32];
@@ -97,7 +105,7 @@ struct GrpcServer::Impl {
 
   // Declaration order is destruction order in reverse: the server goes first, then the pool
   // (which drains tasks still holding reactors), then what they used.
-  std::unique_ptr<SvmClassifier> classifier;
+  std::unique_ptr<ModelStore> models;
   RobotAuthenticator auth;
   FramePipeline pipeline;
   FrameProcessor processor;
@@ -109,12 +117,20 @@ struct GrpcServer::Impl {
   std::unique_ptr<grpc::Server> server;
   int port = 0;
   std::once_flag shutdown_once;
+  ServerMetrics* metrics = nullptr;
+  const EventLog* log = nullptr;
+  // --model-watch: a thread that checks the model file and reloads it when it changed.
+  std::mutex watch_mu;
+  std::condition_variable watch_wake;
+  bool watch_stop = false;
+  std::thread watcher;
 };
 
 GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 GrpcServer::~GrpcServer() {
   Shutdown(std::chrono::milliseconds(0));
+  StopModelWatch();
   impl_->server->Wait();
   // Every stream's OnDone has run (gRPC calls them before its Wait returns), and an OnDone's
   // Remove from the registry is the last time it touches this server (stream_reactor.cc). Taking
@@ -192,23 +208,25 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig& config,
-                                                            ServerMetrics* metrics) {
-  auto model = config.model_path.empty() ? SvmClassifier::Parse(DefaultModelText())
-                                          : SvmClassifier::Load(config.model_path);
-  if (!model.ok()) {
+                                                            ServerMetrics* metrics, const EventLog* log) {
+  auto models = ModelStore::Open(config.model_path);
+  if (!models.ok()) {
     return absl::FailedPreconditionError("cannot use model " +
-                                         (config.model_path.empty() ? std::string("(built-in)")
+                                         (config.model_path.empty() ? std::string(kBuiltInModelSource)
                                                                     : config.model_path) +
-                                         ": " + model.status().message());
+                                         ": " + models.status().message());
   }
   auto auth = LoadAuthenticator(config);
   if (!auth.ok()) return auth.status();
-  auto impl = std::make_unique<Impl>(config, std::move(model).value());
+  auto impl = std::make_unique<Impl>(config, std::move(models).value());
   impl->auth = std::move(auth).value();
   impl->context.auth = &impl->auth;
   impl->context.metrics = metrics;
-  impl->context.labels = impl->classifier->labels();
-  if (metrics != nullptr) metrics->SetModel(impl->classifier->model_id(), impl->classifier->version());
+  impl->context.log = log;
+  impl->metrics = metrics;
+  impl->log = log;
+  const std::shared_ptr<const SvmClassifier> model = impl->models->Current();
+  if (metrics != nullptr) metrics->SetModel(model->model_id(), model->version());
   impl->service = std::make_unique<ClassifierService>(impl->context);
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -254,13 +272,94 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
     health->SetServingStatus(true);
     health->SetServingStatus(v1::ClassifierService::service_full_name(), true);
   }
-  return std::unique_ptr<GrpcServer>(new GrpcServer(std::move(impl)));
+  if (log != nullptr) {
+    log->Write(LogLevel::kInfo, "model_loaded", {{"replica", impl->context.replica_id}, {"source", impl->models->source()},
+                                                 {"model_id", model->model_id()}, {"version", model->version()},
+                                                 {"labels", static_cast<unsigned long>(model->labels().size())}});
+  }
+  std::unique_ptr<GrpcServer> server(new GrpcServer(std::move(impl)));
+  if (config.model_watch_seconds > 0 && !config.model_path.empty()) server->StartModelWatch(config.model_watch_seconds);
+  return server;
 }
 
 int GrpcServer::port() const { return impl_->port; }
 
+const std::string& GrpcServer::replica_id() const { return impl_->context.replica_id; }
+
+ModelReload GrpcServer::ReloadModel(std::string_view trigger) {
+  ModelReload r = impl_->models->Reload();
+  if (impl_->metrics != nullptr) {
+    impl_->metrics->ModelReloaded(r.ok);
+    if (r.ok) impl_->metrics->SetModel(r.current->model_id(), r.current->version());
+  }
+  if (impl_->log != nullptr) {
+    if (r.ok) {
+      impl_->log->Write(LogLevel::kInfo, "model_reloaded",
+                        {{"replica", impl_->context.replica_id}, {"trigger", trigger}, {"source", impl_->models->source()},
+                         {"model_id", r.current->model_id()}, {"version", r.current->version()},
+                         {"previous_model_id", r.previous->model_id()}});
+    } else {
+      impl_->log->Write(LogLevel::kError, "model_reload_failed",
+                        {{"replica", impl_->context.replica_id}, {"trigger", trigger}, {"source", impl_->models->source()},
+                         {"reason", r.error.message()}, {"serving_model_id", r.current->model_id()}});
+    }
+  }
+  return r;
+}
+
+namespace {
+
+// What identifies one version of a file closely enough to notice a new one: a rename brings a new
+// inode, a rewrite in place a new size or modification time.
+struct FileSignature {
+  bool exists = false;
+  dev_t device = 0;
+  ino_t inode = 0;
+  off_t size = 0;
+  std::int64_t mtime_ns = 0;
+  bool operator==(const FileSignature&) const = default;
+};
+
+FileSignature SignatureOf(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return FileSignature{true, st.st_dev, st.st_ino, st.st_size,
+                       static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec};
+}
+
+}  // namespace
+
+void GrpcServer::StartModelWatch(double interval_seconds) {
+  const auto interval = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(std::max(interval_seconds, 0.05)));
+  const std::string path = impl_->context.config.model_path;
+  impl_->watcher = std::thread([this, interval, path] {
+    FileSignature seen = SignatureOf(path);
+    std::unique_lock<std::mutex> lock(impl_->watch_mu);
+    while (!impl_->watch_wake.wait_for(lock, interval, [this] { return impl_->watch_stop; })) {
+      const FileSignature now = SignatureOf(path);
+      // A file that vanished (mid-rename, or removed) is not a model: wait for the next one.
+      if (!now.exists || now == seen) continue;
+      seen = now;  // tried once per version: a bad file is not retried until it changes again
+      lock.unlock();  // the reload logs and counts: no lock of ours is held into theirs
+      (void)ReloadModel("file_changed");
+      lock.lock();
+    }
+  });
+}
+
+void GrpcServer::StopModelWatch() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->watch_mu);
+    impl_->watch_stop = true;
+  }
+  impl_->watch_wake.notify_all();
+  if (impl_->watcher.joinable()) impl_->watcher.join();
+}
+
 void GrpcServer::Shutdown(std::chrono::milliseconds grace) {
   std::call_once(impl_->shutdown_once, [&] {
+    StopModelWatch();
     // Balancers stop sending new sessions; open ones answer what they hold and are told to
     // reconnect elsewhere (session_registry.h). Whatever is still open at the deadline is cut.
     if (auto* health = impl_->server->GetHealthCheckService()) health->SetServingStatus(false);

@@ -27,6 +27,14 @@ bool IsValidSessionId(const std::string& id) {
 
 }  // namespace
 
+v1::ModelInfo ModelInfoOf(const SvmClassifier& model) {
+  v1::ModelInfo info;
+  info.set_model_id(model.model_id());
+  info.set_version(model.version());
+  for (const std::string& l : model.labels()) info.add_labels(l);
+  return info;
+}
+
 absl::StatusOr<AcceptedSession> AcceptSessionStart(const v1::SessionStart& start,
                                                    const ServerConfig& config,
                                                    const std::string& replica_id,

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pointcull/v1/classifier.pb.h"
+#include "core/svm_classifier.h"
 #include "grpc/robot_auth.h"
 #include "server_config.h"
 
@@ -22,6 +23,9 @@ inline constexpr double kMinSessionVoxelSizeM = 0.005;
 inline constexpr double kMaxSessionVoxelSizeM = 0.05;
 
 /// What a session is given when its start message is accepted.
+/// A model as SessionAccepted reports it.
+v1::ModelInfo ModelInfoOf(const SvmClassifier& model);
+
 struct AcceptedSession {
   v1::SessionAccepted accepted;
   /// Set when the server's threshold differs from the one the robot said it runs with.

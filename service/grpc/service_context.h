@@ -7,7 +7,9 @@
 
 #include "core/frame_pipeline.h"
 #include "core/frame_processor.h"
+#include "core/model_store.h"
 #include "core/worker_pool.h"
+#include "logging/event_log.h"
 #include "metrics/server_metrics.h"
 #include "grpc/robot_auth.h"
 #include "grpc/session_registry.h"
@@ -19,15 +21,14 @@ namespace pointcull::service {
 struct ServiceContext {
   ServerConfig config;
   std::string replica_id;
-  /// The loaded model as SessionAccepted reports it.
-  v1::ModelInfo model;
+  /// The model new sessions are accepted with (each session keeps its own until it ends).
+  ModelStore* models = nullptr;
   ThresholdPolicyConfig policy;
   /// The pipeline's options: each session's are made from them (SessionPipelineOptions).
   PipelineOptions pipeline;
   const FrameProcessor* processor = nullptr;
   /// May be null (no metrics).
   ServerMetrics* metrics = nullptr;
-  std::vector<std::string> labels;
   WorkerPool* pool = nullptr;
   /// Every open stream, for draining.
   SessionRegistry* sessions = nullptr;
@@ -36,6 +37,8 @@ struct ServiceContext {
   std::string rate_limited_message;
   /// Robot tokens and session ids (always set: without tokens it still binds ids to robots).
   const RobotAuthenticator* auth = nullptr;
+  /// Session events and (at debug level) frames; may be null (nothing logged).
+  const EventLog* log = nullptr;
 };
 
 }  // namespace pointcull::service

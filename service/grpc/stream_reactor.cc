@@ -11,6 +11,7 @@
 #include "pointcull_internal/tsan_handoff.h"
 #include "grpc/protocol_rules.h"
 #include "grpc/status_mapping.h"
+#include "pointcull/codec.h"
 
 namespace pointcull::service {
 namespace {
@@ -39,11 +40,11 @@ std::uint64_t NextDecoderIsolationKey() {
 
 }  // namespace
 
-StreamReactor::StreamReactor(const ServiceContext& context, std::vector<std::string> authorization)
+StreamReactor::StreamReactor(const ServiceContext& context, StreamPeer peer)
     : context_(context),
       decoder_isolation_key_(NextDecoderIsolationKey()),
       request_(std::make_unique<v1::StreamRequest>()),
-      authorization_(std::move(authorization)) {
+      peer_(std::move(peer)) {
   reading_ = true;
   v1::StreamRequest* target = request_.get();
   // gRPC calls the reactions on its other threads, after this constructor: an order it keeps
@@ -61,7 +62,7 @@ StreamReactor::~StreamReactor() { sandbox::RetireDecoderHelpers(decoder_isolatio
 
 absl::Status StreamReactor::Authenticate(const v1::SessionStart& start) const {
   std::optional<std::string> robot;
-  if (absl::Status s = context_.auth->Authenticate(authorization_, robot); !s.ok()) return s;
+  if (absl::Status s = context_.auth->Authenticate(peer_.authorization, robot); !s.ok()) return s;
   return context_.auth->CheckRobot(robot, start.robot_id());
 }
 
@@ -130,11 +131,13 @@ void StreamReactor::StartSession(const v1::SessionStart& start) {
   // the only reactions that can run are a cancel and a drain kick; both are seen below.
   // The token first: a stream that is not who it claims learns nothing about its request.
   absl::StatusOr<AcceptedSession> session;
+  // The model the session keeps until it ends, whatever reloads happen meanwhile.
+  std::shared_ptr<const SvmClassifier> model = context_.models->Current();
   if (absl::Status token = Authenticate(start); !token.ok()) {
     session = token;
   } else {
     try {
-      session = AcceptSessionStart(start, context_.config, context_.replica_id, context_.model, *context_.auth);
+      session = AcceptSessionStart(start, context_.config, context_.replica_id, ModelInfoOf(*model), *context_.auth);
     } catch (const std::exception& e) {
       session = absl::InternalError(std::string("session start failed: ") + e.what());
     }
@@ -148,28 +151,55 @@ void StreamReactor::StartSession(const v1::SessionStart& start) {
   }
   Actions actions;
   bool run = false;
+  std::vector<LogField> accepted_fields;  // logged after the lock: the log's lock is its own
   {
     std::lock_guard<std::mutex> lock(mu_);
     starting_ = false;
     if (admitted) admitted_robot_ = start.robot_id();  // released in OnDone, whatever happens next
+    // Who the stream said it was, for its log lines, accepted or not (an operator looking for the
+    // robot with the bad token needs it); cut short, since a refused start was not validated.
+    robot_id_ = start.robot_id().substr(0, 128);
     if (!session.ok()) {
       FailLocked(session.status());
     } else if (!finish_status_) {  // not cancelled or drained meanwhile
-      AcceptLocked(start, *session);
+      AcceptLocked(start, *session, model);
+      if (LogEnabled(LogLevel::kInfo)) {
+        accepted_fields = LogFieldsLocked();
+        accepted_fields.emplace_back("resumed", session->accepted.resumed());
+        accepted_fields.emplace_back("model_id", model->model_id());
+        accepted_fields.emplace_back("sdk_version", start.sdk_version());
+        accepted_fields.emplace_back("threshold", threshold_);
+      }
     }
     AdvanceLocked(actions);
     run = ClaimOpsLocked(actions);
   }
+  if (!accepted_fields.empty()) context_.log->Write(LogLevel::kInfo, "session_accepted", accepted_fields);
   if (run) RunOps();
 }
 
-void StreamReactor::AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session) {
+std::vector<LogField> StreamReactor::LogFieldsLocked() const {
+  std::vector<LogField> f;
+  f.reserve(10);
+  f.emplace_back("replica", context_.replica_id);
+  if (!robot_id_.empty()) f.emplace_back("robot_id", robot_id_);
+  if (!session_id_.empty()) f.emplace_back("session_id", session_id_);
+  f.emplace_back("peer", peer_.peer);
+  f.emplace_back("trace_id", peer_.trace.TraceIdHex());
+  f.emplace_back("span_id", peer_.trace.SpanIdHex());
+  return f;
+}
+
+void StreamReactor::AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session,
+                                 std::shared_ptr<const SvmClassifier> model) {
   started_ = true;
+  session_id_ = session.accepted.session_id();
+  model_ = model;
   threshold_ = session.accepted.entropy_threshold();
   acknowledged_sequence_ = session.acknowledged_sequence;
   // The session's frames are analysed at the robot's voxel edge (the server's when it sent none).
   vision_ = std::make_unique<SessionVision>(SessionPipelineOptions(context_.pipeline, session.voxel_size_m),
-                                            context_.policy, threshold_);
+                                            context_.policy, threshold_, std::move(model));
   if (context_.metrics != nullptr) {
     context_.metrics->SessionStarted(session.accepted.resumed(), start.sdk_version());
     session_counted_ = true;
@@ -315,14 +345,28 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
   Actions actions;
   bool run = false;
   bool delete_now = false;
+  std::vector<LogField> frame_fields;  // debug level: one line per frame, written after the lock
   {
     std::lock_guard<std::mutex> lock(mu_);
     processing_ = false;
+    ++frames_answered_;
     if (context_.metrics != nullptr) {
       context_.metrics->InFlight(-1);
       context_.metrics->FrameProcessed(outcome, MicrosBetween(arrived, started),
                                        outcome.error.ok() ? outcome.step.after : threshold_,
-                                       context_.labels);
+                                       model_->labels());
+    }
+    if (LogEnabled(LogLevel::kDebug)) {
+      frame_fields = LogFieldsLocked();
+      frame_fields.emplace_back("sequence", static_cast<unsigned long long>(outcome.sequence));
+      frame_fields.emplace_back("codec", CodecName(static_cast<Codec>(frame.codec())));
+      frame_fields.emplace_back("points", outcome.decoded_points);
+      frame_fields.emplace_back("objects", static_cast<unsigned long>(outcome.objects.size()));
+      frame_fields.emplace_back("server_us", MicrosBetween(arrived, std::chrono::steady_clock::now()));
+      if (!outcome.error.ok()) {
+        frame_fields.emplace_back("error", ErrorCodeName(outcome.error.code()));
+        frame_fields.emplace_back("reason", outcome.error.message());
+      }
     }
     if (done_) {
       delete_now = DeletableLocked();
@@ -346,6 +390,7 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
         v1::FrameResult* r = response.mutable_result();
         r->set_sequence(outcome.sequence);
         r->set_decoded_point_count(outcome.decoded_points);
+        r->set_model_id(model_->model_id());
         if (outcome.error.ok()) threshold_ = outcome.step.after;
         r->set_entropy_threshold(threshold_);
         if (frame.has_capture_time()) *r->mutable_capture_time() = frame.capture_time();
@@ -382,6 +427,8 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
       run = ClaimOpsLocked(actions);
     }
   }
+  // `this` may be gone once the lock is released (Conclude): the line was made under it.
+  if (!frame_fields.empty()) context_.log->Write(LogLevel::kDebug, "frame", frame_fields);
   Conclude(this, delete_now, run);
 }
 
@@ -526,21 +573,32 @@ void StreamReactor::OnDone() {
   std::optional<std::string> admitted;
   grpc::StatusCode code = grpc::StatusCode::OK;
   bool session_counted = false;
+  bool accepted = false;
+  std::vector<LogField> fields;
   {
     std::lock_guard<std::mutex> lock(mu_);
     admitted = admitted_robot_;  // StartSession wrote it under mu_, on another thread
     code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
     session_counted = session_counted_;
+    accepted = started_;
+    if (context_.log != nullptr) {
+      fields = LogFieldsLocked();
+      fields.emplace_back("code", absl::StatusCodeToString(static_cast<absl::StatusCode>(code)));
+      fields.emplace_back("reason", finish_status_ ? finish_status_->error_message() : std::string());
+      if (started_) fields.emplace_back("frames", static_cast<unsigned long long>(frames_answered_));
+    }
   }
-  // Outside mu_: the metrics' families take their own locks.
+  const std::string code_name = absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
+  // Outside mu_: the metrics' families and the log take their own locks.
   if (context_.metrics != nullptr) {
     // Every stream, refused ones too: a wave of UNAUTHENTICATED or RESOURCE_EXHAUSTED shows.
-    context_.metrics->StreamEnded(absl::StatusCodeToString(static_cast<absl::StatusCode>(code)));
-    if (session_counted) {
-      context_.metrics->SessionEnded(code == grpc::StatusCode::OK          ? "completed"
-                                     : code == grpc::StatusCode::CANCELLED ? "cancelled"
-                                                                           : "error");
-    }
+    context_.metrics->SessionEnded(code_name, session_counted);
+  }
+  if (context_.log != nullptr) {
+    // One line per stream: an accepted session's end, or a stream refused before it was one.
+    const bool normal = code == grpc::StatusCode::OK || code == grpc::StatusCode::CANCELLED;
+    const LogLevel level = normal ? LogLevel::kInfo : LogLevel::kWarning;
+    if (context_.log->Enabled(level)) context_.log->Write(level, accepted ? "session_ended" : "session_refused", fields);
   }
   // Outside mu_ (no lock is held into the registry's). The Remove is the last time this touches
   // the server's state: ~GrpcServer relies on it (it takes the registry's lock once more).

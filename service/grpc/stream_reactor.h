@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "pointcull/trace_context.h"
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "core/frame_pipeline.h"
 #include "core/frame_processor.h"
@@ -32,11 +33,21 @@ namespace pointcull::service {
 /// mu_, and no gRPC operation is started while mu_ is held. Nor is the session registry called
 /// under mu_ (the registry calls BeginDrain, which takes mu_): what mu_ may be held across are
 /// the worker pool's Submit and the metrics, whose locks are leaves that never call out.
+/// Who is on the other end of a stream, as its log lines name it.
+struct StreamPeer {
+  /// The stream's "authorization" metadata values (its bearer token).
+  std::vector<std::string> authorization;
+  /// gRPC's peer address, e.g. "ipv4:10.0.0.7:41234".
+  std::string peer;
+  /// This stream's place in the robot's trace (its traceparent continued, or a new trace when it
+  /// sent none): the trace id goes on every log line of the session.
+  TraceContext trace;
+};
+
 class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1::StreamResponse>,
                             public Drainable {
  public:
-  /// `authorization`: the stream's "authorization" metadata values (its bearer token).
-  StreamReactor(const ServiceContext& context, std::vector<std::string> authorization);
+  StreamReactor(const ServiceContext& context, StreamPeer peer);
   ~StreamReactor() override;
 
   /// The replica is stopping: read nothing more, answer the frames held, then end the stream with
@@ -69,7 +80,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   void HandleRequestLocked();
   // The stream's first SessionStart: token, validation and admission, called without mu_.
   void StartSession(const v1::SessionStart& start);
-  void AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session);
+  void AcceptLocked(const v1::SessionStart& start, const AcceptedSession& session,
+                    std::shared_ptr<const SvmClassifier> model);
+  // The fields every log line of this stream has (robot, session, peer, trace).
+  std::vector<LogField> LogFieldsLocked() const;
+  bool LogEnabled(LogLevel level) const { return context_.log != nullptr && context_.log->Enabled(level); }
   void FailLocked(const absl::Status& status);
   void SubmitNextLocked();
   // `capture_time`: the frame's, echoed in its result (null when it had none); alive for the call.
@@ -123,7 +138,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   bool session_counted_ = false;
   bool draining_ = false;
   bool drain_kick_pending_ = false;  // a pool task will advance the drain; keeps `this` alive
-  std::vector<std::string> authorization_;
+  StreamPeer peer_;
+  // Set when the session is accepted: who it is, for the log, and the model it keeps.
+  std::string robot_id_, session_id_;
+  std::shared_ptr<const SvmClassifier> model_;
+  std::uint64_t frames_answered_ = 0;
   std::optional<std::string> admitted_robot_;  // counted in the registry's session limits
   // Token bucket of the frame-rate limit: `tokens_` frames may come now, refilled at the limit.
   double tokens_ = -1;  // < 0: not started

@@ -69,9 +69,8 @@ struct ServerMetrics::Impl {
         sessions_started(prometheus::BuildCounter().Name("pointcull_sessions_started_total")
                              .Help("Sessions accepted, by whether they resumed an earlier one").Register(*registry)),
         sessions_ended(prometheus::BuildCounter().Name("pointcull_sessions_ended_total")
-                           .Help("Session streams ended, by reason").Register(*registry)),
-        streams_ended(prometheus::BuildCounter().Name("pointcull_streams_ended_total")
-                          .Help("Streams ended, accepted or refused, by gRPC status code").Register(*registry)),
+                           .Help("Session streams ended, accepted or refused, by gRPC status code")
+                           .Register(*registry)),
         frames_received(prometheus::BuildCounter().Name("pointcull_frames_received_total")
                             .Help("Frame messages received, by codec").Register(*registry)),
         frames_decoded(prometheus::BuildCounter().Name("pointcull_frames_decoded_total")
@@ -100,7 +99,7 @@ struct ServerMetrics::Impl {
                   .Register(*registry)),
         threshold_changes(prometheus::BuildCounter().Name("pointcull_threshold_changes_total")
                               .Help("Frames that moved a session's threshold, by direction").Register(*registry)),
-        thresholds(prometheus::BuildHistogram().Name("pointcull_session_threshold")
+        thresholds(prometheus::BuildHistogram().Name("pointcull_session_threshold_nats")
                        .Help("Session entropy threshold after each frame, nats").Register(*registry)
                        .Add({}, prometheus::Histogram::BucketBoundaries{0, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.1, 0.2, 0.5})),
         helpers_started(prometheus::BuildCounter().Name("pointcull_decoder_helpers_started_total")
@@ -109,7 +108,9 @@ struct ServerMetrics::Impl {
                           .Help("Decoder helpers ended by a payload: crashed, deadline or protocol")
                           .Register(*registry)),
         model_info(prometheus::BuildGauge().Name("pointcull_model_info")
-                       .Help("The loaded model; the value is always 1").Register(*registry)),
+                       .Help("The model new sessions get; the value is always 1").Register(*registry)),
+        model_reloads(prometheus::BuildCounter().Name("pointcull_model_reloads_total")
+                          .Help("Model reloads (SIGHUP or a changed file), by result").Register(*registry)),
         sdk_sessions(prometheus::BuildCounter().Name("pointcull_sdk_sessions_total")
                          .Help("Sessions accepted, by the robot SDK's major.minor version (bounded: "
                                "unknown, other)").Register(*registry)),
@@ -135,11 +136,11 @@ struct ServerMetrics::Impl {
     for (const char* vote : {"match", "mismatch"}) votes.Add({{"vote", vote}});
     for (const char* direction : {"up", "down"}) threshold_changes.Add({{"direction", direction}});
     for (const char* resumed : {"true", "false"}) sessions_started.Add({{"resumed", resumed}});
-    for (const char* reason : {"completed", "cancelled", "error"}) sessions_ended.Add({{"reason", reason}});
     for (const char* code : {"OK", "CANCELLED", "INVALID_ARGUMENT", "FAILED_PRECONDITION", "UNAUTHENTICATED",
                              "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "UNAVAILABLE", "INTERNAL"}) {
-      streams_ended.Add({{"code", code}});
+      sessions_ended.Add({{"code", code}});
     }
+    for (const char* result : {"ok", "failed"}) model_reloads.Add({{"result", result}});
     // This server's own SDK version and the catch-alls exist from the start too.
     for (const std::string& version : {SdkVersionLabel(POINTCULL_VERSION_STRING), std::string("unknown"),
                                        std::string("other")}) {
@@ -175,7 +176,6 @@ struct ServerMetrics::Impl {
   prometheus::Gauge& sessions_active;
   prometheus::Family<prometheus::Counter>& sessions_started;
   prometheus::Family<prometheus::Counter>& sessions_ended;
-  prometheus::Family<prometheus::Counter>& streams_ended;
   prometheus::Family<prometheus::Counter>& frames_received;
   prometheus::Counter& frames_decoded;
   prometheus::Family<prometheus::Counter>& frames_rejected;
@@ -199,6 +199,9 @@ struct ServerMetrics::Impl {
   std::mutex helpers_mu;
   sandbox::DecoderHelperCounts helpers_seen = sandbox::DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;
+  prometheus::Family<prometheus::Counter>& model_reloads;
+  std::mutex model_mu;
+  prometheus::Gauge* current_model = nullptr;  // the series of the model new sessions get
   prometheus::Family<prometheus::Counter>& sdk_sessions;
   std::mutex sdk_mu;
   std::set<std::string> sdk_labels;  // distinct major.minor labels made so far
@@ -220,12 +223,12 @@ void ServerMetrics::SessionStarted(bool resumed, std::string_view sdk_version) {
   impl_->SdkSessions(SdkVersionLabel(sdk_version)).Increment();
 }
 
-void ServerMetrics::SessionEnded(const std::string& reason) {
-  impl_->sessions_active.Decrement();
-  impl_->sessions_ended.Add({{"reason", reason}}).Increment();
+void ServerMetrics::SessionEnded(const std::string& code, bool accepted) {
+  if (accepted) impl_->sessions_active.Decrement();
+  impl_->sessions_ended.Add({{"code", code}}).Increment();
 }
 
-void ServerMetrics::StreamEnded(const std::string& code) { impl_->streams_ended.Add({{"code", code}}).Increment(); }
+void ServerMetrics::ModelReloaded(bool ok) { impl_->model_reloads.Add({{"result", ok ? "ok" : "failed"}}).Increment(); }
 
 void ServerMetrics::FrameReceived(const ReceivedFrame& f) {
   impl_->frames_received.Add({{"codec", CodecName(f.codec)}}).Increment();
@@ -275,7 +278,13 @@ void ServerMetrics::FrameProcessed(const FrameOutcome& outcome, std::uint32_t qu
 void ServerMetrics::InFlight(int delta) { impl_->in_flight.Increment(delta); }
 
 void ServerMetrics::SetModel(const std::string& model_id, const std::string& version) {
-  impl_->model_info.Add({{"model_id", model_id}, {"version", version}}).Set(1);
+  // One series: the model new sessions get. The one it replaces goes (sessions still on it show
+  // in their results' model_id, not here).
+  std::lock_guard<std::mutex> lock(impl_->model_mu);
+  prometheus::Gauge& next = impl_->model_info.Add({{"model_id", model_id}, {"version", version}});
+  if (impl_->current_model != nullptr && impl_->current_model != &next) impl_->model_info.Remove(impl_->current_model);
+  next.Set(1);
+  impl_->current_model = &next;
 }
 
 }  // namespace pointcull::service

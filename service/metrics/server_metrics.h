@@ -48,9 +48,12 @@ class ServerMetrics {
 
   /// `sdk_version`: the robot's SessionStart.sdk_version (SdkVersionLabel).
   void SessionStarted(bool resumed, std::string_view sdk_version = {});
-  void SessionEnded(const std::string& reason);
-  /// A stream ended (accepted or refused) with this gRPC status code name, e.g. "UNAUTHENTICATED".
-  void StreamEnded(const std::string& code);
+  /// A stream ended with this gRPC status code name, e.g. "UNAUTHENTICATED": an accepted session
+  /// (`accepted`, which also leaves pointcull_sessions_active) or a refused one, so a wave of bad
+  /// tokens or a full replica shows.
+  void SessionEnded(const std::string& code, bool accepted);
+  /// A model reload (SIGHUP or a changed file) took the new file or refused it.
+  void ModelReloaded(bool ok);
   /// A frame message arrived.
   void FrameReceived(const ReceivedFrame& frame);
   void FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us, double threshold,
@@ -60,6 +63,7 @@ class ServerMetrics {
   /// [0, kMaxCaptureToResultSeconds], else counted in pointcull_capture_time_skewed_total.
   void ResultWritten(double capture_to_result_seconds);
   void InFlight(int delta);
+  /// The model new sessions get (pointcull_model_info's one series), at start and on each reload.
   void SetModel(const std::string& model_id, const std::string& version);
 
   std::shared_ptr<prometheus::Registry> registry() const;

@@ -18,12 +18,16 @@
 #include <vector>
 
 #include "pointcull/version.h"
+#include "support/child_process.h"
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <sys/wait.h>
 
 namespace {
+
+using ::pointcull::testing::ReadFile;
+using ::pointcull::testing::TempPath;
 
 const std::string kSource = POINTCULL_SOURCE_DIR;
 
@@ -143,25 +147,75 @@ class FakeKubeDiscovery {
   std::thread thread_;
 };
 
-TEST(DeployConfigTest, KubernetesManifestsPassAClientSideDryRun) {
+// `kubectl kustomize` (Debian's kubernetes-client: kubectl 1.20 with kustomize v2, and later ones)
+// renders an overlay; empty when kubectl is missing or the overlay does not render.
+std::string RenderOverlay(const std::string& overlay, std::string& output) {
+  const std::string rendered = TempPath("pointcull-kustomize-" + overlay) + ".yaml";
+  if (RunCommand("kubectl kustomize " + kSource + "/deploy/k8s/overlays/" + overlay + " > " + rendered, output) != 0) {
+    return "";
+  }
+  return rendered;
+}
+
+bool HaveKubectl() {
   std::string out;
-  if (RunCommand("command -v kubectl", out) != 0) {
-    GTEST_SKIP() << "SKIPPED: kubectl is not installed (Debian 12 does not package it); "
-                    "the Kubernetes manifests were not parsed";
-  }
+  return RunCommand("command -v kubectl", out) == 0;
+}
+
+#define POINTCULL_NEED_KUBECTL()                                                                       \
+  do {                                                                                                 \
+    if (!HaveKubectl()) {                                                                              \
+      if (std::getenv("POINTCULL_REQUIRE_DATA") != nullptr) FAIL() << "kubectl missing (scripts/install-deps.sh installs kubernetes-client)"; \
+      GTEST_SKIP() << "SKIPPED: kubectl is not installed (Debian: kubernetes-client); the manifests were not checked"; \
+    }                                                                                                  \
+  } while (0)
+
+TEST(DeployConfigTest, BothOverlaysRenderAndPassAClientSideDryRun) {
+  POINTCULL_NEED_KUBECTL();
   FakeKubeDiscovery api;
-  ASSERT_EQ(RunCommand("kubectl --server=http://127.0.0.1:" + std::to_string(api.port()) +
-                           " create --dry-run=client --validate=false -f " + kSource + "/deploy/k8s/",
-                       out),
-            0)
-      << out;
-  for (const char* created : {"configmap/pointcull-settings", "deployment.apps/pointcull-classifier",
-                              "service/pointcull-classifier ", "service/pointcull-classifier-headless",
-                              "horizontalpodautoscaler.autoscaling/pointcull-classifier",
-                              "poddisruptionbudget.policy/pointcull-classifier",
-                              "ingress.networking.k8s.io/pointcull-classifier"}) {
-    EXPECT_NE(out.find(created), std::string::npos) << created << " in:\n" << out;
+  for (const std::string overlay : {"dev", "prod"}) {
+    std::string out;
+    const std::string rendered = RenderOverlay(overlay, out);
+    ASSERT_FALSE(rendered.empty()) << overlay << ": " << out;
+    ASSERT_EQ(RunCommand("kubectl --server=http://127.0.0.1:" + std::to_string(api.port()) +
+                             " create --dry-run=client --validate=false -f " + rendered,
+                         out),
+              0)
+        << overlay << ": " << out;
+    for (const char* created : {"configmap/pointcull-settings", "deployment.apps/pointcull-classifier",
+                                "service/pointcull-classifier ", "service/pointcull-classifier-headless",
+                                "horizontalpodautoscaler.autoscaling/pointcull-classifier",
+                                "poddisruptionbudget.policy/pointcull-classifier",
+                                "ingress.networking.k8s.io/pointcull-classifier"}) {
+      EXPECT_NE(out.find(created), std::string::npos) << overlay << ": " << created << " in:\n" << out;
+    }
+    std::filesystem::remove(rendered);
   }
+}
+
+// What each environment gets, read from kustomize's own output: the hardening of the base survives
+// the overlays, prod logs JSON and watches its model, dev runs one replica with frame lines.
+TEST(DeployConfigTest, TheOverlaysKeepTheHardeningAndSetTheirEnvironment) {
+  POINTCULL_NEED_KUBECTL();
+  std::string out;
+  const std::string prod_file = RenderOverlay("prod", out), dev_file = RenderOverlay("dev", out);
+  ASSERT_FALSE(prod_file.empty() || dev_file.empty()) << out;
+  const std::string prod = ReadFile(prod_file), dev = ReadFile(dev_file);
+  const std::string image = std::string("image: pointcull-server:") + POINTCULL_VERSION_STRING;
+  for (const auto& [name, text] : {std::pair{"prod", prod}, std::pair{"dev", dev}}) {
+    for (const std::string& setting : {std::string("runAsNonRoot: true"), std::string("readOnlyRootFilesystem: true"),
+                                       std::string("allowPrivilegeEscalation: false"), std::string("type: RuntimeDefault"),
+                                       std::string("- ALL"), image}) {
+      EXPECT_NE(text.find(setting), std::string::npos) << name << " lacks " << setting;
+    }
+  }
+  EXPECT_NE(prod.find("POINTCULL_LOG_FORMAT: json"), std::string::npos);
+  EXPECT_NE(prod.find("POINTCULL_MODEL_WATCH: \"30\""), std::string::npos);
+  EXPECT_NE(prod.find("namespace: pointcull\n"), std::string::npos);
+  EXPECT_NE(dev.find("POINTCULL_LOG_LEVEL: debug"), std::string::npos);
+  EXPECT_NE(dev.find("replicas: 1\n"), std::string::npos);
+  std::filesystem::remove(prod_file);
+  std::filesystem::remove(dev_file);
 }
 
 // What the manifests promise an operator, checked in the files themselves (no cluster runs here):
@@ -174,7 +228,7 @@ std::string ReadText(const std::string& path) {
 
 TEST(DeployConfigTest, TheImageIsTheReleasesTagAndTheClassifierRunsHardened) {
   const std::string tag = std::string("pointcull-server:") + POINTCULL_VERSION_STRING;
-  const std::string k8s = ReadText(kSource + "/deploy/k8s/deployment.yaml");
+  const std::string k8s = ReadText(kSource + "/deploy/k8s/base/deployment.yaml");
   const std::string compose = ReadText(kSource + "/deploy/docker-compose.yml");
   const std::string dockerfile = ReadText(kSource + "/Dockerfile");
   ASSERT_FALSE(k8s.empty());

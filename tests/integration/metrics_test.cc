@@ -71,11 +71,11 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
   std::string text;
   for (int i = 0; i < 100; ++i) {
     text = Scrape(*registry);
-    if (Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}") == 1) break;
+    if (Sample(text, "pointcull_sessions_ended_total{code=\"OK\"}") == 1) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_EQ(Sample(text, "pointcull_sessions_started_total{resumed=\"false\"}"), 1);
-  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{code=\"OK\"}"), 1);
   EXPECT_EQ(Sample(text, "pointcull_sessions_active"), 0);
   EXPECT_EQ(Sample(text, "pointcull_frames_received_total{codec=\"voxel\"}"), 4);
   EXPECT_EQ(Sample(text, "pointcull_frames_decoded_total"), 3);
@@ -89,12 +89,12 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
     EXPECT_EQ(Sample(text, std::string("pointcull_stage_seconds_count{stage=\"") + stage + "\"}"), 3) << stage;
   }
   EXPECT_EQ(Sample(text, "pointcull_queue_wait_seconds_count"), 4);
-  EXPECT_EQ(Sample(text, "pointcull_session_threshold_count"), 3);
+  EXPECT_EQ(Sample(text, "pointcull_session_threshold_nats_count"), 3);
   EXPECT_EQ(Sample(text, "pointcull_model_info{model_id=\"default-sim6\",version=\"3 (pointcull-train --sim 36 --scenes 12 --seed 1)\"}"), 1);
 }
 
-// Streams end by gRPC code, refused ones included: a wave of UNAUTHENTICATED robots (a token
-// rotated badly) or of misuse is visible, where the sessions counter sees only accepted sessions.
+// Sessions end by gRPC code, refused streams included: a wave of UNAUTHENTICATED robots (a token
+// rotated badly) or of misuse is visible.
 TEST(MetricsTest, StreamsEndedAreCountedByTheirGrpcCodeRefusedOnesToo) {
   auto registry = std::make_shared<prometheus::Registry>();
   service::ServerMetrics metrics(registry);
@@ -117,17 +117,18 @@ TEST(MetricsTest, StreamsEndedAreCountedByTheirGrpcCodeRefusedOnesToo) {
   std::string text;
   for (int i = 0; i < 100; ++i) {
     text = Scrape(*registry);
-    if (Sample(text, "pointcull_streams_ended_total{code=\"UNAUTHENTICATED\"}") == 3 &&
-        Sample(text, "pointcull_streams_ended_total{code=\"INVALID_ARGUMENT\"}") == 1) {
+    if (Sample(text, "pointcull_sessions_ended_total{code=\"UNAUTHENTICATED\"}") == 3 &&
+        Sample(text, "pointcull_sessions_ended_total{code=\"INVALID_ARGUMENT\"}") == 1) {
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"UNAUTHENTICATED\"}"), 3);
-  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"INVALID_ARGUMENT\"}"), 1);
-  EXPECT_EQ(Sample(text, "pointcull_streams_ended_total{code=\"OK\"}"), 0);
-  // The accepted one also ended as a session; the refused ones never were sessions.
-  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{reason=\"error\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{code=\"UNAUTHENTICATED\"}"), 3);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{code=\"INVALID_ARGUMENT\"}"), 1);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_ended_total{code=\"OK\"}"), 0);
+  // Only the accepted one was ever active.
+  EXPECT_EQ(Sample(text, "pointcull_sessions_active"), 0);
+  EXPECT_EQ(Sample(text, "pointcull_sessions_started_total{resumed=\"false\"}"), 1);
 }
 
 // A Draco frame that runs past its (here absurd, 1 ms) deadline ends its helper: operators see
@@ -209,7 +210,7 @@ TEST(MetricsTest, CaptureLatencySkewEntropyForcedFramesAndSdkVersionsAreExported
   std::string text;
   for (int i = 0; i < 100; ++i) {  // every result written: OnDone has run
     text = Scrape(*registry);
-    if (Sample(text, "pointcull_sessions_ended_total{reason=\"completed\"}") == 1) break;
+    if (Sample(text, "pointcull_sessions_ended_total{code=\"OK\"}") == 1) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_EQ(Sample(text, "pointcull_capture_to_result_seconds_count"), 1);

@@ -21,6 +21,7 @@
 #include "pointcull/version.h"
 #include "pointcull/codec.h"
 #include "pointcull/session.h"
+#include "models/default_model.h"
 #include "support/child_process.h"
 #include "support/http_client.h"
 #include "support/test_server.h"
@@ -102,9 +103,11 @@ class PrometheusTest : public ::testing::Test {
     dir_ = TempPath("pointcull-prometheus");
     std::filesystem::create_directories(dir_);
     metrics_port_ = FreeLoopbackPort();
+    // A model file (the built-in one's text), so the traffic can include a reload.
+    std::ofstream(dir_ + "/model") << service::DefaultModelText();
     server_ = new ChildProcess(POINTCULL_SERVER_BINARY,
                                {"--listen=127.0.0.1:0", "--metrics-listen=127.0.0.1:" + std::to_string(metrics_port_),
-                                "--port-file=" + dir_ + "/port", "--replica-id=prom-test"},
+                                "--port-file=" + dir_ + "/port", "--replica-id=prom-test", "--model=" + dir_ + "/model"},
                                dir_ + "/server.log");
     grpc_port_ = WaitForPortFile(dir_ + "/port");
     ASSERT_GT(grpc_port_, 0) << ReadFile(dir_ + "/server.log");
@@ -125,6 +128,7 @@ class PrometheusTest : public ::testing::Test {
     ASSERT_EQ(HttpGet(prometheus_port_, "/-/ready").status, 200) << ReadFile(dir_ + "/prometheus.log");
     traffic_.started = Now();
     StreamTraffic();
+    server_->Signal(SIGHUP);  // one model reload, of the same file: counted ok
   }
 
   static void TearDownTestSuite() {
@@ -193,7 +197,8 @@ class PrometheusTest : public ::testing::Test {
     for (int i = 0; i < 300; ++i) {
       if (Scalar(prometheus_port_, "pointcull_frames_decoded_total") == static_cast<double>(traffic_.sent) &&
           Scalar(prometheus_port_, "pointcull_frames_rejected_total{code=\"corrupt\"}") == 1 &&
-          Scalar(prometheus_port_, "sum(pointcull_sessions_ended_total)") == 2) {
+          Scalar(prometheus_port_, "sum(pointcull_sessions_ended_total)") == 2 &&
+          Scalar(prometheus_port_, "pointcull_model_reloads_total{result=\"ok\"}") == 1) {
         return true;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -227,11 +232,18 @@ TEST_F(PrometheusTest, ThePrometheusServerCountsWhatTheRobotSent) {
     EXPECT_EQ(Scalar(p, std::string("pointcull_stage_seconds_count{stage=\"") + stage + "\"}"), sent) << stage;
   }
   EXPECT_EQ(Scalar(p, "pointcull_queue_wait_seconds_count"), sent + 1);
-  EXPECT_EQ(Scalar(p, "pointcull_session_threshold_count"), sent);
+  EXPECT_EQ(Scalar(p, "pointcull_session_threshold_nats_count"), sent);
   EXPECT_EQ(Scalar(p, "pointcull_sessions_started_total{resumed=\"false\"}"), 2);
   EXPECT_EQ(Scalar(p, "pointcull_sessions_active"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_frames_in_flight"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_model_info{model_id=\"default-sim6\"}"), 1);
+  // The raw stream half-closed (OK), the SDK's Stop() cancelled its own; the SIGHUP after them
+  // reloaded the model once.
+  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"OK\"}"), 1);
+  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"CANCELLED\"}"), 1);
+  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"UNAUTHENTICATED\"}"), 0);
+  EXPECT_EQ(Scalar(p, "pointcull_model_reloads_total{result=\"ok\"}"), 1);
+  EXPECT_EQ(Scalar(p, "pointcull_model_reloads_total{result=\"failed\"}"), 0);
   EXPECT_GT(Scalar(p, "sum(pointcull_objects_classified_total)"), 0);
   EXPECT_GT(Scalar(p, "sum(pointcull_label_votes_total)"), 0);
   // The robot's report: every SDK frame carried its capture time (the corrupt raw one none) and
@@ -288,7 +300,7 @@ TEST_F(PrometheusTest, RendersTheKeyPanelsWhenAsked) {
       {"p99 segment latency, s", "histogram_quantile(0.99, sum by (le) (rate(pointcull_stage_seconds_bucket{stage=\"segment\"}[10s])))"},
       {"active sessions", "sum(pointcull_sessions_active)"},
       {"label mismatch rate", "sum(rate(pointcull_label_votes_total{vote=\"mismatch\"}[10s])) / sum(rate(pointcull_label_votes_total[10s]))"},
-      {"median session threshold, nats", "histogram_quantile(0.5, sum by (le) (rate(pointcull_session_threshold_bucket[10s])))"}};
+      {"median session threshold, nats", "histogram_quantile(0.5, sum by (le) (rate(pointcull_session_threshold_nats_bucket[10s])))"}};
   std::ofstream gp(dir_ + "/panels.gp");
   gp << "set terminal png size 1000,900 font ',9' noenhanced\nset output '" << png << "'\n"
      << "set multiplot layout 4,2 title 'PointCull dashboard panels (Prometheus query_range, one robot)'\n"

@@ -104,6 +104,8 @@ def test_a_loopback_session_receives_results_and_threshold_updates(server):
     assert r["error"] is None, r["error"]
     assert r["sequence"] == 1
     assert r["frame_id"] == "camera_depth_optical_frame"
+    assert r["model_id"] == session.model_id == "default-sim6"
+    assert len(session.trace_id) == 32 and int(session.trace_id, 16) != 0
     assert r["stamp"] == pytest.approx(1_700_000_000.25, abs=1e-6)
     assert r["decoded_points"] > 1000
     assert len(r["objects"]) >= 1
@@ -120,6 +122,15 @@ def test_a_loopback_session_receives_results_and_threshold_updates(server):
     assert counters["captured"] == 3 and counters["acknowledged"] == 3 and counters["lost"] == 0
     assert counters["threshold"] == pytest.approx(updates[-1]["threshold"])
     session.stop()
+
+
+def test_a_session_continues_the_robots_trace_and_refuses_a_malformed_one(server):
+    parent = "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01"
+    session = pointcull.Session(server, "python-robot-traced", traceparent=parent)
+    assert session.trace_id == "4bf92f3577b34da6a3ce929d0e0e4736"
+    session.stop()
+    with pytest.raises(Exception, match="traceparent"):
+        pointcull.Session(server, "python-robot-traced", traceparent="not-a-traceparent")
 
 
 def test_an_exception_in_a_callback_does_not_stop_the_session(server):

@@ -7,6 +7,9 @@
 #include <random>
 
 #include "core/frame_pipeline.h"
+#include "pointcull/frame_filter.h"
+#include "pointcull/pcd_io.h"
+#include "support/test_data.h"
 
 namespace pointcull::service {
 namespace {
@@ -52,6 +55,29 @@ TEST(ArrivalBoundsTest, AFrameTheRobotFilteredPassesUnchanged) {
   const auto described = pipeline.Describe(filtered);
   EXPECT_FALSE(described.voxelized);
   EXPECT_EQ(&described.points(filtered), &filtered) << "a filtered frame must not be copied";
+}
+
+// The SDK's own output on real frames: voxel centroids, which float rounding can put a hair over a
+// voxel's edge beside another centroid. Such a frame is still the robot's filtered frame and must
+// reach the pipeline as it is (a re-voxelized copy would renumber the points its clusters name).
+TEST(ArrivalBoundsTest, RealFramesTheSdkFilteredPassUnchanged) {
+  std::vector<std::string> files = ::pointcull::testing::RealFrameFiles();
+  for (int scene : {0, 7, 19, 33, 44}) files.push_back("real/mosd/learn/learn" + std::to_string(scene) + ".pcd");
+  const FramePipeline pipeline(WithoutPlaneRemoval(), nullptr);
+  for (const std::string& file : files) {
+    POINTCULL_NEED_DATA(file);
+    auto raw = LoadPcd(::pointcull::testing::DataPath(file));
+    ASSERT_TRUE(raw.ok()) << file << ": " << raw.status().ToString();
+    FilterOptions options;
+    if (file.find("mosd") != std::string::npos) options.min_range_m = 0.4F;  // tabletop scenes are near
+    FrameFilter filter(options);
+    FilteredFrame filtered;
+    filter.Apply(*raw, filtered);
+    ASSERT_GT(filtered.cloud.size(), 100U) << file;
+    const auto described = pipeline.Describe(filtered.cloud);
+    EXPECT_FALSE(described.voxelized) << file << ": " << filtered.cloud.size() << " voxels";
+    EXPECT_EQ(&described.points(filtered.cloud), &filtered.cloud) << file;
+  }
 }
 
 TEST(ArrivalBoundsTest, NoFrameGoesOnWithMoreThanTheVoxelBudgetAndTheNearestAreKept) {

@@ -67,6 +67,11 @@ struct SessionOptions {
   std::string client_key_pem;
   /// Sent as "authorization: Bearer <token>" on every stream when not empty.
   std::string bearer_token;
+  /// A W3C traceparent to continue (e.g. the robot's own tracer's span): the session's streams
+  /// carry its trace id, each as a new span, and the server puts that id on every log line of the
+  /// session. Empty: the session starts a trace of its own (Session::trace_id()). Start() refuses a
+  /// value that is not a traceparent (kInvalidArgument).
+  std::string traceparent;
 };
 
 /// One recognised object, as the server reported it.
@@ -101,6 +106,9 @@ struct FrameResultInfo {
   /// (or, without one, the wall-clock reading of the steady capture time), frame_id its frame id.
   /// The objects' boxes and centroids are in that frame, at that time.
   FrameStamp stamp;
+  /// The model that labelled the objects: the one the session was accepted with (a replica that
+  /// reloads its model gives the new one to new sessions only).
+  std::string model_id;
 };
 
 /// Why the server moved the threshold (the wire's ThresholdChangeReason).
@@ -293,6 +301,15 @@ class POINTCULL_EXPORT Session {
   std::optional<SessionError> last_error() const;
   /// Empty until the service accepted the session. Thread-safety: any thread.
   std::string session_id() const;
+  /// The model the replica that accepted the latest stream classifies this session with (empty
+  /// before any did). Thread-safety: any thread.
+  std::string model_id() const;
+  /// The session's W3C trace id (32 hex digits), fixed from Start() on: search the server's logs
+  /// for it. Thread-safety: any thread.
+  std::string trace_id() const;
+  /// The traceparent the replica answered on the latest accepted stream (its own span in the
+  /// session's trace); empty before any, or from a server that sends none. Thread-safety: any thread.
+  std::string server_traceparent() const;
   /// The limits of the server that accepted the latest stream (empty before any did).
   /// Thread-safety: any thread.
   std::optional<SessionLimits> server_limits() const;

@@ -1,0 +1,47 @@
+#include "core/model_store.h"
+
+#include "models/default_model.h"
+
+namespace pointcull::service {
+
+Result<std::unique_ptr<ModelStore>> ModelStore::Open(const std::string& path) {
+  auto model = path.empty() ? SvmClassifier::Parse(DefaultModelText()) : SvmClassifier::Load(path);
+  if (!model.ok()) return model.status();
+  return std::unique_ptr<ModelStore>(new ModelStore(path, std::shared_ptr<const SvmClassifier>(std::move(model).value())));
+}
+
+ModelStore::ModelStore(std::string path, std::shared_ptr<const SvmClassifier> model)
+    : path_(std::move(path)), source_(path_.empty() ? kBuiltInModelSource : path_), current_(std::move(model)) {}
+
+std::shared_ptr<const SvmClassifier> ModelStore::Current() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return current_;
+}
+
+ModelReload ModelStore::Reload() {
+  std::lock_guard<std::mutex> one_at_a_time(reload_mu_);
+  ModelReload out;
+  if (path_.empty()) {
+    out.error = Status(ErrorCode::kInvalidArgument, "the server runs the built-in model: there is no file to reload (start it with --model)");
+    out.current = Current();
+    return out;
+  }
+  // Read and checked outside mu_: sessions starting meanwhile get the old model without waiting.
+  auto loaded = SvmClassifier::Load(path_);
+  if (!loaded.ok()) {
+    out.error = loaded.status();
+    out.current = Current();
+    return out;
+  }
+  std::shared_ptr<const SvmClassifier> next(std::move(loaded).value());
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    out.previous = std::move(current_);
+    current_ = next;
+  }
+  out.ok = true;
+  out.current = std::move(next);
+  return out;
+}
+
+}  // namespace pointcull::service
