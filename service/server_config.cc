@@ -39,6 +39,11 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
         "voxels of a frame the pipeline works on; beyond, the nearest are kept").Env("POINTCULL_MAX_FRAME_VOXELS");
   t.Int("max-in-flight", &c.max_in_flight_frames, 1u, kU32Max, "frames held per session before reading stops")
       .Env("POINTCULL_MAX_IN_FLIGHT");
+  t.Int("queue-budget-ms", &c.queue_budget_ms, 1u, kU32Max,
+        "a frame waiting longer for a worker is answered OVERLOADED, unprocessed").Env("POINTCULL_QUEUE_BUDGET_MS");
+  t.Int("max-waiting-frames", &c.max_waiting_frames, 0u, kU32Max,
+        "frames of all sessions received and not yet processed; more are answered OVERLOADED (0 = 64 per worker, >= 256)")
+      .Env("POINTCULL_MAX_WAITING_FRAMES");
   t.String("tls-cert", &c.tls_cert_file, "PEM certificate chain: TLS on the gRPC port").Env("POINTCULL_TLS_CERT");
   t.String("tls-key", &c.tls_key_file, "PEM private key of --tls-cert").Env("POINTCULL_TLS_KEY");
   t.String("tls-client-ca", &c.tls_client_ca_file, "PEM CA: robots must present a certificate it signed (mutual TLS)")

@@ -46,6 +46,14 @@ struct ServerConfig {
   /// send costs more than a room the SDK filtered (office1: 33 k voxels).
   std::uint32_t max_frame_voxels = 40000;
   std::uint32_t max_in_flight_frames = 8;
+  /// Overload: a frame that waited longer than this from its arrival to a worker (behind other
+  /// sessions' frames or its own session's) is answered FRAME_ERROR_OVERLOADED unprocessed: its
+  /// label would come too late to use.
+  /// So is a frame that arrives with max_waiting_frames of all sessions already received and not
+  /// yet taken by a worker (0: 64 per worker, at least 256): a bound on what waiting frames hold
+  /// in memory, where the budget bounds how long they wait.
+  std::uint32_t queue_budget_ms = 40;
+  std::uint32_t max_waiting_frames = 0;
   /// Sessions a replica holds at once, and sessions one robot id may hold on it; beyond either a
   /// new stream ends with RESOURCE_EXHAUSTED (a robot that reconnects in a loop cannot crowd out
   /// the others).

@@ -102,6 +102,7 @@ add_executable(pointcull_integration_tests
   integration/fault_test.cc
   integration/drain_race_test.cc
   integration/model_reload_test.cc
+  integration/overload_test.cc
   integration/event_log_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim

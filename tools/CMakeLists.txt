@@ -72,5 +72,5 @@ target_link_libraries(pointcull-bench PRIVATE pointcull::flags pointcull_paper_b
 install(TARGETS pointcull-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)
 
 add_executable(pointcull-load load/load_main.cc)
-target_link_libraries(pointcull-load PRIVATE pointcull::flags pointcull::sim pointcull::proto gRPC::grpc++ pointcull_warnings)
+target_link_libraries(pointcull-load PRIVATE pointcull::flags pointcull::sim pointcull::proto pointcull_internal gRPC::grpc++ pointcull_warnings)
 install(TARGETS pointcull-load RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)

@@ -311,6 +311,7 @@ PYBIND11_MODULE(pointcull, m) {
              py::dict d;
              d["captured"] = c.captured, d["culled"] = c.culled, d["sent"] = c.sent;
              d["acknowledged"] = c.acknowledged, d["lost"] = c.lost, d["congestion_dropped"] = c.congestion_dropped;
+             d["shed"] = c.shed, d["window"] = c.window;
              d["threshold"] = c.threshold, d["connected"] = c.connected;
              return d;
            })

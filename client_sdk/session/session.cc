@@ -11,6 +11,7 @@
 #include "pointcull/v1/classifier.grpc.pb.h"
 #include "pointcull/trace_context.h"
 #include "pointcull/version.h"
+#include "pointcull_internal/flow_window.h"
 #include "wire_conversions.h"
 
 namespace pointcull {
@@ -25,6 +26,7 @@ struct PendingFrame {
   std::chrono::steady_clock::time_point capture{};  // as given to Submit()
   std::uint32_t points = 0;
   std::size_t message_bytes = 0;  // the serialized StreamRequest
+  std::chrono::steady_clock::time_point sent{};  // written to the current stream
 };
 
 // Why a frame cannot go to a server with `limits`, or OK.
@@ -107,6 +109,9 @@ struct Session::Impl {
   std::optional<SessionLimits> limits;
   std::thread network;
   std::mt19937_64 rng{std::random_device{}()};
+  // The in-flight window's flow control (flow_window.h), and the newest sequence written.
+  detail::FlowWindow flow{1};  // sized in Start() from the options
+  std::uint64_t last_sent = 0;
 
   void NetworkLoop();
   Attempt RunStream();
@@ -116,12 +121,16 @@ struct Session::Impl {
   void Lose(std::deque<PendingFrame>& frames, std::unique_lock<std::mutex>& lock,
             const std::optional<SessionError>& error = std::nullopt);
   Status FailedStatus() const;  // requires mu
-  // Frames that may be unanswered at once: ours, capped by the server's. Requires mu.
-  std::size_t InFlightWindow() const {
+  // Frames that may be unanswered at once: ours, capped by the server's; with flow control, what
+  // the window allows now (never more). Requires mu.
+  std::size_t WindowCap() const {
     if (!options.respect_server_limits || !limits || limits->max_in_flight_frames == 0) {
       return options.max_in_flight_frames;
     }
     return std::min<std::size_t>(options.max_in_flight_frames, limits->max_in_flight_frames);
+  }
+  std::size_t InFlightWindow() const {
+    return options.adaptive_in_flight ? std::min(WindowCap(), flow.size()) : WindowCap();
   }
 };
 
@@ -144,6 +153,7 @@ Result<std::unique_ptr<Session>> Session::Start(const SessionOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->trace = *trace;
   impl->options = options;
+  impl->flow = detail::FlowWindow(options.max_in_flight_frames);
   impl->culler = std::move(culler).value();
   impl->counters.threshold = impl->culler->threshold();
 
@@ -254,7 +264,7 @@ SubmitOutcome Session::Submit(const PointCloud& frame, const FrameStamp& stamp,
       return SubmitOutcome::kError;
     }
   }
-  s.queue.push_back(PendingFrame{sequence, std::move(request), 0, capture, r.point_count, message_bytes});
+  s.queue.push_back(PendingFrame{sequence, std::move(request), 0, capture, r.point_count, message_bytes, {}});
   while (s.queue.size() > s.options.max_queued_frames) {
     s.queue.pop_front();  // fresh data beats old data
     ++s.counters.congestion_dropped;
@@ -389,6 +399,7 @@ Attempt Session::Impl::RunStream() {
     const auto tp = metadata.find("traceparent");
     server_traceparent = tp == metadata.end() ? std::string() : std::string(tp->second.data(), tp->second.size());
     limits = detail::FromWire(response.accepted().limits());
+    flow.SetMax(WindowCap());
     counters.connected = true;
   }
   std::thread reader;
@@ -418,6 +429,8 @@ Attempt Session::Impl::RunStream() {
     auto request = f.request;
     const std::size_t bytes = request->frame().payload().size();
     if (f.resends > 0) ++counters.resent;
+    f.sent = std::chrono::steady_clock::now();
+    last_sent = std::max(last_sent, f.sequence);
     in_flight.push_back(std::move(f));
     // Counted before the write: its answer can arrive (and a Flush return) before Write() does.
     ++counters.sent;
@@ -473,14 +486,22 @@ void Session::Impl::ReadLoop(grpc::ClientReaderWriter<v1::StreamRequest, v1::Str
       std::function<void(const FrameResultInfo&)> callback;
       {
         std::lock_guard<std::mutex> lock(mu);
+        const bool overloaded = info.error.code() == ErrorCode::kOverloaded;
         for (const PendingFrame& f : in_flight) {
           if (f.sequence == info.sequence) {
             info.capture_time = f.capture;
             info.capture_to_result = arrived - f.capture;
+            flow.OnAnswer(info.sequence, arrived - f.sent, overloaded, last_sent);
             break;
           }
         }
-        ++counters.acknowledged;
+        // Shed by an overloaded replica: a congestion drop like one the link forced here, not a loss
+        // (and not a result with labels either).
+        if (overloaded) {
+          ++counters.congestion_dropped, ++counters.shed;
+        } else {
+          ++counters.acknowledged;
+        }
         last_acknowledged = std::max(last_acknowledged, info.sequence);
         if (info.error.ok()) labels = info.objects;
         polled.push_back(info);
@@ -543,6 +564,7 @@ SessionCounters Session::counters() const {
   SessionCounters c = impl_->counters;
   c.threshold = impl_->culler->threshold();
   c.in_flight = impl_->in_flight.size();
+  c.window = static_cast<std::uint32_t>(impl_->InFlightWindow());
   return c;
 }
 

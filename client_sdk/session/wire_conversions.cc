@@ -18,6 +18,7 @@ ErrorCode FrameErrorFromWire(v1::FrameErrorCode code) {
     case v1::FRAME_ERROR_INTERNAL: return ErrorCode::kInternal;
     case v1::FRAME_ERROR_INVALID_ARGUMENT: return ErrorCode::kInvalidArgument;
     case v1::FRAME_ERROR_RATE_LIMITED: return ErrorCode::kRateLimited;
+    case v1::FRAME_ERROR_OVERLOADED: return ErrorCode::kOverloaded;
     default: return ErrorCode::kInternal;  // UNSPECIFIED, or newer than this SDK
   }
 }

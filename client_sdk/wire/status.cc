@@ -19,6 +19,7 @@ const char* ErrorCodeName(ErrorCode code) {
     case ErrorCode::kInternal: return "internal";
     case ErrorCode::kRateLimited: return "rate_limited";
     case ErrorCode::kSessionFailed: return "session_failed";
+    case ErrorCode::kOverloaded: return "overloaded";
   }
   return "unknown";
 }

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,6 +25,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr int kSpawnAttempts = 3;
+// A decode may take this many times its CPU budget in wall-clock time: a replica at 100 % gives a
+// helper a fraction of a core, a hung helper uses none.
+constexpr std::uint64_t kWallCapFactor = 4;
 
 struct Counts {
   std::atomic<std::uint64_t> started{0}, crashed{0}, missed_deadline{0}, out_of_protocol{0};
@@ -34,10 +38,53 @@ Counts& HelperCounts() {
   return *counts;
 }
 
+// When a helper has had enough: `cpu` of its own CPU time (what decoding costs, whatever the
+// machine's load: on a replica at 100 % a legitimate frame waits for a core and must not be called
+// corrupt for it), or the wall-clock `cap` (several times longer: a helper that blocks instead of
+// computing is cut too). Without a CPU clock of the helper, the CPU budget counts as wall time.
+class Deadline {
+ public:
+  Deadline(pid_t helper, std::chrono::milliseconds cpu, std::chrono::milliseconds cap)
+      : cpu_(cpu), cap_(Clock::now() + cap), fallback_(Clock::now() + cpu) {
+    clockid_t clock;
+    if (clock_getcpuclockid(helper, &clock) == 0 && CpuNs(clock) >= 0) {
+      clock_ = clock;
+      start_ns_ = CpuNs(clock);
+    }
+  }
+  explicit Deadline(Clock::time_point wall) : cpu_(0), cap_(wall), fallback_(wall) {}
+
+  /// How long to wait (wall clock) before asking again; <= 0: the deadline has passed.
+  long long WaitMs() const {
+    const auto now = Clock::now();
+    const long long to_cap = std::chrono::duration_cast<std::chrono::milliseconds>(cap_ - now).count();
+    if (!clock_) {
+      return std::min<long long>(to_cap, std::chrono::duration_cast<std::chrono::milliseconds>(fallback_ - now).count());
+    }
+    const long long used_ns = CpuNs(*clock_) - start_ns_;
+    if (used_ns < 0) return 0;  // the helper is gone: its clock with it
+    // CPU time grows no faster than wall time: the budget left is a safe wall-clock wait.
+    const long long cpu_left_ms = (std::chrono::duration_cast<std::chrono::nanoseconds>(cpu_).count() - used_ns) / 1000000;
+    if (cpu_left_ms <= 0 || to_cap <= 0) return 0;
+    return std::max<long long>(1, std::min<long long>(cpu_left_ms, to_cap));
+  }
+
+ private:
+  static long long CpuNs(clockid_t clock) {
+    timespec t{};
+    if (clock_gettime(clock, &t) != 0) return -1;
+    return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+  }
+  std::chrono::milliseconds cpu_;
+  Clock::time_point cap_, fallback_;
+  std::optional<clockid_t> clock_;
+  long long start_ns_ = 0;
+};
+
 // The parent's side: never blocks past `deadline` on a helper that stopped reading or writing.
 enum class Transfer { kDone, kTimedOut, kClosed };
 
-Transfer Move(int fd, bool sending, std::uint8_t* p, std::size_t size, Clock::time_point deadline) {
+Transfer Move(int fd, bool sending, std::uint8_t* p, std::size_t size, const Deadline& deadline) {
   while (size > 0) {
     const ssize_t n = sending ? send(fd, p, size, MSG_NOSIGNAL | MSG_DONTWAIT) : recv(fd, p, size, MSG_DONTWAIT);
     if (n > 0) {
@@ -48,7 +95,7 @@ Transfer Move(int fd, bool sending, std::uint8_t* p, std::size_t size, Clock::ti
     if (n == 0 && !sending) return Transfer::kClosed;
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) return Transfer::kClosed;
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    const long long left = deadline.WaitMs();
     if (left <= 0) return Transfer::kTimedOut;
     pollfd pfd{fd, static_cast<short>(sending ? POLLOUT : POLLIN), 0};
     const int ready = poll(&pfd, 1, static_cast<int>(std::min<long long>(left, 60000)));
@@ -57,11 +104,11 @@ Transfer Move(int fd, bool sending, std::uint8_t* p, std::size_t size, Clock::ti
   return Transfer::kDone;
 }
 
-Transfer SendWithin(int fd, const void* data, std::size_t size, Clock::time_point deadline) {
+Transfer SendWithin(int fd, const void* data, std::size_t size, const Deadline& deadline) {
   return Move(fd, true, static_cast<std::uint8_t*>(const_cast<void*>(data)), size, deadline);
 }
 
-Transfer ReceiveWithin(int fd, void* data, std::size_t size, Clock::time_point deadline) {
+Transfer ReceiveWithin(int fd, void* data, std::size_t size, const Deadline& deadline) {
   return Move(fd, false, static_cast<std::uint8_t*>(data), size, deadline);
 }
 
@@ -114,7 +161,7 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
     close(fds[1]);
     std::unique_ptr<DecoderProcess> process(new DecoderProcess(pid, fds[0], false));
     std::uint8_t ready = 0;
-    const auto deadline = Clock::now() + std::chrono::milliseconds(startup_ms);
+    const Deadline deadline(Clock::now() + std::chrono::milliseconds(startup_ms));
     if (ReceiveWithin(process->socket_, &ready, 1, deadline) == Transfer::kDone && ready == kHelperReady) {
       return process;
     }
@@ -156,8 +203,10 @@ Status DecoderProcess::Decode(const std::string& name, UnsafeDecoder decoder, st
                               PointCloud& out) {
   if (!alive_) return Status(ErrorCode::kInternal, name + " decoder helper is gone");
   ++decodes_;
-  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
-  const std::string late = "did not finish within " + std::to_string(timeout_ms) + " ms";
+  const Deadline deadline(pid_, std::chrono::milliseconds(timeout_ms),
+                          std::chrono::milliseconds(std::uint64_t{timeout_ms} * kWallCapFactor));
+  const std::string late = "did not finish within " + std::to_string(timeout_ms) + " ms of CPU time (or " +
+                           std::to_string(std::uint64_t{timeout_ms} * kWallCapFactor) + " ms of wall clock)";
   auto failed = [&](Transfer t, const char* what) {
     return t == Transfer::kTimedOut ? Fail(name, late, Failure::kLate)
                                     : Fail(name, std::string("closed its socket while ") + what, Failure::kClosed);

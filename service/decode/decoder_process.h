@@ -33,7 +33,9 @@ class DecoderProcess {
   DecoderProcess& operator=(const DecoderProcess&) = delete;
 
   /// Runs `decoder` on `body` in the helper; at most `max_points` points may come back. Past
-  /// `timeout_ms` (sending, decoding and answering together), on the helper's death or on an answer
+  /// `timeout_ms` of the helper's CPU time or 4 x `timeout_ms` of wall clock (sending, decoding and
+  /// answering together: a loaded machine slows a decode down, it does not make it corrupt), on the
+  /// helper's death or on an answer
   /// out of protocol the helper is killed (alive() turns false) and the frame is corrupt; `name`
   /// ("draco", "PCL octree") goes into those messages.
   Status Decode(const std::string& name, UnsafeDecoder decoder, std::span<const std::uint8_t> body,

@@ -88,6 +88,10 @@ struct GrpcServer::Impl {
         // No classifier of the pipeline's own: every session brings the model it was accepted with.
         pipeline(PipelineFromConfig(config), nullptr),
         processor(ProcessorOptions(config), &pipeline),
+        waiting(config.max_waiting_frames > 0
+                    ? config.max_waiting_frames
+                    : std::max(256U, 64U * static_cast<std::uint32_t>(WorkerCount(config))),
+                std::chrono::milliseconds(config.queue_budget_ms)),
         pool(WorkerCount(config), [] { SvmClassifier::SingleThreadedKernels(); }) {
     context.config = config;
     context.replica_id = ReplicaName(config);
@@ -97,6 +101,8 @@ struct GrpcServer::Impl {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", config.max_frames_per_second);
     context.rate_limited_message = std::string("over this session's limit of ") + limit + " frames/s: not processed";
+    context.over_budget_message = std::to_string(config.queue_budget_ms) + " ms budget: not processed";
+    context.waiting = &waiting;
     context.pipeline = pipeline.options();
     context.processor = &processor;
     context.pool = &pool;
@@ -110,6 +116,7 @@ struct GrpcServer::Impl {
   FramePipeline pipeline;
   FrameProcessor processor;
   ServiceContext context;
+  WaitingFrames waiting;  // before the pool: the tasks it drains at its end still count frames out
   WorkerPool pool;
   SessionRegistry sessions;
   std::unique_ptr<ClassifierService> service;
@@ -119,11 +126,13 @@ struct GrpcServer::Impl {
   std::once_flag shutdown_once;
   ServerMetrics* metrics = nullptr;
   const EventLog* log = nullptr;
-  // --model-watch: a thread that checks the model file and reloads it when it changed.
+  // Background threads: --model-watch's check of the model file, and the saturation watch. They
+  // stop (watch_stop) before the server shuts down.
   std::mutex watch_mu;
   std::condition_variable watch_wake;
   bool watch_stop = false;
   std::thread watcher;
+  std::thread saturation;
 };
 
 GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -279,6 +288,7 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const ServerConfig
   }
   std::unique_ptr<GrpcServer> server(new GrpcServer(std::move(impl)));
   if (config.model_watch_seconds > 0 && !config.model_path.empty()) server->StartModelWatch(config.model_watch_seconds);
+  server->StartSaturationWatch();
   return server;
 }
 
@@ -348,6 +358,44 @@ void GrpcServer::StartModelWatch(double interval_seconds) {
   });
 }
 
+void GrpcServer::StartSaturationWatch() {
+  // Shedding for a second on end marks the replica saturated: its health for the classifier
+  // service (what readiness probes and balancers ask) turns NOT_SERVING, so new sessions go to
+  // other replicas, while its liveness ("") stays SERVING — a busy replica is not a broken one.
+  // Two calm seconds end it. Open sessions are not touched either way.
+  impl_->saturation = std::thread([this] {
+    using namespace std::chrono_literals;
+    constexpr int kShedTicks = 4, kCalmTicks = 8;  // of 250 ms
+    std::uint64_t seen = impl_->waiting.shed();
+    int shedding = 0, calm = 0;
+    bool saturated = false;
+    std::unique_lock<std::mutex> lock(impl_->watch_mu);
+    while (!impl_->watch_wake.wait_for(lock, 250ms, [this] { return impl_->watch_stop; })) {
+      const std::uint64_t now = impl_->waiting.shed();
+      const bool shed = now != seen;
+      const std::uint64_t shed_in_tick = now - seen;
+      seen = now;
+      shedding = shed ? shedding + 1 : 0;
+      calm = shed ? 0 : calm + 1;
+      const bool change = saturated ? calm >= kCalmTicks : shedding >= kShedTicks;
+      if (!change) continue;
+      saturated = !saturated;
+      lock.unlock();  // gRPC's health service, the metrics and the log take their own locks
+      if (auto* health = impl_->server->GetHealthCheckService()) {
+        health->SetServingStatus(v1::ClassifierService::service_full_name(), !saturated);
+      }
+      if (impl_->metrics != nullptr) impl_->metrics->SetSaturated(saturated);
+      if (impl_->log != nullptr) {
+        impl_->log->Write(saturated ? LogLevel::kWarning : LogLevel::kInfo, saturated ? "saturated" : "recovered",
+                          {{"replica", impl_->context.replica_id},
+                           {"shed_per_second", static_cast<unsigned long long>(shed_in_tick * 4)},
+                           {"health", saturated ? "NOT_SERVING" : "SERVING"}});
+      }
+      lock.lock();
+    }
+  });
+}
+
 void GrpcServer::StopModelWatch() {
   {
     std::lock_guard<std::mutex> lock(impl_->watch_mu);
@@ -355,6 +403,7 @@ void GrpcServer::StopModelWatch() {
   }
   impl_->watch_wake.notify_all();
   if (impl_->watcher.joinable()) impl_->watcher.join();
+  if (impl_->saturation.joinable()) impl_->saturation.join();
 }
 
 void GrpcServer::Shutdown(std::chrono::milliseconds grace) {

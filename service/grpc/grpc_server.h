@@ -42,6 +42,8 @@ class GrpcServer {
 
  private:
   void StartModelWatch(double interval_seconds);
+  void StartSaturationWatch();
+  // Stops both background threads (the model watch and the saturation watch).
   void StopModelWatch();
   struct Impl;
   explicit GrpcServer(std::unique_ptr<Impl> impl);

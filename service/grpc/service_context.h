@@ -8,6 +8,7 @@
 #include "core/frame_pipeline.h"
 #include "core/frame_processor.h"
 #include "core/model_store.h"
+#include "core/waiting_frames.h"
 #include "core/worker_pool.h"
 #include "logging/event_log.h"
 #include "metrics/server_metrics.h"
@@ -35,8 +36,12 @@ struct ServiceContext {
   /// The per-frame error of a frame over the session's rate (made once: a flooding robot gets it
   /// thousands of times a second).
   std::string rate_limited_message;
+  /// The end of a frame's over-budget message, "40 ms budget: not processed" (made once too).
+  std::string over_budget_message;
   /// Robot tokens and session ids (always set: without tokens it still binds ids to robots).
   const RobotAuthenticator* auth = nullptr;
+  /// Frames of every session waiting for a worker, and what may wait (always set).
+  WaitingFrames* waiting = nullptr;
   /// Session events and (at debug level) frames; may be null (nothing logged).
   const EventLog* log = nullptr;
 };

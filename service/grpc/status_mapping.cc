@@ -27,6 +27,7 @@ v1::FrameErrorCode ToFrameErrorCode(ErrorCode code) {
     case ErrorCode::kSessionFailed:  // the robot's side of a session; no frame ends with it
       return v1::FRAME_ERROR_INTERNAL;
     case ErrorCode::kRateLimited: return v1::FRAME_ERROR_RATE_LIMITED;
+    case ErrorCode::kOverloaded: return v1::FRAME_ERROR_OVERLOADED;
   }
   return v1::FRAME_ERROR_INTERNAL;
 }

@@ -260,7 +260,20 @@ void StreamReactor::HandleRequestLocked() {
         limited = tokens_ < 1;
         if (!limited) tokens_ -= 1;
       }
-      pending_.push_back(PendingFrame{std::move(request), now, limited});
+      PendingFrame pending;
+      pending.request = std::move(request);
+      pending.arrived = now;
+      if (limited) {
+        pending.refused = Status(ErrorCode::kRateLimited, context_.rate_limited_message);
+      } else if (!context_.waiting->TryEnter()) {
+        pending.refused = Status(ErrorCode::kOverloaded,
+                                 std::to_string(context_.waiting->max_waiting()) +
+                                     " frames are waiting for this replica's workers (its bound): not processed");
+        context_.waiting->CountShed();
+      } else {
+        pending.waiting_counted = true;
+      }
+      pending_.push_back(std::move(pending));
       SubmitNextLocked();
       return;
     }
@@ -281,6 +294,9 @@ void StreamReactor::ClearPendingLocked() {
   if (context_.metrics != nullptr && !pending_.empty()) {
     context_.metrics->InFlight(-static_cast<int>(pending_.size()));
   }
+  for (const PendingFrame& f : pending_) {
+    if (f.waiting_counted) context_.waiting->Leave();
+  }
   pending_.clear();
 }
 
@@ -293,6 +309,17 @@ bool StreamReactor::HeldFramesBelowLimitLocked() const {
 }
 
 void StreamReactor::SubmitNextLocked() {
+  // Frames refused on arrival (over the rate, or no room to wait) are answered here, in their turn
+  // and at once: through the pool they would wait behind the very work that made them refused.
+  while (!processing_ && !pending_.empty() && !finish_status_ && !pending_.front().refused.ok()) {
+    PendingFrame refused = std::move(pending_.front());
+    pending_.pop_front();
+    FrameOutcome outcome;
+    outcome.sequence = refused.request->frame().sequence();
+    outcome.error = refused.refused;
+    const auto now = std::chrono::steady_clock::now();
+    AnswerLocked(outcome, refused.arrived, now, refused.request->frame(), nullptr);
+  }
   if (processing_ || pending_.empty() || finish_status_) return;
   processing_ = true;
   // std::function needs a copyable task: the frame travels in a shared_ptr.
@@ -303,9 +330,25 @@ void StreamReactor::SubmitNextLocked() {
   const std::uint32_t delay_ms = context_.config.debug_frame_delay_ms;
   // The pool task owns the request; `this` stays alive until OnProcessed clears processing_.
   context_.pool->Submit([this, processor, vision, frame, delay_ms] {
+    const auto taken = std::chrono::steady_clock::now();  // by a worker: the frame's wait ends
+    if (frame->waiting_counted) context_.waiting->Leave();
+    const v1::Frame& f = frame->request->frame();
+    // The whole wait counts, behind this session's own frames too: the label of a frame that
+    // waited past the budget comes too late to use, and processing it would make the frames
+    // behind it later still. Answered at once, unprocessed (the robot's SDK then sends less).
+    if (context_.waiting->OverBudget(taken - frame->arrived)) {
+      context_.waiting->CountShed();
+      FrameOutcome outcome;
+      outcome.sequence = f.sequence();
+      outcome.error = Status(ErrorCode::kOverloaded,
+                             "waited " + std::to_string(MicrosBetween(frame->arrived, taken) / 1000) +
+                                 " ms to be processed, over this replica's " + context_.over_budget_message);
+      OnProcessed(std::move(outcome), frame->arrived, taken, f);
+      return;
+    }
+    // The testing aid emulates a slow server: processing time, not waiting time.
     if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     const auto started = std::chrono::steady_clock::now();
-    const v1::Frame& f = frame->request->frame();
     FrameInput input;
     input.sequence = f.sequence();
     input.codec = static_cast<Codec>(f.codec());
@@ -317,12 +360,6 @@ void StreamReactor::SubmitNextLocked() {
       input.support_plane = std::array<float, 4>{p.a(), p.b(), p.c(), p.d()};
     }
     FrameOutcome outcome;
-    if (frame->rate_limited) {
-      outcome.sequence = f.sequence();
-      outcome.error = Status(ErrorCode::kRateLimited, context_.rate_limited_message);
-      OnProcessed(std::move(outcome), frame->arrived, started, f);
-      return;
-    }
     if (f.frame_id().size() > kMaxFrameIdBytes) {
       outcome.sequence = f.sequence();
       outcome.error = Status(ErrorCode::kInvalidArgument, "frame_id is " + std::to_string(f.frame_id().size()) +
@@ -340,6 +377,82 @@ void StreamReactor::SubmitNextLocked() {
   });
 }
 
+void StreamReactor::AnswerLocked(const FrameOutcome& outcome, std::chrono::steady_clock::time_point arrived,
+                                 std::chrono::steady_clock::time_point started, const v1::Frame& frame,
+                                 std::vector<LogField>* debug) {
+  ++frames_answered_;
+  if (context_.metrics != nullptr) {
+    context_.metrics->InFlight(-1);
+    context_.metrics->FrameProcessed(outcome, MicrosBetween(arrived, started),
+                                     outcome.error.ok() ? outcome.step.after : threshold_,
+                                     model_->labels());
+  }
+  if (debug != nullptr && LogEnabled(LogLevel::kDebug)) {
+    *debug = LogFieldsLocked();
+    debug->emplace_back("sequence", static_cast<unsigned long long>(outcome.sequence));
+    debug->emplace_back("codec", CodecName(static_cast<Codec>(frame.codec())));
+    debug->emplace_back("points", outcome.decoded_points);
+    debug->emplace_back("objects", static_cast<unsigned long>(outcome.objects.size()));
+    debug->emplace_back("server_us", MicrosBetween(arrived, std::chrono::steady_clock::now()));
+    if (!outcome.error.ok()) {
+      debug->emplace_back("error", ErrorCodeName(outcome.error.code()));
+      debug->emplace_back("reason", outcome.error.message());
+    }
+  }
+  if (done_) return;  // gRPC is done with the stream: nobody to answer
+  if (!finish_status_) {
+    // The threshold update goes before the result it comes from: a robot that waits for a
+    // frame's result (the SDK's Flush) then decides its next frame on the new threshold.
+    if (outcome.error.ok() && outcome.step.changed()) {
+      v1::StreamResponse update;
+      v1::ThresholdUpdate* u = update.mutable_threshold_update();
+      u->set_threshold(outcome.step.after);
+      u->set_previous_threshold(outcome.step.before);
+      u->set_reason(outcome.step.after < outcome.step.before ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
+                                                              : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
+      u->set_caused_by_sequence(outcome.sequence);
+      u->set_mismatches(outcome.step.mismatches);
+      u->set_matches(outcome.step.matches);
+      EnqueueLocked(std::move(update));
+    }
+    v1::StreamResponse response;
+    v1::FrameResult* r = response.mutable_result();
+    r->set_sequence(outcome.sequence);
+    r->set_decoded_point_count(outcome.decoded_points);
+    r->set_model_id(model_->model_id());
+    if (outcome.error.ok()) threshold_ = outcome.step.after;
+    r->set_entropy_threshold(threshold_);
+    if (frame.has_capture_time()) *r->mutable_capture_time() = frame.capture_time();
+    // A frame id over the limit was this frame's error; it is not echoed.
+    if (frame.frame_id().size() <= kMaxFrameIdBytes) r->set_frame_id(frame.frame_id());
+    if (!outcome.error.ok()) {
+      r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
+      r->mutable_error()->set_message(outcome.error.message());
+    }
+    for (const DetectedObjectOut& o : outcome.objects) {
+      v1::DetectedObject* d = r->add_objects();
+      d->set_track_id(o.track_id);
+      d->set_label(o.label);
+      d->set_label_id(o.label_id);
+      d->set_confidence(o.confidence);
+      SetVec3(d->mutable_centroid(), o.centroid);
+      SetVec3(d->mutable_bounding_box()->mutable_min(), o.bbox_min);
+      SetVec3(d->mutable_bounding_box()->mutable_max(), o.bbox_max);
+      d->set_point_count(o.point_count);
+    }
+    v1::StageTimings* t = r->mutable_timings();
+    t->set_queue_wait_us(MicrosBetween(arrived, started));
+    t->set_decode_us(outcome.times.decode_us);
+    t->set_segment_us(outcome.times.segment_us);
+    t->set_normals_us(outcome.times.normals_us);
+    t->set_describe_us(outcome.times.describe_us);
+    t->set_classify_us(outcome.times.classify_us);
+    t->set_track_us(outcome.times.track_us);
+    t->set_total_us(MicrosBetween(arrived, std::chrono::steady_clock::now()));
+    EnqueueLocked(std::move(response));
+  }
+}
+
 void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
                                 std::chrono::steady_clock::time_point started, const v1::Frame& frame) {
   Actions actions;
@@ -349,79 +462,10 @@ void StreamReactor::OnProcessed(FrameOutcome outcome, std::chrono::steady_clock:
   {
     std::lock_guard<std::mutex> lock(mu_);
     processing_ = false;
-    ++frames_answered_;
-    if (context_.metrics != nullptr) {
-      context_.metrics->InFlight(-1);
-      context_.metrics->FrameProcessed(outcome, MicrosBetween(arrived, started),
-                                       outcome.error.ok() ? outcome.step.after : threshold_,
-                                       model_->labels());
-    }
-    if (LogEnabled(LogLevel::kDebug)) {
-      frame_fields = LogFieldsLocked();
-      frame_fields.emplace_back("sequence", static_cast<unsigned long long>(outcome.sequence));
-      frame_fields.emplace_back("codec", CodecName(static_cast<Codec>(frame.codec())));
-      frame_fields.emplace_back("points", outcome.decoded_points);
-      frame_fields.emplace_back("objects", static_cast<unsigned long>(outcome.objects.size()));
-      frame_fields.emplace_back("server_us", MicrosBetween(arrived, std::chrono::steady_clock::now()));
-      if (!outcome.error.ok()) {
-        frame_fields.emplace_back("error", ErrorCodeName(outcome.error.code()));
-        frame_fields.emplace_back("reason", outcome.error.message());
-      }
-    }
+    AnswerLocked(outcome, arrived, started, frame, &frame_fields);
     if (done_) {
       delete_now = DeletableLocked();
     } else {
-      if (!finish_status_) {
-        // The threshold update goes before the result it comes from: a robot that waits for a
-        // frame's result (the SDK's Flush) then decides its next frame on the new threshold.
-        if (outcome.error.ok() && outcome.step.changed()) {
-          v1::StreamResponse update;
-          v1::ThresholdUpdate* u = update.mutable_threshold_update();
-          u->set_threshold(outcome.step.after);
-          u->set_previous_threshold(outcome.step.before);
-          u->set_reason(outcome.step.after < outcome.step.before ? v1::THRESHOLD_CHANGE_REASON_LABEL_MISMATCH
-                                                                  : v1::THRESHOLD_CHANGE_REASON_LABEL_MATCH);
-          u->set_caused_by_sequence(outcome.sequence);
-          u->set_mismatches(outcome.step.mismatches);
-          u->set_matches(outcome.step.matches);
-          EnqueueLocked(std::move(update));
-        }
-        v1::StreamResponse response;
-        v1::FrameResult* r = response.mutable_result();
-        r->set_sequence(outcome.sequence);
-        r->set_decoded_point_count(outcome.decoded_points);
-        r->set_model_id(model_->model_id());
-        if (outcome.error.ok()) threshold_ = outcome.step.after;
-        r->set_entropy_threshold(threshold_);
-        if (frame.has_capture_time()) *r->mutable_capture_time() = frame.capture_time();
-        // A frame id over the limit was this frame's error; it is not echoed.
-        if (frame.frame_id().size() <= kMaxFrameIdBytes) r->set_frame_id(frame.frame_id());
-        if (!outcome.error.ok()) {
-          r->mutable_error()->set_code(ToFrameErrorCode(outcome.error.code()));
-          r->mutable_error()->set_message(outcome.error.message());
-        }
-        for (const DetectedObjectOut& o : outcome.objects) {
-          v1::DetectedObject* d = r->add_objects();
-          d->set_track_id(o.track_id);
-          d->set_label(o.label);
-          d->set_label_id(o.label_id);
-          d->set_confidence(o.confidence);
-          SetVec3(d->mutable_centroid(), o.centroid);
-          SetVec3(d->mutable_bounding_box()->mutable_min(), o.bbox_min);
-          SetVec3(d->mutable_bounding_box()->mutable_max(), o.bbox_max);
-          d->set_point_count(o.point_count);
-        }
-        v1::StageTimings* t = r->mutable_timings();
-        t->set_queue_wait_us(MicrosBetween(arrived, started));
-        t->set_decode_us(outcome.times.decode_us);
-        t->set_segment_us(outcome.times.segment_us);
-        t->set_normals_us(outcome.times.normals_us);
-        t->set_describe_us(outcome.times.describe_us);
-        t->set_classify_us(outcome.times.classify_us);
-        t->set_track_us(outcome.times.track_us);
-        t->set_total_us(MicrosBetween(arrived, std::chrono::steady_clock::now()));
-        EnqueueLocked(std::move(response));
-      }
       SubmitNextLocked();
       AdvanceLocked(actions);
       run = ClaimOpsLocked(actions);

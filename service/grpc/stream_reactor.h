@@ -65,7 +65,10 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   struct PendingFrame {
     std::unique_ptr<v1::StreamRequest> request;
     std::chrono::steady_clock::time_point arrived;
-    bool rate_limited = false;  // answered in its turn with FRAME_ERROR_RATE_LIMITED, unprocessed
+    // Not OK: refused on arrival (over the session's rate, or no room among the replica's waiting
+    // frames); answered in its turn with this, unprocessed.
+    Status refused;
+    bool waiting_counted = false;  // in ServiceContext::waiting until a worker takes it
   };
   // A gRPC operation decided under the lock. Operations are started after the lock is released,
   // by one thread at a time and in the order decided, so a Finish can never overtake a read or a
@@ -91,6 +94,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<v1::StreamRequest, v1
   // `frame` is the request's: its capture time and frame id are echoed on the result.
   void OnProcessed(FrameOutcome outcome, std::chrono::steady_clock::time_point arrived,
                    std::chrono::steady_clock::time_point started, const v1::Frame& frame);
+  // Counts and (unless the stream is over) queues the answer to `frame`: its threshold update, if
+  // any, then its FrameResult. `debug`, when given, receives the frame's debug log line.
+  void AnswerLocked(const FrameOutcome& outcome, std::chrono::steady_clock::time_point arrived,
+                    std::chrono::steady_clock::time_point started, const v1::Frame& frame,
+                    std::vector<LogField>* debug);
   void EnqueueLocked(v1::StreamResponse response);
   void AdvanceLocked(Actions& actions);
   // Moves `actions` to the op queue; returns true when the caller must run RunOps().

@@ -111,6 +111,9 @@ struct ServerMetrics::Impl {
                        .Help("The model new sessions get; the value is always 1").Register(*registry)),
         model_reloads(prometheus::BuildCounter().Name("pointcull_model_reloads_total")
                           .Help("Model reloads (SIGHUP or a changed file), by result").Register(*registry)),
+        saturated(prometheus::BuildGauge().Name("pointcull_replica_saturated")
+                      .Help("1 while the replica sheds frames (OVERLOADED) and reports NOT_SERVING to new sessions")
+                      .Register(*registry).Add({})),
         sdk_sessions(prometheus::BuildCounter().Name("pointcull_sdk_sessions_total")
                          .Help("Sessions accepted, by the robot SDK's major.minor version (bounded: "
                                "unknown, other)").Register(*registry)),
@@ -141,6 +144,8 @@ struct ServerMetrics::Impl {
       sessions_ended.Add({{"code", code}});
     }
     for (const char* result : {"ok", "failed"}) model_reloads.Add({{"result", result}});
+    // What an operator alerts on exists before it first happens.
+    for (const char* code : {"overloaded", "rate_limited", "corrupt"}) frames_rejected.Add({{"code", code}});
     // This server's own SDK version and the catch-alls exist from the start too.
     for (const std::string& version : {SdkVersionLabel(POINTCULL_VERSION_STRING), std::string("unknown"),
                                        std::string("other")}) {
@@ -200,6 +205,7 @@ struct ServerMetrics::Impl {
   sandbox::DecoderHelperCounts helpers_seen = sandbox::DecoderHelperCountsNow();  // counted from here on
   prometheus::Family<prometheus::Gauge>& model_info;
   prometheus::Family<prometheus::Counter>& model_reloads;
+  prometheus::Gauge& saturated;
   std::mutex model_mu;
   prometheus::Gauge* current_model = nullptr;  // the series of the model new sessions get
   prometheus::Family<prometheus::Counter>& sdk_sessions;
@@ -227,6 +233,8 @@ void ServerMetrics::SessionEnded(const std::string& code, bool accepted) {
   if (accepted) impl_->sessions_active.Decrement();
   impl_->sessions_ended.Add({{"code", code}}).Increment();
 }
+
+void ServerMetrics::SetSaturated(bool saturated) { impl_->saturated.Set(saturated ? 1 : 0); }
 
 void ServerMetrics::ModelReloaded(bool ok) { impl_->model_reloads.Add({{"result", ok ? "ok" : "failed"}}).Increment(); }
 

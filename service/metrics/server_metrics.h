@@ -54,6 +54,8 @@ class ServerMetrics {
   void SessionEnded(const std::string& code, bool accepted);
   /// A model reload (SIGHUP or a changed file) took the new file or refused it.
   void ModelReloaded(bool ok);
+  /// The replica has been shedding frames for a second (its classifier health is NOT_SERVING).
+  void SetSaturated(bool saturated);
   /// A frame message arrived.
   void FrameReceived(const ReceivedFrame& frame);
   void FrameProcessed(const FrameOutcome& outcome, std::uint32_t queue_wait_us, double threshold,

@@ -38,6 +38,8 @@ service::ServerConfig TestServer::DefaultConfig() {
   c.replica_id = "test-replica";
   c.draco_timeout_ms = kTestDracoTimeoutMs;
   c.pcl_octree_timeout_ms = kTestPclOctreeTimeoutMs;
+  c.queue_budget_ms = kTestQueueBudgetMs;
+  c.max_waiting_frames = kTestMaxWaitingFrames;
   return c;
 }
 

@@ -40,6 +40,12 @@ struct SessionOptions {
   /// Frames sent and not yet answered; beyond it frames wait in the queue. The server's own
   /// ServerLimits.max_in_flight_frames caps it further (see respect_server_limits).
   std::size_t max_in_flight_frames = 8;
+  /// Flow control: the window of unanswered frames opens by one frame per round trip up to
+  /// max_in_flight_frames, and halves (once per round trip) when the server answers a frame
+  /// FRAME_ERROR_OVERLOADED or a round trip grows past twice its recent least plus 50 ms. A robot
+  /// then keeps in flight what the link and the replica take; the frames beyond wait in the queue,
+  /// where the newest replace the oldest (max_queued_frames). false: always max_in_flight_frames.
+  bool adaptive_in_flight = true;
   /// Keep to the limits the server announces in SessionAccepted (server_limits()): a frame with
   /// more points than it takes, or a message larger than it reads, is not sent — Submit() returns
   /// kError (kTooManyPoints, kSizeLimit) once the limits are known, and a frame queued before they
@@ -204,16 +210,21 @@ struct SessionLimits {
 struct SessionCounters {
   std::uint64_t captured = 0;
   std::uint64_t culled = 0;              ///< by the entropy test
-  std::uint64_t congestion_dropped = 0;  ///< encoded but dropped: the link was too slow
+  /// Encoded but not answered with labels because of congestion: dropped from the full queue (the
+  /// link was too slow), or shed by an overloaded server (FRAME_ERROR_OVERLOADED; also in `shed`).
+  /// Never counted as lost.
+  std::uint64_t congestion_dropped = 0;
+  std::uint64_t shed = 0;  ///< answered FRAME_ERROR_OVERLOADED: the server had no room for them
   std::uint64_t sent = 0;                ///< frames written to a stream (resends included)
   std::uint64_t resent = 0;
-  std::uint64_t acknowledged = 0;  ///< results received
+  std::uint64_t acknowledged = 0;  ///< results received (shed frames are congestion drops instead)
   std::uint64_t lost = 0;          ///< sent, unanswered and not resent again (or never sent)
   /// Frames not sent because they exceed the server's limits (SessionOptions::respect_server_limits):
   /// refused by Submit(), or queued before the limits were known and reported lost (so also in
   /// `lost`).
   std::uint64_t over_limit = 0;
   std::uint64_t in_flight = 0;  ///< written on the current stream and not yet answered, now
+  std::uint32_t window = 0;     ///< frames that may be unanswered now (flow control's window)
   std::uint64_t raw_bytes = 0;     ///< raw size of every captured frame
   std::uint64_t wire_bytes = 0;    ///< payload bytes written (resends included)
   std::uint64_t reconnects = 0;

@@ -31,6 +31,8 @@ enum class ErrorCode {
   kRateLimited,         ///< More frames per second than the session may send.
   /// The service refused the session for good (see Session::last_error()); nothing more is sent.
   kSessionFailed,
+  /// The server was over capacity and did not process the frame (FRAME_ERROR_OVERLOADED).
+  kOverloaded,
 };
 
 /// Stable, lower-case name of a code, e.g. "truncated".
