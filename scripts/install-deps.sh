@@ -15,7 +15,7 @@ build_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox prometheus nginx docker-compose clang
   libsensor-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
   crossbuild-essential-arm64 qemu-user-static file
-  python3-grpcio python3-protobuf draco nodejs
+  python3-grpcio python3-protobuf draco nodejs dnsmasq-base
 )
 # The Node example's npm: Debian's, unless an npm came with another Node.js (NodeSource's nodejs
 # bundles one and conflicts with Debian's npm package).

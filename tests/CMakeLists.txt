@@ -13,10 +13,10 @@ else()
 endif()
 
 add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
-  support/child_process.cc support/http_client.cc support/tcp_proxy.cc)
+  support/child_process.cc support/http_client.cc support/tcp_proxy.cc support/nginx_balancer.cc)
 target_include_directories(pointcull_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(pointcull_test_support PRIVATE
-  POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}")
+  POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}" POINTCULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(pointcull_test_support PUBLIC GTest::gtest pointcull::service_grpc pointcull::client_sdk
   pointcull::pcd)
 
@@ -103,6 +103,7 @@ add_executable(pointcull_integration_tests
   integration/drain_race_test.cc
   integration/model_reload_test.cc
   integration/overload_test.cc
+  integration/balancer_scaling_test.cc
   integration/event_log_test.cc
 )
 target_link_libraries(pointcull_integration_tests PRIVATE pointcull_test_support pointcull::sim

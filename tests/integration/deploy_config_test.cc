@@ -52,6 +52,19 @@ TEST(DeployConfigTest, ComposeFileIsValidAndMountsTheBalancerConfigTheScaleTestR
   EXPECT_NE(out.find("scale: 3"), std::string::npos) << "three classifier replicas";
 }
 
+// The balancer file exactly as compose mounts it (Docker's resolver, the `classifier` name):
+// nginx itself parses it. Its runs with replicas are the scale and balancer-scaling tests.
+TEST(DeployConfigTest, TheShippedBalancerConfigParses) {
+  const std::string dir = TempPath("pointcull-nginx-t");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/nginx.conf") << "pid " << dir << "/nginx.pid;\nerror_log " << dir << "/error.log;\nevents {}\n"
+                                     << "http {\n  include " << kSource << "/deploy/nginx/pointcull-grpc.conf;\n}\n";
+  std::string out;
+  EXPECT_EQ(RunCommand("/usr/sbin/nginx -t -p " + dir + " -c " + dir + "/nginx.conf", out), 0) << out;
+  EXPECT_NE(out.find("syntax is ok"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DeployConfigTest, PrometheusConfigIsValid) {
   std::string out;
   ASSERT_EQ(RunCommand("promtool check config " + kSource + "/deploy/prometheus/prometheus.yml", out), 0) << out;

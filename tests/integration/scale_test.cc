@@ -26,6 +26,7 @@
 
 #include "pointcull/session.h"
 #include "support/child_process.h"
+#include "support/nginx_balancer.h"
 #include "support/http_client.h"
 #include "support/test_server.h"
 #include "sim/simulation.h"
@@ -33,7 +34,6 @@
 namespace pointcull::testing {
 namespace {
 
-constexpr const char* kNginx = "/usr/sbin/nginx";
 constexpr int kReplicas = 3;
 constexpr int kSessions = 30;
 
@@ -49,38 +49,16 @@ double Metric(int port, const std::string& series) {
   return sum;
 }
 
-bool WaitForTcp(int port, std::chrono::seconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
-    close(fd);
-    if (ok) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
 
-// deploy/nginx/pointcull-grpc.conf with the marked listen and upstream lines replaced.
+// The shipped balancer with the replicas as a static group (a variable naming a defined group is
+// taken as that group, not resolved) and the test's listen port.
 std::string BalancerConfig(int listen_port, const std::vector<int>& replica_ports) {
-  std::ifstream in(std::string(POINTCULL_SOURCE_DIR) + "/deploy/nginx/pointcull-grpc.conf");
-  std::string out;
-  for (std::string line; std::getline(in, line);) {
-    if (line.find("# pointcull:upstream") != std::string::npos) {
-      for (const int p : replica_ports) {
-        out += "    server 127.0.0.1:" + std::to_string(p) + " max_fails=1 fail_timeout=10s;\n";
-      }
-    } else if (line.find("# pointcull:listen") != std::string::npos) {
-      out += "    listen 127.0.0.1:" + std::to_string(listen_port) + " http2;\n";
-    } else {
-      out += line + "\n";
-    }
-  }
-  return out;
+  std::string group = "upstream pointcull_replicas {\n";
+  for (const int p : replica_ports) group += "    server 127.0.0.1:" + std::to_string(p) + " max_fails=1 fail_timeout=10s;\n";
+  group += "}\n";
+  return DeployBalancerConfig({{"resolver", group},
+                               {"upstream", "    set $pointcull_classifier pointcull_replicas;\n"},
+                               {"listen", "    listen 127.0.0.1:" + std::to_string(listen_port) + " http2;\n"}});
 }
 
 // What one session saw.
@@ -113,14 +91,7 @@ TEST(ScaleTest, SessionsSpreadSurviveAKilledReplicaAndADrainedOne) {
     ASSERT_GT(grpc_ports.back(), 0) << "replica " << r << " did not start";
   }
   const int balancer_port = FreeLoopbackPort();
-  std::ofstream(dir + "/pointcull-grpc.conf") << BalancerConfig(balancer_port, grpc_ports);
-  std::ofstream(dir + "/nginx.conf") << "daemon off;\nworker_processes 1;\npid " << dir << "/nginx.pid;\n"
-                                     << "error_log " << dir << "/nginx.log warn;\nevents {}\nhttp {\n"
-                                     << "  access_log off;\n  client_body_temp_path " << dir << "/body;\n"
-                                     << "  proxy_temp_path " << dir << "/proxy;\n  fastcgi_temp_path " << dir
-                                     << "/fastcgi;\n  uwsgi_temp_path " << dir << "/uwsgi;\n  scgi_temp_path " << dir
-                                     << "/scgi;\n  include " << dir << "/pointcull-grpc.conf;\n}\n";
-  ChildProcess nginx(kNginx, {"-p", dir, "-c", dir + "/nginx.conf"}, dir + "/nginx.out");
+  ChildProcess nginx(kNginx, WriteNginxConfig(dir, BalancerConfig(balancer_port, grpc_ports)), dir + "/nginx.out");
   ASSERT_TRUE(WaitForTcp(balancer_port, std::chrono::seconds(10))) << "nginx did not listen";
 
   // A few pre-rendered frames: the run measures the stack, not the renderer.
