@@ -7,8 +7,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -16,6 +16,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "decode/decode_sandbox.h"
 #include "decode/decoder_helper_main.h"
@@ -27,7 +28,7 @@ namespace {
 // launcher that takes this long is broken, and helpers are forked from the caller from then on.
 constexpr int kAnswerTimeoutMs = 5000;
 
-enum class Op : std::uint32_t { kLaunch = 1, kEnd = 2 };
+enum class Op : std::uint32_t { kLaunch = 1, kEnd = 2, kForkLauncher = 3 };
 
 struct Command {
   Op op;
@@ -62,9 +63,14 @@ void Reply(int control, const Answer& answer, int fd) {
   }
 }
 
+// `parent`: the server, when it forked this launcher (the launcher then dies with it); 0 for a
+// standby forked by another launcher, which must outlive that one: it ends when the server's end
+// of its control socket closes, as every launcher also does.
 [[noreturn]] void ServeLaunches(int control, pid_t parent) {
-  prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (getppid() != parent) _exit(0);
+  if (parent != 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(0);
+  }
   // Ctrl-C reaches the whole process group: the launcher and its helpers end with their parent
   // (the death signal above), not before it, while a server drains its streams.
   sigset_t stop;
@@ -95,6 +101,19 @@ void Reply(int control, const Answer& answer, int fd) {
       Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
       close(fds[0]);
       if (pid > 0) helpers.insert(pid);
+    } else if (command.op == Op::kForkLauncher) {
+      // A standby: a copy of this process (one thread, nothing locked) serving its own socket.
+      int fds[2];
+      if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, fds) != 0) {
+        Reply(control, Answer{-1, errno, 0}, -1);
+        continue;
+      }
+      const pid_t pid = fork();
+      if (pid == 0) ServeLaunches(KeepOnlySocket(fds[1]), 0);  // a fresh loop: no helpers of its own yet
+      const int error = pid < 0 ? errno : 0;
+      close(fds[1]);
+      Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
+      close(fds[0]);
     } else if (command.op == Op::kEnd) {
       if (helpers.erase(command.pid) == 0) {
         Reply(control, Answer{command.pid, ECHILD, 0}, -1);  // never kill what is not ours
@@ -113,15 +132,28 @@ void Reply(int control, const Answer& answer, int fd) {
 
 // ---- the parent's side ----
 
-struct LauncherState {
+void WarnOnStandardError(const std::string& message) { std::fprintf(stderr, "pointcull: %s\n", message.c_str()); }
+std::atomic<WarningSink> warning_sink{&WarnOnStandardError};
+
+// Launchers serving at once: launches go to them in turn, each behind its own lock, so helper
+// turnover of many streams is not serialised on one launcher; and a launcher that dies costs only
+// its helpers, while the other goes on and forks its replacement.
+constexpr int kLaunchers = 2;
+
+struct Launcher {
   std::mutex mu;
   int control = -1;
   pid_t pid = -1;
   bool running = false;
 };
 
-LauncherState& State() {
-  static auto* state = new LauncherState();  // used by helpers' owners during static destruction
+struct Launchers {
+  Launcher slots[kLaunchers];
+  std::atomic<unsigned> next{0};
+};
+
+Launchers& State() {
+  static auto* state = new Launchers();  // used by helpers' owners during static destruction
   return *state;
 }
 
@@ -139,23 +171,22 @@ int ThreadsOfThisProcess() {
   return -1;
 }
 
-void WarnOnStandardError(const std::string& message) { std::fprintf(stderr, "pointcull: %s\n", message.c_str()); }
-std::atomic<WarningSink> warning_sink{&WarnOnStandardError};
-
-// Requires the lock. After this, helpers fork from the caller; those the launcher had die with it.
-void Stop(LauncherState& s, const std::string& why) {
-  warning_sink.load()("the decoder launcher " + why + "; decoder helpers are forked from this process now");
-  close(s.control);
-  s.control = -1;
-  s.running = false;
+// Requires the launcher's lock. After this its helpers (which die with it) are gone.
+void Stop(Launcher& l, const std::string& why) {
+  warning_sink.load()("a decoder launcher (pid " + std::to_string(l.pid) + ") " + why +
+                      "; the other serves, and forks its replacement");
+  close(l.control);
+  l.control = -1;
+  l.running = false;
   // Not waited for under the lock (a launcher stuck in a fork under memory pressure would stall
-  // every decode): reaped now if it is already dead, else it stays a zombie.
-  kill(s.pid, SIGKILL);
-  waitpid(s.pid, nullptr, WNOHANG);
+  // every decode): reaped now if it is already dead, else it stays a zombie. A replacement is not
+  // this process's child: init reaps it.
+  kill(l.pid, SIGKILL);
+  waitpid(l.pid, nullptr, WNOHANG);
 }
 
 // Requires the lock. One command, one answer (and a descriptor with a launch's answer).
-Result<Answer> Exchange(LauncherState& s, const Command& command, int* fd) {
+Result<Answer> Exchange(Launcher& s, const Command& command, int* fd) {
   if (!s.running) return Status(ErrorCode::kInternal, "the decoder launcher is not running");
   if (send(s.control, &command, sizeof(command), MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof(command))) {
     Stop(s, std::string("stopped taking commands (") + std::strerror(errno) + ")");
@@ -202,20 +233,37 @@ Result<Answer> Exchange(LauncherState& s, const Command& command, int* fd) {
   return answer;
 }
 
-}  // namespace
-
-void SetWarningSink(WarningSink sink) { warning_sink.store(sink != nullptr ? sink : &WarnOnStandardError); }
-
-Status StartLauncher() {
-  LauncherState& s = State();
-  std::lock_guard<std::mutex> lock(s.mu);
-  if (s.running) return Status(ErrorCode::kInvalidArgument, "the decoder launcher is already running");
-  const int threads = ThreadsOfThisProcess();
-  if (threads != 1) {
-    return Status(ErrorCode::kInvalidArgument,
-                  "the decoder launcher must start before any other thread (this process has " +
-                      std::to_string(threads) + ")");
+// Slot `k`'s launcher is gone: a running one forks a copy of itself (it has one thread) into it.
+// Never two locks at once: the donor's for the fork, then the slot's for the installation.
+void Replace(Launchers& st, int k) {
+  for (int d = 0; d < kLaunchers; ++d) {
+    if (d == k) continue;
+    int fd = -1;
+    pid_t pid = -1;
+    {
+      std::lock_guard<std::mutex> lock(st.slots[d].mu);
+      Result<Answer> answer = Exchange(st.slots[d], Command{Op::kForkLauncher, 0, 0}, &fd);
+      if (!answer.ok()) continue;
+      if (answer->pid <= 0 || fd < 0) {
+        if (fd >= 0) close(fd);
+        continue;
+      }
+      pid = answer->pid;
+    }
+    std::lock_guard<std::mutex> lock(st.slots[k].mu);
+    if (st.slots[k].running) {
+      close(fd);  // another thread replaced it first; this copy ends when its socket closes
+      return;
+    }
+    st.slots[k].control = fd;
+    st.slots[k].pid = pid;
+    st.slots[k].running = true;
+    return;
   }
+}
+
+// Forks a launcher from this process (which must have one thread) into `l`.
+Status ForkLauncher(Launcher& l) {
   int fds[2];
   if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, fds) != 0) {
     return Status(ErrorCode::kInternal, std::string("decoder launcher socketpair failed: ") + std::strerror(errno));
@@ -229,54 +277,101 @@ Status StartLauncher() {
   }
   if (pid == 0) ServeLaunches(KeepOnlySocket(fds[1]), parent);
   close(fds[1]);
-  s.control = fds[0];
-  s.pid = pid;
-  s.running = true;
+  l.control = fds[0];
+  l.pid = pid;
+  l.running = true;
+  return Status();
+}
+
+}  // namespace
+
+void SetWarningSink(WarningSink sink) { warning_sink.store(sink != nullptr ? sink : &WarnOnStandardError); }
+
+Status StartLauncher() {
+  Launchers& st = State();
+  if (LauncherRunning()) return Status(ErrorCode::kInvalidArgument, "the decoder launcher is already running");
+  const int threads = ThreadsOfThisProcess();
+  if (threads != 1) {
+    return Status(ErrorCode::kInvalidArgument,
+                  "the decoder launcher must start before any other thread (this process has " +
+                      std::to_string(threads) + ")");
+  }
+  for (Launcher& l : st.slots) {
+    std::lock_guard<std::mutex> lock(l.mu);
+    if (Status s = ForkLauncher(l); !s.ok()) return s;
+  }
   return Status();
 }
 
 bool LauncherRunning() {
-  LauncherState& s = State();
-  std::lock_guard<std::mutex> lock(s.mu);
-  return s.running;
+  for (Launcher& l : State().slots) {
+    std::lock_guard<std::mutex> lock(l.mu);
+    if (l.running) return true;
+  }
+  return false;
+}
+
+std::vector<pid_t> LauncherPids() {
+  std::vector<pid_t> pids;
+  for (Launcher& l : State().slots) {
+    std::lock_guard<std::mutex> lock(l.mu);
+    if (l.running) pids.push_back(l.pid);
+  }
+  return pids;
 }
 
 pid_t LauncherPid() {
-  LauncherState& s = State();
-  std::lock_guard<std::mutex> lock(s.mu);
-  return s.running ? s.pid : -1;
+  const std::vector<pid_t> pids = LauncherPids();
+  return pids.empty() ? -1 : pids.front();
 }
 
 Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb) {
-  LauncherState& s = State();
-  std::lock_guard<std::mutex> lock(s.mu);
-  int fd = -1;
-  Result<Answer> answer = Exchange(s, Command{Op::kLaunch, memory_mb, 0}, &fd);
-  if (!answer.ok()) return answer.status();
-  if (answer->pid > 0 && fd < 0) {
-    // Forked, but its socket did not arrive (this process is out of descriptors): end it. Best
-    // effort: if that fails too, Exchange() has already stopped the broken launcher; the error
-    // worth returning is the missing socket.
-    (void)Exchange(s, Command{Op::kEnd, 0, answer->pid}, nullptr);
-    return Status(ErrorCode::kInternal, "a decoder helper's socket did not arrive (out of descriptors?)");
+  Launchers& st = State();
+  Status last(ErrorCode::kInternal, "no decoder launcher is running");
+  for (int attempt = 0; attempt < 2 * kLaunchers; ++attempt) {
+    const int k = static_cast<int>(st.next.fetch_add(1, std::memory_order_relaxed) % kLaunchers);
+    Launcher& l = st.slots[k];
+    {
+      std::lock_guard<std::mutex> lock(l.mu);
+      if (l.running) {
+        int fd = -1;
+        Result<Answer> answer = Exchange(l, Command{Op::kLaunch, memory_mb, 0}, &fd);
+        if (answer.ok()) {
+          if (answer->pid > 0 && fd < 0) {
+            // Forked, but its socket did not arrive (this process is out of descriptors): end it.
+            // Best effort: if that fails too, Exchange() has already stopped the broken launcher;
+            // the error worth returning is the missing socket.
+            (void)Exchange(l, Command{Op::kEnd, 0, answer->pid}, nullptr);
+            return Status(ErrorCode::kInternal, "a decoder helper's socket did not arrive (out of descriptors?)");
+          }
+          if (answer->pid <= 0) {
+            if (fd >= 0) close(fd);
+            return Status(ErrorCode::kInternal, std::string("the decoder launcher could not fork a helper: ") +
+                                                    std::strerror(answer->error));
+          }
+          return LaunchedHelper{answer->pid, fd, l.pid};
+        }
+        last = answer.status();
+      }
+    }
+    Replace(st, k);  // it was dead or died just now: the other forks its replacement
   }
-  if (answer->pid <= 0) {
-    if (fd >= 0) close(fd);
-    return Status(ErrorCode::kInternal, std::string("the decoder launcher could not fork a helper: ") +
-                                            std::strerror(answer->error));
-  }
-  return LaunchedHelper{answer->pid, fd};
+  return last;
 }
 
-Result<int> EndLaunchedHelper(pid_t pid) {
-  LauncherState& s = State();
-  std::lock_guard<std::mutex> lock(s.mu);
-  Result<Answer> answer = Exchange(s, Command{Op::kEnd, 0, pid}, nullptr);
-  if (!answer.ok()) return answer.status();
-  if (answer->error != 0) {
-    return Status(ErrorCode::kInternal, "the decoder launcher has no helper " + std::to_string(pid));
+Result<int> EndLaunchedHelper(pid_t pid, pid_t launcher) {
+  for (Launcher& l : State().slots) {
+    std::lock_guard<std::mutex> lock(l.mu);
+    if (!l.running || l.pid != launcher) continue;
+    Result<Answer> answer = Exchange(l, Command{Op::kEnd, 0, pid}, nullptr);
+    if (!answer.ok()) return answer.status();
+    if (answer->error != 0) {
+      return Status(ErrorCode::kInternal, "the decoder launcher has no helper " + std::to_string(pid));
+    }
+    return answer->wstatus;
   }
-  return answer->wstatus;
+  // Its launcher died, and took it along.
+  return Status(ErrorCode::kInternal, "the decoder launcher of helper " + std::to_string(pid) + " is gone");
 }
 
 }  // namespace pointcull::sandbox

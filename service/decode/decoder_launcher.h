@@ -12,15 +12,17 @@
 // does not re-arm its locks at fork (gcc 12) and such helpers hung. The launcher never has a second
 // thread, so neither happens.
 //
-// Helpers are the launcher's children and only the launcher signals and reaps them, when their
-// owner asks, so a pid it acts on is still that helper's (a zombie at worst). Commands take one
-// lock and wait for their answer (a fork of a small process, or the reaping of a killed one):
-// helper turnover is serialised, which costs little beside a decode. A launcher that fails to
-// answer within 5 s is stopped for good and helpers fork from the caller from then on.
+// Helpers are a launcher's children and only that launcher signals and reaps them, when their
+// owner asks, so a pid it acts on is still that helper's (a zombie at worst). Two launchers serve
+// at once, launches going to them in turn, each behind its own lock: helper turnover is not
+// serialised on one. A launcher that dies or fails to answer within 5 s is stopped (its helpers die
+// with it), and the other forks its replacement from itself (it has one thread); only when none is
+// left do helpers fork from the caller.
 
 #include <sys/types.h>
 
 #include <cstdint>
+#include <vector>
 
 #include "pointcull/status.h"
 
@@ -28,7 +30,8 @@ namespace pointcull::sandbox {
 
 struct LaunchedHelper {
   pid_t pid;
-  int socket;  // the parent's end; the caller owns it
+  int socket;      // the parent's end; the caller owns it
+  pid_t launcher;  // whose child it is (EndLaunchedHelper asks that one)
 };
 
 /// Starts the launcher; an error if it is already running or if this process has other threads.
@@ -40,10 +43,12 @@ bool LauncherRunning();
 /// Forks a helper in the launcher whose address space may grow `memory_mb` past the launcher's.
 Result<LaunchedHelper> LaunchHelper(std::uint32_t memory_mb);
 
-/// Kills a launched helper (if it still runs) and waits for it; how it ended (a wait status).
-Result<int> EndLaunchedHelper(pid_t pid);
+/// Kills a launched helper (if it still runs) and waits for it; how it ended (a wait status). An
+/// error when its launcher is gone (the helper died with it).
+Result<int> EndLaunchedHelper(pid_t pid, pid_t launcher);
 
-/// The launcher's pid, or -1 (for tests).
+/// The running launchers' pids (for tests), and the first of them or -1.
+std::vector<pid_t> LauncherPids();
 pid_t LauncherPid();
 
 }  // namespace pointcull::sandbox

@@ -115,11 +115,11 @@ Transfer ReceiveWithin(int fd, void* data, std::size_t size, const Deadline& dea
 // The helper's wait status; none if the launcher that forked it is gone (and the helper with it).
 // Callers keep the helper's socket open until this returns: a helper that finished just past its
 // deadline and found its socket closed would exit by itself and hide why it was stopped.
-std::optional<int> KillAndReap(pid_t pid, bool launched) {
-  if (launched) {
+std::optional<int> KillAndReap(pid_t pid, pid_t launcher) {
+  if (launcher > 0) {
     // Only the launcher signals its helpers: it alone knows whether the pid is still theirs (once
     // it has died, its helpers have been reaped elsewhere and their pids may be anyone's).
-    Result<int> ended = EndLaunchedHelper(pid);
+    Result<int> ended = EndLaunchedHelper(pid, launcher);
     if (ended.ok()) return *ended;
     // Where this process is PID 1 or a subreaper, the dead launcher's helpers became its children.
     waitpid(pid, nullptr, WNOHANG);
@@ -139,7 +139,7 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
     Result<LaunchedHelper> launched = LaunchHelper(memory_mb);
     if (launched.ok()) {
       ++HelperCounts().started;
-      return std::unique_ptr<DecoderProcess>(new DecoderProcess(launched->pid, launched->socket, true));
+      return std::unique_ptr<DecoderProcess>(new DecoderProcess(launched->pid, launched->socket, launched->launcher));
     }
     // The launcher could not fork this one (or stopped, and said so on stderr): fork it here.
   }
@@ -159,7 +159,7 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
     if (pid == 0) RunDecoderHelper(HelperStart{KeepOnlySocket(fds[1]), memory_limit, parent, true});
     ++HelperCounts().started;
     close(fds[1]);
-    std::unique_ptr<DecoderProcess> process(new DecoderProcess(pid, fds[0], false));
+    std::unique_ptr<DecoderProcess> process(new DecoderProcess(pid, fds[0], 0));
     std::uint8_t ready = 0;
     const Deadline deadline(Clock::now() + std::chrono::milliseconds(startup_ms));
     if (ReceiveWithin(process->socket_, &ready, 1, deadline) == Transfer::kDone && ready == kHelperReady) {
@@ -171,12 +171,12 @@ Result<std::unique_ptr<DecoderProcess>> DecoderProcess::Spawn(std::uint32_t memo
 }
 
 DecoderProcess::~DecoderProcess() {
-  if (alive_) KillAndReap(pid_, launched_);
+  if (alive_) KillAndReap(pid_, launcher_);
   close(socket_);
 }
 
 Status DecoderProcess::Fail(const std::string& name, const std::string& why, Failure failure) {
-  const std::optional<int> wstatus = KillAndReap(pid_, launched_);
+  const std::optional<int> wstatus = KillAndReap(pid_, launcher_);
   close(socket_);
   socket_ = -1;
   alive_ = false;

@@ -49,14 +49,14 @@ class DecoderProcess {
   pid_t pid() const { return pid_; }
 
  private:
-  DecoderProcess(pid_t pid, int socket, bool launched) : pid_(pid), socket_(socket), launched_(launched) {}
+  DecoderProcess(pid_t pid, int socket, pid_t launcher) : pid_(pid), socket_(socket), launcher_(launcher) {}
   enum class Failure { kLate, kClosed, kProtocol };
   // Kills the helper and returns why, for the frame's error.
   Status Fail(const std::string& name, const std::string& why, Failure failure);
 
   pid_t pid_;
   int socket_;
-  bool launched_;  // the launcher's child, which it reaps for us
+  pid_t launcher_;  // > 0: that launcher's child, which it reaps for us; 0: this process's own
   bool alive_ = true;
   bool gone_before_request_ = false;
   std::uint32_t decodes_ = 0;

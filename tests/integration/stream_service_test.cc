@@ -127,12 +127,15 @@ TEST_F(StreamServiceTest, OrganizedRealFramesWithNaNPixelsAreAnswered) {
 // The in-process server's decoder helpers: the decoder launcher's children (the test binary
 // starts one), or this process's own if it is not running. Each thread lists the children it forked.
 std::set<int> ChildProcesses() {
-  const pid_t launcher = sandbox::LauncherPid();
-  const std::string tasks = launcher > 0 ? "/proc/" + std::to_string(launcher) + "/task" : "/proc/self/task";
+  std::vector<std::string> dirs;
+  for (pid_t launcher : sandbox::LauncherPids()) dirs.push_back("/proc/" + std::to_string(launcher) + "/task");
+  if (dirs.empty()) dirs.push_back("/proc/self/task");
   std::set<int> children;
-  for (const auto& task : std::filesystem::directory_iterator(tasks)) {
-    std::ifstream in(task.path() / "children");
-    for (int pid = 0; in >> pid;) children.insert(pid);
+  for (const std::string& tasks : dirs) {
+    for (const auto& task : std::filesystem::directory_iterator(tasks)) {
+      std::ifstream in(task.path() / "children");
+      for (int pid = 0; in >> pid;) children.insert(pid);
+    }
   }
   return children;
 }

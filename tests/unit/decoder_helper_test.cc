@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <new>
@@ -243,14 +244,22 @@ TEST(DecoderHelperTest, TheIdlePoolIsBoundedOldestRetiredFirst) {
 }
 
 // The test binary starts the launcher in main, as pointcull-server does.
-TEST(DecoderHelperTest, HelpersForkFromTheLauncher) {
-  const pid_t launcher = LauncherPid();
-  ASSERT_GT(launcher, 0) << "tests/support/test_main.cc starts it";
+TEST(DecoderHelperTest, HelpersForkFromTheLaunchersInTurn) {
+  const std::vector<pid_t> launchers = LauncherPids();
+  ASSERT_EQ(launchers.size(), 2U) << "tests/support/test_main.cc starts them";
+  // Helpers of different streams, launched one after the other, come from both launchers.
+  std::set<pid_t> parents;
   PointCloud out;
-  ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), 6001, out).ok());
+  for (std::uint64_t key = 6001; key <= 6004; ++key) {
+    ASSERT_TRUE(DecodeContained("test", EchoPoints, kBody, 5, Limits(), key, out).ok());
+    const std::vector<pid_t> helper = IdleHelperPids(key);
+    ASSERT_EQ(helper.size(), 1U);
+    parents.insert(ParentOf(helper[0]));
+  }
+  EXPECT_EQ(parents, std::set<pid_t>(launchers.begin(), launchers.end()));
+  for (std::uint64_t key = 6002; key <= 6004; ++key) RetireHelpers(key);
   const std::vector<pid_t> helper = IdleHelperPids(6001);
   ASSERT_EQ(helper.size(), 1U);
-  EXPECT_EQ(ParentOf(helper[0]), launcher);
   const Status again = StartDecoderLauncher();
   EXPECT_EQ(again.code(), ErrorCode::kInvalidArgument);
   EXPECT_NE(again.message().find("already running"), std::string::npos) << again.ToString();
@@ -258,34 +267,46 @@ TEST(DecoderHelperTest, HelpersForkFromTheLauncher) {
   EXPECT_FALSE(Alive(helper[0])) << "the launcher reaps a retired helper before the retirement returns";
 }
 
-// Runs in a fresh copy of the test binary (the death test below), whose main started a launcher:
-// "" when all went as it should, else what did not.
+// Runs in a fresh copy of the test binary (the death test below), whose main started the
+// launchers: "" when all went as it should, else what did not.
 std::string KillTheLauncherAndDecode() {
-  const pid_t launcher = LauncherPid();
-  if (launcher <= 0) return "no launcher";
   PointCloud out;
-  if (!DecodeContained("test", EchoPoints, kBody, 5, Limits(), 7001, out).ok()) return "first decode failed";
-  const std::vector<pid_t> idle = IdleHelperPids(7001);
-  if (idle.size() != 1) return "no idle helper";
-  if (kill(launcher, SIGKILL) != 0) return "kill failed";
-  if (!DeadWithin(idle[0], std::chrono::seconds(5))) return "the launcher's helper outlived it";
-  // The idle helper died without seeing a frame: the frame goes to a fresh helper, forked here.
-  const Status again = DecodeContained("test", EchoPoints, kBody, 9, Limits(), 7001, out);
-  if (!again.ok() || out.size() != 9) return "the frame after the launcher died failed: " + again.ToString();
-  if (LauncherRunning()) return "the launcher is still taken for running";
-  const std::vector<pid_t> fresh = IdleHelperPids(7001);
-  if (fresh.size() != 1 || ParentOf(fresh[0]) != getpid()) return "the fresh helper is not this process's child";
-  // And helpers forked here still contain a crash.
-  const Status crashed = DecodeContained("test", Aborts, kBody, 5, Limits(), 7001, out);
-  if (crashed.message().find("test decoder was killed by signal 6") == std::string::npos) {
-    return "a crash in a helper forked here: " + crashed.ToString();
+  std::set<pid_t> killed;
+  for (int death = 1; death <= 3; ++death) {
+    if (!DecodeContained("test", EchoPoints, kBody, 5, Limits(), 7001, out).ok()) return "decode before a death failed";
+    const std::vector<pid_t> idle = IdleHelperPids(7001);
+    if (idle.size() != 1) return "no idle helper";
+    const pid_t launcher = ParentOf(idle[0]);
+    if (kill(launcher, SIGKILL) != 0) return "kill failed";
+    killed.insert(launcher);
+    if (!DeadWithin(idle[0], std::chrono::seconds(5))) return "the launcher's helper outlived it";
+    // The idle helper died without seeing a frame: the frame goes to a fresh helper, from a
+    // launcher still running; the dead one is replaced by a copy of the other.
+    for (int frame = 0; frame < 4; ++frame) {
+      const Status again = DecodeContained("test", EchoPoints, kBody, 9, Limits(), 7001 + 10 * death + frame, out);
+      if (!again.ok() || out.size() != 9) return "a frame after the launcher died failed: " + again.ToString();
+      for (pid_t p : IdleHelperPids(7001 + 10 * death + frame)) {
+        if (killed.count(ParentOf(p)) > 0) return "a helper came from a dead launcher";
+      }
+      RetireHelpers(7001 + 10 * death + frame);
+    }
+    const std::vector<pid_t> now = LauncherPids();
+    if (now.size() != 2) return "the dead launcher was not replaced after death " + std::to_string(death);
+    for (pid_t p : now) {
+      if (killed.count(p) > 0) return "a dead launcher is still taken for running";
+    }
+    // Helpers of the launchers that took over still contain a crash.
+    const Status crashed = DecodeContained("test", Aborts, kBody, 5, Limits(), 7001, out);
+    if (crashed.message().find("test decoder was killed by signal 6") == std::string::npos) {
+      return "a crash in a helper after death " + std::to_string(death) + ": " + crashed.ToString();
+    }
   }
   RetireHelpers(7001);
   return "";
 }
 
 // In its own process (GoogleTest re-runs the binary for it), so no other test loses the launcher.
-TEST(DecoderHelperDeathTest, ALauncherThatDiesCostsNoIdleHelpersFrame) {
+TEST(DecoderHelperDeathTest, ALauncherThatDiesIsReplacedAndCostsNoFrame) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
