@@ -10,6 +10,11 @@
 # POINTCULL_ASAN_BUILD_DIR (or POINTCULL_BUILD_DIR, as before), POINTCULL_TSAN_BUILD_DIR.
 # Wall time on this 2-core machine (others building beside it): see scripts/test-tsan.sh for TSan.
 set -euo pipefail
+# The servers tests start keep every frame however long two busy cores (or a sanitizer) take: the
+# production queue budget (40 ms) and waiting bound are for replicas loaded by their robots, and
+# the overload tests set their own (tests/support/test_deadlines.h says the same for test binaries).
+export POINTCULL_QUEUE_BUDGET_MS="${POINTCULL_QUEUE_BUDGET_MS:-600000}"
+export POINTCULL_MAX_WAITING_FRAMES="${POINTCULL_MAX_WAITING_FRAMES:-1000000}"
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 export POINTCULL_DATA_DIR=${POINTCULL_DATA_DIR:-$(pwd)/../shared/data}

@@ -21,6 +21,11 @@
 # No test needed a longer timeout either: the ones that once needed it (DrainTest's 120 s
 # watchdog) were slow only while TSan was printing thousands of reports.
 set -euo pipefail
+# The servers tests start keep every frame however long two busy cores (or a sanitizer) take: the
+# production queue budget (40 ms) and waiting bound are for replicas loaded by their robots, and
+# the overload tests set their own (tests/support/test_deadlines.h says the same for test binaries).
+export POINTCULL_QUEUE_BUDGET_MS="${POINTCULL_QUEUE_BUDGET_MS:-600000}"
+export POINTCULL_MAX_WAITING_FRAMES="${POINTCULL_MAX_WAITING_FRAMES:-1000000}"
 cd "$(dirname "$0")/.."
 build_dir=${POINTCULL_TSAN_BUILD_DIR:-build-tsan}
 export POINTCULL_BUILD_DIR=$build_dir

@@ -22,6 +22,11 @@ if [[ ! -d "$data_dir/real" ]]; then
 fi
 export POINTCULL_DATA_DIR="$data_dir"
 
+# The servers tests start keep every frame however long two busy cores (or a sanitizer) take: the
+# production queue budget (40 ms) and waiting bound are for replicas loaded by their robots, and
+# the overload tests set their own (tests/support/test_deadlines.h says the same for test binaries).
+export POINTCULL_QUEUE_BUDGET_MS="${POINTCULL_QUEUE_BUDGET_MS:-600000}"
+export POINTCULL_MAX_WAITING_FRAMES="${POINTCULL_MAX_WAITING_FRAMES:-1000000}"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0

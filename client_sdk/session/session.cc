@@ -446,7 +446,22 @@ Attempt Session::Impl::RunStream() {
   // Only Stop() cancels an accepted stream. The stream ended by itself otherwise (the reader saw
   // its end, or a write failed, which only a finished stream does): a cancel racing the server's
   // status could replace that status, the one thing worth reporting, with CANCELLED.
-  if (stopped) context.TryCancel();
+  if (stopped) {
+    // Nothing unanswered: end the stream as a robot that is done does, by half-closing it, so the
+    // replica ends it OK (its logs and metrics tell a stop from a vanished robot, CANCELLED). The
+    // replica answers that at once; a second at most, then the stream is cancelled.
+    bool idle = false;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      idle = in_flight.empty() && !stream_broken;
+    }
+    bool ended = false;
+    if (idle && stream->WritesDone()) {
+      std::unique_lock<std::mutex> lock(mu);
+      ended = cv.wait_for(lock, std::chrono::seconds(1), [this] { return stream_broken; });
+    }
+    if (!ended) context.TryCancel();
+  }
   if (reader.joinable()) reader.join();
   if (!wrote) {
     // Finish() wants the reads drained; a stream that took no write has ended, so this is quick.
@@ -623,7 +638,11 @@ void Session::Stop() {
     std::lock_guard<std::mutex> lock(s.mu);
     if (s.stopping && !s.network.joinable()) return;
     s.stopping = true;
-    if (s.current != nullptr) s.current->TryCancel();
+    // An accepted stream with nothing unanswered has its writer waiting on the condition below,
+    // which half-closes it (RunStream); anything else (a connection, a start, a write under way)
+    // is cancelled now.
+    const bool graceful = s.counters.connected && s.in_flight.empty();
+    if (s.current != nullptr && !graceful) s.current->TryCancel();
   }
   s.cv.notify_all();
   if (s.network.joinable()) s.network.join();

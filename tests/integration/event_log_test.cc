@@ -144,8 +144,8 @@ TEST_F(EventLogProcessTest, JsonLinesParseAndNameEverySession) {
 
   const auto ended = Events("session_ended");
   ASSERT_EQ(ended.size(), 1U);
-  EXPECT_EQ(Text(ended[0], "code"), "CANCELLED") << "Session::Stop() cancels its stream";
-  EXPECT_EQ(Text(ended[0], "level"), "info") << "a robot that stops is no warning";
+  EXPECT_EQ(Text(ended[0], "code"), "OK") << "Session::Stop() with nothing unanswered half-closes its stream";
+  EXPECT_EQ(Text(ended[0], "level"), "info");
   EXPECT_EQ(Text(ended[0], "session_id"), session_id_);
   EXPECT_EQ(Text(ended[0], "trace_id"), robot_trace_.TraceIdHex());
   EXPECT_EQ(ended[0].fields().at("frames").number_value(), 3);

@@ -117,9 +117,10 @@ TEST(OverloadTest, FramesBeyondTheWaitingBoundAreRefusedOnArrival) {
       EXPECT_NE(r.error().message().find("its bound"), std::string::npos) << r.error().message();
     }
   }
-  // The first frame and the two that may wait are served; what arrived while they waited is
-  // refused (a frame that arrives after one of them was taken finds room again).
-  EXPECT_GE(ok, 3);
+  // The first two always find room (the first may still be waiting for the worker when the
+  // second arrives); what arrives while two wait is refused (one arriving after a worker took one
+  // finds room again).
+  EXPECT_GE(ok, 2);
   EXPECT_GE(refused, 3);
   EXPECT_TRUE(stream.Finish().ok());
 }

@@ -237,10 +237,10 @@ TEST_F(PrometheusTest, ThePrometheusServerCountsWhatTheRobotSent) {
   EXPECT_EQ(Scalar(p, "pointcull_sessions_active"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_frames_in_flight"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_model_info{model_id=\"default-sim6\"}"), 1);
-  // The raw stream half-closed (OK), the SDK's Stop() cancelled its own; the SIGHUP after them
-  // reloaded the model once.
-  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"OK\"}"), 1);
-  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"CANCELLED\"}"), 1);
+  // Both ended OK: the raw stream half-closed, and so did the SDK's Stop() (nothing was left
+  // unanswered); the SIGHUP after them reloaded the model once.
+  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"OK\"}"), 2);
+  EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"CANCELLED\"}"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_sessions_ended_total{code=\"UNAUTHENTICATED\"}"), 0);
   EXPECT_EQ(Scalar(p, "pointcull_model_reloads_total{result=\"ok\"}"), 1);
   EXPECT_EQ(Scalar(p, "pointcull_model_reloads_total{result=\"failed\"}"), 0);

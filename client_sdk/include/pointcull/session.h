@@ -335,7 +335,9 @@ class POINTCULL_EXPORT Session {
   /// Thread-safety: any thread.
   bool Flush(std::chrono::milliseconds timeout);
   /// Closes the stream and joins the network thread. Frames not yet answered are reported lost.
-  /// Idempotent. Thread-safety: any thread except a callback.
+  /// With none unanswered (after a Flush()) the stream is half-closed and ends OK on the server,
+  /// within a second; otherwise it is cancelled (the server counts it CANCELLED). Idempotent.
+  /// Thread-safety: any thread except a callback.
   void Stop();
 
  private:
