@@ -13,7 +13,8 @@ else()
 endif()
 
 add_library(pointcull_test_support STATIC support/test_data.cc support/test_server.cc
-  support/child_process.cc support/http_client.cc support/tcp_proxy.cc support/nginx_balancer.cc)
+  support/child_process.cc support/http_client.cc support/tcp_proxy.cc support/nginx_balancer.cc
+  support/json_reader.cc)
 target_include_directories(pointcull_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(pointcull_test_support PRIVATE
   POINTCULL_CONFIGURED_DATA_DIR="${POINTCULL_DATA_DIR}" POINTCULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -46,6 +47,7 @@ add_executable(pointcull_unit_tests
   unit/session_pipeline_test.cc
   unit/arrival_bounds_test.cc
   unit/event_log_test.cc
+  unit/json_reader_test.cc
   unit/trace_context_test.cc
   unit/model_store_test.cc
   unit/rim_merge_test.cc

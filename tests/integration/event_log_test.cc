@@ -2,8 +2,6 @@
 // configuration comes first with its secrets redacted; session events name the robot, session,
 // peer and trace; a wrong token leaves exactly one UNAUTHENTICATED line and its count; frames
 // have lines only at the debug level.
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -20,19 +18,17 @@
 #include "sim/simulation.h"
 #include "support/child_process.h"
 #include "support/http_client.h"
+#include "support/json_reader.h"
 
 namespace pointcull::testing {
 namespace {
 
-using google::protobuf::Struct;
 using namespace std::chrono_literals;
+using Struct = JsonValue;
 
 constexpr const char* kSessionKey = "00112233445566778899aabbccddeeff";
 
-std::string Text(const Struct& s, const std::string& key) {
-  const auto it = s.fields().find(key);
-  return it == s.fields().end() ? std::string() : it->second.string_value();
-}
+std::string Text(const Struct& s, const std::string& key) { return s.Text(key); }
 
 class EventLogProcessTest : public ::testing::Test {
  protected:
@@ -90,13 +86,22 @@ class EventLogProcessTest : public ::testing::Test {
     }
     server_->Signal(SIGTERM);
     ASSERT_EQ(server_->WaitExit(20s), 0);
+    // Python's json module, an independent reader, takes every line as it comes.
+    std::string out;
+    FILE* py = popen(("python3 -c 'import json, sys\nfor n, l in enumerate(open(sys.argv[1]), 1): json.loads(l)\n"
+                      "print(\"ok\", n)' " + dir_ + "/server.log 2>&1").c_str(), "r");
+    ASSERT_NE(py, nullptr);
+    char buffer[512];
+    while (std::fgets(buffer, sizeof buffer, py) != nullptr) out += buffer;
+    EXPECT_EQ(pclose(py), 0) << out;
+    EXPECT_EQ(out.rfind("ok ", 0), 0U) << out;
     std::istringstream log(ReadFile(dir_ + "/server.log"));
     for (std::string line; std::getline(log, line);) {
-      Struct event;
-      ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &event).ok()) << "not JSON: " << line;
-      EXPECT_FALSE(Text(event, "time").empty()) << line;
-      EXPECT_FALSE(Text(event, "level").empty()) << line;
-      events_.push_back(event);
+      auto event = ParseJson(line);
+      ASSERT_TRUE(event.has_value() && event->kind == JsonValue::Kind::kObject) << "not a JSON object: " << line;
+      EXPECT_FALSE(Text(*event, "time").empty()) << line;
+      EXPECT_FALSE(Text(*event, "level").empty()) << line;
+      events_.push_back(*event);
     }
   }
   void TearDown() override {
@@ -121,10 +126,10 @@ TEST_F(EventLogProcessTest, JsonLinesParseAndNameEverySession) {
   Run("info", 3);
   ASSERT_FALSE(events_.empty());
   EXPECT_EQ(Text(events_.front(), "event"), "configuration");
-  const auto& config = events_.front().fields().at("config").struct_value().fields();
-  EXPECT_EQ(config.at("log-format").string_value(), "json");
-  EXPECT_EQ(config.at("session-key").string_value(), "<redacted>");
-  EXPECT_EQ(config.at("auth-tokens-inline").string_value(), "<redacted>");
+  const JsonValue& config = events_.front().Field("config");
+  EXPECT_EQ(config.Text("log-format"), "json");
+  EXPECT_EQ(config.Text("session-key"), "<redacted>");
+  EXPECT_EQ(config.Text("auth-tokens-inline"), "<redacted>");
   EXPECT_EQ(ReadFile(dir_ + "/server.log").find(kSessionKey), std::string::npos) << "a secret reached the log";
   for (const Struct& e : events_) EXPECT_EQ(Text(e, "replica"), "log-test") << Text(e, "event");
 
@@ -148,7 +153,7 @@ TEST_F(EventLogProcessTest, JsonLinesParseAndNameEverySession) {
   EXPECT_EQ(Text(ended[0], "level"), "info");
   EXPECT_EQ(Text(ended[0], "session_id"), session_id_);
   EXPECT_EQ(Text(ended[0], "trace_id"), robot_trace_.TraceIdHex());
-  EXPECT_EQ(ended[0].fields().at("frames").number_value(), 3);
+  EXPECT_EQ(ended[0].Number("frames"), 3);
 
   const auto refused = Events("session_refused");
   ASSERT_EQ(refused.size(), 1U) << "one line per refused stream";
@@ -169,10 +174,10 @@ TEST_F(EventLogProcessTest, TheDebugLevelHasALinePerFrame) {
   const auto frames = Events("frame");
   ASSERT_EQ(frames.size(), 4U);
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    EXPECT_EQ(frames[k].fields().at("sequence").number_value(), static_cast<double>(k + 1));
+    EXPECT_EQ(frames[k].Number("sequence"), static_cast<double>(k + 1));
     EXPECT_EQ(Text(frames[k], "session_id"), session_id_);
     EXPECT_EQ(Text(frames[k], "codec"), "voxel");
-    EXPECT_GT(frames[k].fields().at("points").number_value(), 0);
+    EXPECT_GT(frames[k].Number("points"), 0);
   }
 }
 

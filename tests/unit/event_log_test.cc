@@ -2,12 +2,13 @@
 // client sends can break a line.
 #include "logging/event_log.h"
 
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <limits>
 #include <string>
+
+#include "support/json_reader.h"
 
 namespace pointcull::service {
 namespace {
@@ -19,10 +20,12 @@ std::string Line(LogFormat format, std::initializer_list<LogField> fields) {
   return log.Format(LogLevel::kWarning, "session_ended", fields.begin(), fields.size(), kNoon + 42);
 }
 
-google::protobuf::Struct Parsed(const std::string& json) {
-  google::protobuf::Struct s;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &s).ok()) << json;
-  return s;
+using ::pointcull::testing::JsonValue;
+
+JsonValue Parsed(const std::string& json) {
+  auto v = ::pointcull::testing::ParseJson(json);
+  EXPECT_TRUE(v.has_value() && v->kind == JsonValue::Kind::kObject) << "not a JSON object: " << json;
+  return v.value_or(JsonValue{});
 }
 
 TEST(EventLogTest, TextLinesHaveTimeLevelEventThenTheFieldsInOrder) {
@@ -34,32 +37,36 @@ TEST(EventLogTest, JsonLinesAreOneObjectWithTypedValues) {
   const std::string line = Line(LogFormat::kJson, {{"robot_id", "arm-3"}, {"frames", 12}, {"resumed", true},
                                                    {"threshold", 0.025}, {"config", {{{"listen", "0.0.0.0:50051"}}}}});
   EXPECT_EQ(line.find('\n'), std::string::npos);
-  const auto s = Parsed(line);
-  EXPECT_EQ(s.fields().at("time").string_value(), "2026-12-17T12:00:00.042Z");
-  EXPECT_EQ(s.fields().at("level").string_value(), "warning");
-  EXPECT_EQ(s.fields().at("event").string_value(), "session_ended");
-  EXPECT_EQ(s.fields().at("robot_id").string_value(), "arm-3");
-  EXPECT_EQ(s.fields().at("frames").number_value(), 12);
-  EXPECT_TRUE(s.fields().at("resumed").bool_value());
-  EXPECT_DOUBLE_EQ(s.fields().at("threshold").number_value(), 0.025);
-  EXPECT_EQ(s.fields().at("config").struct_value().fields().at("listen").string_value(), "0.0.0.0:50051");
+  const JsonValue s = Parsed(line);
+  EXPECT_EQ(s.Text("time"), "2026-12-17T12:00:00.042Z");
+  EXPECT_EQ(s.Text("level"), "warning");
+  EXPECT_EQ(s.Text("event"), "session_ended");
+  EXPECT_EQ(s.Text("robot_id"), "arm-3");
+  EXPECT_EQ(s.Number("frames"), 12);
+  EXPECT_EQ(s.Field("resumed").kind, JsonValue::Kind::kBool);
+  EXPECT_TRUE(s.Field("resumed").boolean);
+  EXPECT_DOUBLE_EQ(s.Number("threshold"), 0.025);
+  EXPECT_EQ(s.Field("config").Text("listen"), "0.0.0.0:50051");
 }
 
 TEST(EventLogTest, AHostileMessageStaysInsideItsField) {
   const std::string hostile = std::string("bad\n{\"level\":\"error\"}\t\"quoted\" \\ \x01\xff end", 35);
   const std::string json = Line(LogFormat::kJson, {{"reason", hostile}});
   EXPECT_EQ(json.find('\n'), std::string::npos);
-  EXPECT_EQ(Parsed(json).fields().at("level").string_value(), "warning");
+  const JsonValue parsed = Parsed(json);
+  EXPECT_EQ(parsed.Text("level"), "warning");
+  // Every byte comes back: the ASCII ones as they were, 0xff as its Latin-1 code point U+00FF.
+  EXPECT_EQ(parsed.Text("reason"), hostile.substr(0, 34) + "\xc3\xbf");
   const std::string text = Line(LogFormat::kText, {{"reason", hostile}});
   EXPECT_EQ(text.find('\n'), std::string::npos);
   EXPECT_NE(text.find("reason=\"bad\\n{"), std::string::npos) << text;
 }
 
 TEST(EventLogTest, NumbersJsonCannotHoldAreStrings) {
-  const auto s = Parsed(Line(LogFormat::kJson, {{"a", std::numeric_limits<double>::quiet_NaN()},
-                                                {"b", std::numeric_limits<double>::infinity()}}));
-  EXPECT_EQ(s.fields().at("a").string_value(), "NaN");
-  EXPECT_EQ(s.fields().at("b").string_value(), "Infinity");
+  const JsonValue s = Parsed(Line(LogFormat::kJson, {{"a", std::numeric_limits<double>::quiet_NaN()},
+                                                      {"b", std::numeric_limits<double>::infinity()}}));
+  EXPECT_EQ(s.Text("a"), "NaN");
+  EXPECT_EQ(s.Text("b"), "Infinity");
 }
 
 TEST(EventLogTest, LevelsBelowTheMinimumAreNotWritten) {
