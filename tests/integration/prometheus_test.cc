@@ -6,8 +6,6 @@
 // With POINTCULL_DASHBOARD_PNG=path the test also renders the dashboard's key panels from the same
 // queries to a PNG with gnuplot (scripts/dashboard-snapshot.sh; POINTCULL_DASHBOARD_SECONDS makes
 // the traffic last that long).
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -24,33 +22,34 @@
 #include "models/default_model.h"
 #include "support/child_process.h"
 #include "support/http_client.h"
+#include "support/json_reader.h"
 #include "support/test_server.h"
 #include "sim/simulation.h"
 
 namespace pointcull::testing {
 namespace {
 
-using google::protobuf::Struct;
-using google::protobuf::Value;
+// Prometheus' and Grafana's JSON, read with the tests' own reader (protobuf's Struct reads wrong in
+// the ThreadSanitizer build: support/json_reader.h).
+using Value = JsonValue;
 
 constexpr const char* kPrometheus = "/usr/bin/prometheus";
 
 // One instant query; the parsed "data" object, or nullopt with the reason in `error`.
-std::optional<Struct> Query(int port, const std::string& promql, std::string& error, double at = 0) {
+std::optional<Value> Query(int port, const std::string& promql, std::string& error, double at = 0) {
   std::string path = "/api/v1/query?query=" + UrlEncode(promql);
   if (at > 0) path += "&time=" + std::to_string(at);
   const HttpResponse r = HttpGet(port, path);
-  Struct reply;
-  if (r.status == 0 || !google::protobuf::util::JsonStringToMessage(r.body, &reply).ok()) {
+  const std::optional<Value> reply = r.status == 0 ? std::nullopt : ParseJson(r.body);
+  if (!reply) {
     error = "HTTP " + std::to_string(r.status) + ": " + r.body.substr(0, 300);
     return std::nullopt;
   }
-  const auto& f = reply.fields();
-  if (!f.contains("status") || f.at("status").string_value() != "success") {
+  if (reply->Text("status") != "success") {
     error = r.body.substr(0, 300);
     return std::nullopt;
   }
-  return f.at("data").struct_value();
+  return reply->Field("data");
 }
 
 // The sum of an instant vector's values (NaN when it has no sample).
@@ -60,22 +59,21 @@ double Scalar(int port, const std::string& promql) {
   if (!data) return std::nan("");
   double sum = 0;
   bool any = false;
-  for (const Value& sample : data->fields().at("result").list_value().values()) {
-    sum += std::stod(sample.struct_value().fields().at("value").list_value().values(1).string_value());
+  for (const Value& sample : data->Field("result").items) {
+    const std::vector<Value>& value = sample.Field("value").items;  // [time, "number"]
+    if (value.size() != 2) return std::nan("");
+    sum += std::stod(value[1].text);
     any = true;
   }
   return any ? sum : std::nan("");
 }
 
 void CollectExprs(const Value& v, std::vector<std::string>& out) {
-  if (v.has_struct_value()) {
-    for (const auto& [key, child] : v.struct_value().fields()) {
-      if (key == "expr" && child.has_string_value()) out.push_back(child.string_value());
-      CollectExprs(child, out);
-    }
-  } else if (v.has_list_value()) {
-    for (const Value& child : v.list_value().values()) CollectExprs(child, out);
+  for (const auto& [key, child] : v.fields) {
+    if (key == "expr" && child.kind == Value::Kind::kString) out.push_back(child.text);
+    CollectExprs(child, out);
   }
+  for (const Value& child : v.items) CollectExprs(child, out);
 }
 
 std::string ReplaceAll(std::string s, const std::string& from, const std::string& to) {
@@ -260,11 +258,11 @@ TEST_F(PrometheusTest, ThePrometheusServerCountsWhatTheRobotSent) {
 
 // The dashboard's queries, with Grafana's $__rate_interval covering the traffic.
 std::vector<std::string> DashboardQueries(double window_seconds) {
-  Value dashboard;
   const std::string text = ReadFile(std::string(POINTCULL_SOURCE_DIR) + "/deploy/grafana/dashboards/pointcull.json");
-  if (!google::protobuf::util::JsonStringToMessage(text, dashboard.mutable_struct_value()).ok()) return {};
+  const std::optional<Value> dashboard = ParseJson(text);
+  if (!dashboard) return {};
   std::vector<std::string> exprs;
-  CollectExprs(dashboard, exprs);
+  CollectExprs(*dashboard, exprs);
   const std::string window = std::to_string(static_cast<int>(std::ceil(window_seconds))) + "s";
   for (std::string& e : exprs) e = ReplaceAll(e, "$__rate_interval", window);
   return exprs;
@@ -279,7 +277,7 @@ TEST_F(PrometheusTest, EveryDashboardQueryParsesAndReturnsData) {
     std::string error;
     const auto data = Query(prometheus_port_, e, error);
     ASSERT_TRUE(data.has_value()) << e << "\n" << error;
-    EXPECT_GT(data->fields().at("result").list_value().values_size(), 0) << "no data for: " << e;
+    EXPECT_GT(data->Field("result").items.size(), 0U) << "no data for: " << e;
   }
   // Names the dashboard uses must be ones the server exports (a renamed metric would return
   // nothing above; this catches a typo in a label matcher, which returns nothing too).
@@ -309,14 +307,14 @@ TEST_F(PrometheusTest, RendersTheKeyPanelsWhenAsked) {
     const std::string path = "/api/v1/query_range?query=" + UrlEncode(panels[i].second) + "&start=" +
                              std::to_string(start) + "&end=" + std::to_string(end) + "&step=1";
     const HttpResponse r = HttpGet(prometheus_port_, path);
-    Struct reply;
-    ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(r.body, &reply).ok()) << r.body.substr(0, 200);
+    const std::optional<Value> reply = ParseJson(r.body);
+    ASSERT_TRUE(reply.has_value()) << r.body.substr(0, 200);
     const std::string data = dir_ + "/panel" + std::to_string(i) + ".dat";
     std::ofstream out(data);
-    for (const Value& series : reply.fields().at("data").struct_value().fields().at("result").list_value().values()) {
-      for (const Value& point : series.struct_value().fields().at("values").list_value().values()) {
-        out << point.list_value().values(0).number_value() - start << ' '
-            << point.list_value().values(1).string_value() << '\n';
+    for (const Value& series : reply->Field("data").Field("result").items) {
+      for (const Value& point : series.Field("values").items) {
+        if (point.items.size() != 2) continue;
+        out << point.items[0].number - start << ' ' << point.items[1].text << '\n';
       }
     }
     gp << "set title '" << panels[i].first << "'\nplot '" << data << "' using 1:2 with lines lw 2\n";
