@@ -82,8 +82,11 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     // Voxels holding several points: the frame is denser than the grid (kept plus plane points
     // are all of its points, the range and outlier stages being off). Not any shared voxel: the
     // SDK's own frames are voxel centroids, and float rounding puts a few of them a hair over an
-    // edge beside another (milk_cartoon: 2 of 1435). Those frames pass as they are; a frame the
-    // robot did not filter has several points in most voxels (VGA at 1 cm: 3 to 30).
+    // edge beside another. Measured on the real frames at 1 cm: SDK-filtered 1.000-1.003 points
+    // per occupied voxel (milk_cartoon 1435 in 1434, mOSD learn19 964 in 961), unfiltered 1.41
+    // (office1, a room) to 19 (milk_color). Any bound between passes the first as they are and
+    // voxelizes the second; 1.25 is not tuned on them (a sparser frame under it still goes on at
+    // most max_frame_voxels voxels, below).
     const std::uint64_t kept = cleaned.stats.kept_points, voxels = cleaned.stats.kept_voxels;
     out.voxelized = options.voxelize_dense_frames && 4 * kept > 5 * voxels;
     out.plane_removed = cleaned.stats.plane_found;

@@ -34,7 +34,7 @@ struct PipelineOptions {
   /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it
   /// was, not the SDK's filtered one) is voxelized at that grid on arrival, so the server's cost
   /// follows the scene's voxels and not the sensor's resolution. Dense: 1.25 points per occupied
-  /// voxel or more. A filtered frame (one point per voxel, bar a few rounded over an edge) passes
+  /// voxel or more (filtered real frames: <= 1.003; unfiltered: >= 1.41). A filtered frame (one point per voxel, bar a few rounded over an edge) passes
   /// unchanged.
   bool voxelize_dense_frames = true;
   /// Then at most this many voxels go on, the nearest to the sensor (ServerConfig::max_frame_voxels).

@@ -63,6 +63,28 @@ void Reply(int control, const Answer& answer, int fd) {
   }
 }
 
+// Forks a child (this process has one thread: nothing is locked in the copy) that gets its end
+// of a new socket pair and only that (KeepOnlySocket closes the control socket too) and never
+// returns; the parent's end goes to the server with the answer. The child's pid, or -1.
+template <typename Child>
+pid_t ForkAndReply(int control, int socket_type, Child child) {
+  int fds[2];
+  if (socketpair(AF_UNIX, socket_type | SOCK_CLOEXEC, 0, fds) != 0) {
+    Reply(control, Answer{-1, errno, 0}, -1);
+    return -1;
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    child(KeepOnlySocket(fds[1]));
+    _exit(0);
+  }
+  const int error = pid < 0 ? errno : 0;
+  close(fds[1]);
+  Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
+  close(fds[0]);
+  return pid;
+}
+
 // `parent`: the server, when it forked this launcher (the launcher then dies with it); 0 for a
 // standby forked by another launcher, which must outlive that one: it ends when the server's end
 // of its control socket closes, as every launcher also does.
@@ -85,35 +107,15 @@ void Reply(int control, const Answer& answer, int fd) {
     if (n < 0 && errno == EINTR) continue;
     if (n != static_cast<ssize_t>(sizeof(command))) _exit(0);  // the parent closed or spoke out of turn
     if (command.op == Op::kLaunch) {
-      int fds[2];
-      if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
-        Reply(control, Answer{-1, errno, 0}, -1);
-        continue;
-      }
-      const pid_t pid = fork();  // this process has one thread: nothing is locked in the copy
-      if (pid == 0) {
-        const int fd = KeepOnlySocket(fds[1]);  // also closes the control socket and fds[0]
-        RunDecoderHelper(HelperStart{fd, CurrentAddressSpace() + std::uint64_t{command.memory_mb} * 1024 * 1024,
-                                     self, false});
-      }
-      const int error = pid < 0 ? errno : 0;
-      close(fds[1]);
-      Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
-      close(fds[0]);
+      const std::uint64_t memory_limit = CurrentAddressSpace() + std::uint64_t{command.memory_mb} * 1024 * 1024;
+      const pid_t pid = ForkAndReply(control, SOCK_STREAM, [&](int fd) {
+        RunDecoderHelper(HelperStart{fd, memory_limit, self, false});
+      });
       if (pid > 0) helpers.insert(pid);
     } else if (command.op == Op::kForkLauncher) {
-      // A standby: a copy of this process (one thread, nothing locked) serving its own socket.
-      int fds[2];
-      if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, fds) != 0) {
-        Reply(control, Answer{-1, errno, 0}, -1);
-        continue;
-      }
-      const pid_t pid = fork();
-      if (pid == 0) ServeLaunches(KeepOnlySocket(fds[1]), 0);  // a fresh loop: no helpers of its own yet
-      const int error = pid < 0 ? errno : 0;
-      close(fds[1]);
-      Reply(control, Answer{pid, error, 0}, pid > 0 ? fds[0] : -1);
-      close(fds[0]);
+      // A replacement for a launcher that died: a copy of this process serving its own socket,
+      // with a fresh loop and no helpers of its own yet.
+      (void)ForkAndReply(control, SOCK_SEQPACKET, [](int fd) { ServeLaunches(fd, 0); });
     } else if (command.op == Op::kEnd) {
       if (helpers.erase(command.pid) == 0) {
         Reply(control, Answer{command.pid, ECHILD, 0}, -1);  // never kill what is not ours

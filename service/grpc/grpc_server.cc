@@ -139,7 +139,7 @@ GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 GrpcServer::~GrpcServer() {
   Shutdown(std::chrono::milliseconds(0));
-  StopModelWatch();
+  StopBackgroundThreads();
   impl_->server->Wait();
   // Every stream's OnDone has run (gRPC calls them before its Wait returns), and an OnDone's
   // Remove from the registry is the last time it touches this server (stream_reactor.cc). Taking
@@ -396,7 +396,7 @@ void GrpcServer::StartSaturationWatch() {
   });
 }
 
-void GrpcServer::StopModelWatch() {
+void GrpcServer::StopBackgroundThreads() {
   {
     std::lock_guard<std::mutex> lock(impl_->watch_mu);
     impl_->watch_stop = true;
@@ -408,7 +408,7 @@ void GrpcServer::StopModelWatch() {
 
 void GrpcServer::Shutdown(std::chrono::milliseconds grace) {
   std::call_once(impl_->shutdown_once, [&] {
-    StopModelWatch();
+    StopBackgroundThreads();
     // Balancers stop sending new sessions; open ones answer what they hold and are told to
     // reconnect elsewhere (session_registry.h). Whatever is still open at the deadline is cut.
     if (auto* health = impl_->server->GetHealthCheckService()) health->SetServingStatus(false);

@@ -43,8 +43,8 @@ class GrpcServer {
  private:
   void StartModelWatch(double interval_seconds);
   void StartSaturationWatch();
-  // Stops both background threads (the model watch and the saturation watch).
-  void StopModelWatch();
+  // Stops the model watch and the saturation watch (before a shutdown touches health).
+  void StopBackgroundThreads();
   struct Impl;
   explicit GrpcServer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;

@@ -615,35 +615,34 @@ void StreamReactor::OnCancel() {
 void StreamReactor::OnDone() {
   detail::TsanTakeover(this);
   std::optional<std::string> admitted;
-  grpc::StatusCode code = grpc::StatusCode::OK;
+  std::string code_name;
   bool session_counted = false;
-  bool accepted = false;
+  // One log line per stream: an accepted session's end, or a stream refused before it was one.
+  const char* event = nullptr;
+  LogLevel level = LogLevel::kInfo;
   std::vector<LogField> fields;
   {
     std::lock_guard<std::mutex> lock(mu_);
     admitted = admitted_robot_;  // StartSession wrote it under mu_, on another thread
-    code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
+    const grpc::StatusCode code = finish_status_ ? finish_status_->error_code() : grpc::StatusCode::OK;
+    code_name = absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
     session_counted = session_counted_;
-    accepted = started_;
-    if (context_.log != nullptr) {
+    const bool normal = code == grpc::StatusCode::OK || code == grpc::StatusCode::CANCELLED;
+    level = normal ? LogLevel::kInfo : LogLevel::kWarning;
+    if (LogEnabled(level)) {
+      event = started_ ? "session_ended" : "session_refused";
       fields = LogFieldsLocked();
-      fields.emplace_back("code", absl::StatusCodeToString(static_cast<absl::StatusCode>(code)));
+      fields.emplace_back("code", code_name);
       fields.emplace_back("reason", finish_status_ ? finish_status_->error_message() : std::string());
       if (started_) fields.emplace_back("frames", static_cast<unsigned long long>(frames_answered_));
     }
   }
-  const std::string code_name = absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
   // Outside mu_: the metrics' families and the log take their own locks.
   if (context_.metrics != nullptr) {
     // Every stream, refused ones too: a wave of UNAUTHENTICATED or RESOURCE_EXHAUSTED shows.
     context_.metrics->SessionEnded(code_name, session_counted);
   }
-  if (context_.log != nullptr) {
-    // One line per stream: an accepted session's end, or a stream refused before it was one.
-    const bool normal = code == grpc::StatusCode::OK || code == grpc::StatusCode::CANCELLED;
-    const LogLevel level = normal ? LogLevel::kInfo : LogLevel::kWarning;
-    if (context_.log->Enabled(level)) context_.log->Write(level, accepted ? "session_ended" : "session_refused", fields);
-  }
+  if (event != nullptr) context_.log->Write(level, event, fields);
   // Outside mu_ (no lock is held into the registry's). The Remove is the last time this touches
   // the server's state: ~GrpcServer relies on it (it takes the registry's lock once more).
   if (context_.sessions != nullptr) {
