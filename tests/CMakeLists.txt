@@ -45,6 +45,7 @@ add_executable(pointcull_unit_tests
   unit/descriptor_test.cc
   unit/tracking_test.cc
   unit/session_pipeline_test.cc
+  unit/voxel_neighbourhood_test.cc
   unit/arrival_bounds_test.cc
   unit/event_log_test.cc
   unit/json_reader_test.cc
