@@ -49,7 +49,7 @@ add_library(pointcull_wire SHARED
   wire/absent_codecs.cc  # the encoders and decoders of the codecs this build leaves out
 )
 pointcull_sdk_library(pointcull_wire wire)
-target_link_libraries(pointcull_wire PRIVATE Eigen3::Eigen)
+target_link_libraries(pointcull_wire PRIVATE Eigen3::Eigen ZLIB::ZLIB)
 if(POINTCULL_WITH_DRACO)
   target_sources(pointcull_wire PRIVATE wire/draco_codec.cc)
   target_compile_definitions(pointcull_wire PRIVATE POINTCULL_HAVE_DRACO=1)

@@ -3,6 +3,9 @@
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# The payload CRC-32 (zlib1g-dev; gRPC, protobuf and PCL already depend on zlib), and the
+# simulator's PNG images.
+find_package(ZLIB REQUIRED)
 if(POINTCULL_WITH_SESSION)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
@@ -32,6 +35,4 @@ if(POINTCULL_BUILD_SERVER)
   find_package(OpenSSL REQUIRED COMPONENTS Crypto)
   find_package(prometheus-cpp CONFIG REQUIRED)
   find_package(LibSVM REQUIRED)
-  # The simulator's PNG images (zlib1g-dev; gRPC and PCL already depend on zlib).
-  find_package(ZLIB REQUIRED)
 endif()

@@ -4,28 +4,13 @@
 #include <cstring>
 #include <string>
 
+#include <zlib.h>
+
 namespace pointcull {
 namespace {
 
 constexpr std::array<std::uint8_t, 4> kMagic = {'P', 'C', 'U', 'L'};
 
-// Slicing by 8: table k gives the CRC of a byte followed by k zero bytes, so eight input bytes
-// fold into the CRC with eight independent lookups instead of a chain of eight. A byte-at-a-time
-// CRC cost 70 us a direction on a 44 kB payload, as much as decoding a fifth of it.
-using CrcTables = std::array<std::array<std::uint32_t, 256>, 8>;
-constexpr CrcTables MakeCrcTables() {
-  CrcTables t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1U) ? 0xEDB88320U ^ (c >> 1) : c >> 1;
-    t[0][i] = c;
-  }
-  for (std::size_t k = 1; k < 8; ++k) {
-    for (std::uint32_t i = 0; i < 256; ++i) t[k][i] = t[0][t[k - 1][i] & 0xFFU] ^ (t[k - 1][i] >> 8);
-  }
-  return t;
-}
-constexpr CrcTables kCrcTables = MakeCrcTables();
 
 void PutU16(std::uint8_t* p, std::uint16_t v) {
   p[0] = static_cast<std::uint8_t>(v);
@@ -52,19 +37,11 @@ bool IsKnownCodec(std::uint8_t value) {
 
 }  // namespace
 
+// zlib's CRC-32 (the same function, see docs/wire-format.md 2.1): its braided loop runs 1.8x our
+// former slicing-by-8 (a 4.9 MB RAW VGA frame: 1.41 against 2.53 ms on one core), and zlib is on
+// every system that has gRPC, protobuf or PCL.
 std::uint32_t Crc32(std::span<const std::uint8_t> bytes) {
-  std::uint32_t c = 0xFFFFFFFFU;
-  const std::uint8_t* p = bytes.data();
-  std::size_t left = bytes.size();
-  for (; left >= 8; left -= 8, p += 8) {
-    const std::uint32_t lo = c ^ GetU32(p);
-    const std::uint32_t hi = GetU32(p + 4);
-    c = kCrcTables[7][lo & 0xFFU] ^ kCrcTables[6][(lo >> 8) & 0xFFU] ^
-        kCrcTables[5][(lo >> 16) & 0xFFU] ^ kCrcTables[4][lo >> 24] ^ kCrcTables[3][hi & 0xFFU] ^
-        kCrcTables[2][(hi >> 8) & 0xFFU] ^ kCrcTables[1][(hi >> 16) & 0xFFU] ^ kCrcTables[0][hi >> 24];
-  }
-  for (; left > 0; --left, ++p) c = kCrcTables[0][(c ^ *p) & 0xFFU] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFU;
+  return static_cast<std::uint32_t>(crc32_z(0UL, bytes.data(), bytes.size()));
 }
 
 void WritePayloadHeader(const PayloadHeader& header, std::span<std::uint8_t> out) {
