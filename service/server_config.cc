@@ -37,6 +37,9 @@ void DeclareFlags(flags::FlagTable& t, ServerConfig& c) {
   t.Int("max-points", &c.max_points_per_frame, 1u, kU32Max, "most points a frame may carry").Env("POINTCULL_MAX_POINTS");
   t.Int("max-frame-voxels", &c.max_frame_voxels, 1u, kU32Max,
         "voxels of a frame the pipeline works on; beyond, the nearest are kept").Env("POINTCULL_MAX_FRAME_VOXELS");
+  t.Int("max-unfiltered-voxels", &c.max_unfiltered_voxels, 0u, kU32Max,
+        "voxels of a frame that arrived unfiltered (voxelized by the server), nearest first (0 = max-frame-voxels)")
+      .Env("POINTCULL_MAX_UNFILTERED_VOXELS");
   t.Int("max-in-flight", &c.max_in_flight_frames, 1u, kU32Max, "frames held per session before reading stops")
       .Env("POINTCULL_MAX_IN_FLIGHT");
   t.Int("queue-budget-ms", &c.queue_budget_ms, 1u, kU32Max,

@@ -45,6 +45,9 @@ struct ServerConfig {
   /// session's edge): a frame over it keeps its voxels nearest the sensor, so no frame a client may
   /// send costs more than a room the SDK filtered (office1: 33 k voxels).
   std::uint32_t max_frame_voxels = 40000;
+  /// ... and of a frame that arrived unfiltered (the server voxelized it), after its plane is
+  /// removed: the nearest this many, what ~15 ms of one core analyses (PipelineOptions).
+  std::uint32_t max_unfiltered_voxels = 5000;
   std::uint32_t max_in_flight_frames = 8;
   /// Overload: a frame that waited longer than this from its arrival to a worker (behind other
   /// sessions' frames or its own session's) is answered FRAME_ERROR_OVERLOADED unprocessed: its

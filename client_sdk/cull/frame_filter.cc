@@ -1,7 +1,9 @@
 #include "pointcull/frame_filter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "plane_fit.h"
@@ -29,6 +31,61 @@ struct VoxelAccumulator {
 };
 
 enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
+
+// Points in order of depth (z), in slabs: a counting sort into `indices` (stable, so neighbouring
+// pixels of a slab stay neighbours, which the binning's runs feed on).
+struct NearestFirstOrder {
+  std::vector<std::uint32_t> indices;
+  std::vector<std::uint32_t> slab_start;  // into indices; one more than slabs
+  std::vector<std::uint32_t> cursor;
+  std::vector<std::uint32_t> slab_of_point;
+};
+
+// Bins points through `bin` slab by slab, nearest first, until `voxels()` reaches `budget` at the
+// end of a slab; the points of the farther slabs are counted in stats.beyond_budget_points. Slabs
+// are `slab` thick from z = 0; nearer points share the first, and the last holds everything beyond
+// kMaxSlabs slabs (a hostile frame's coordinates may be anything finite), so one pass sorts.
+template <class BinPoint, class VoxelCount>
+void BinNearestFirst(const PointCloud& frame, std::uint32_t budget, bool range, float zmin, float zmax,
+                     float slab, NearestFirstOrder& order, std::uint32_t& finite, FilterStats& stats,
+                     BinPoint bin, VoxelCount voxels) {
+  constexpr std::uint32_t kMaxSlabs = 1U << 14;  // 164 m at 1 cm voxels
+  constexpr std::uint32_t kSkipped = 0xFFFFFFFFU;
+  const std::size_t n = frame.points.size();
+  order.slab_of_point.resize(n);
+  std::uint32_t* slab_of = order.slab_of_point.data();
+  order.slab_start.assign(kMaxSlabs + 1, 0);
+  std::uint32_t* count = order.slab_start.data() + 1;
+  const float inv = 1.0F / slab, last = static_cast<float>(kMaxSlabs - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = frame.points[i].z;
+    slab_of[i] = kSkipped;
+    if (z != z) continue;
+    ++finite;
+    if (range ? !(z >= zmin && z <= zmax) : !std::isfinite(z)) continue;
+    const auto s = static_cast<std::uint32_t>(std::clamp(z * inv, 0.0F, last));
+    slab_of[i] = s;
+    ++count[s];
+  }
+  for (std::uint32_t s = 0; s < kMaxSlabs; ++s) order.slab_start[s + 1] += order.slab_start[s];
+  const std::uint32_t total = order.slab_start[kMaxSlabs];
+  order.indices.resize(total);
+  order.cursor.assign(order.slab_start.begin(), order.slab_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t s = slab_of[i];
+    if (s != kSkipped) order.indices[order.cursor[s]++] = static_cast<std::uint32_t>(i);
+  }
+  for (std::uint32_t s = 0; s < kMaxSlabs; ++s) {
+    const std::uint32_t end = order.slab_start[s + 1];
+    if (end == order.slab_start[s]) continue;
+    for (std::uint32_t k = order.slab_start[s]; k < end; ++k) bin(order.indices[k]);
+    if (voxels() >= budget && end < total) {
+      stats.beyond_budget_points = total - end;
+      stats.budget_depth_m = slab * static_cast<float>(s + 1);
+      return;
+    }
+  }
+}
 
 }  // namespace
 
@@ -61,6 +118,7 @@ struct FrameFilter::Impl {
     std::uint32_t index;
   };
   std::vector<RowEntry> above;
+  NearestFirstOrder nearest_first;
 
   void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
   void RemoveOutliers(FilterStats& stats);
@@ -81,7 +139,6 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   // left, and checking it avoids most hash probes (cache misses on large tables).
   const std::size_t width = frame.IsOrganized() ? frame.width : 0;
   above.assign(width, RowEntry{~0ULL, 0});
-  std::size_t column = 0;
   VoxelAccumulator run{};
   auto flush = [&] {
     if (run.count == 0) return;
@@ -97,16 +154,12 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   const double inv_d = 1.0 / static_cast<double>(options.voxel_size_m);
   const double offset = detail::kVoxelKeyOffset;
   const double grid_max = 2.0 * detail::kVoxelKeyOffset - 1.0;
-  for (std::size_t i = 0; i < n; ++i, ++column) {
-    if (column == width) column = 0;
+  // One point into its voxel; `column` is its pixel's column in an organized frame.
+  auto bin_point = [&](std::size_t i, std::size_t column) {
     const PointXYZRGB& p = frame.points[i];
-    if (p.z != p.z) continue;  // no depth: the driver's NaN pixel
-    ++finite;
-    if (range && !(p.z >= zmin && p.z <= zmax)) continue;
     const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
-    if (!(fx >= 1.0 && fx < grid_max && fy >= 1.0 && fy < grid_max && fz >= 1.0 &&
-          fz < grid_max)) {
-      continue;
+    if (!(fx >= 1.0 && fx < grid_max && fy >= 1.0 && fy < grid_max && fz >= 1.0 && fz < grid_max)) {
+      return;
     }
     ++in_range;
     const auto ox = static_cast<std::uint32_t>(fx), oy = static_cast<std::uint32_t>(fy),
@@ -134,6 +187,22 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
     if (width != 0) above[column] = RowEntry{key, last_index};
     run.Add(p);
     if (record_points) voxel_of_point[i] = last_index;
+  };
+  const std::uint32_t budget = options.max_voxels;
+  if (budget == 0 || n <= budget) {
+    std::size_t column = 0;
+    for (std::size_t i = 0; i < n; ++i, ++column) {
+      if (column == width) column = 0;
+      const float z = frame.points[i].z;
+      if (z != z) continue;  // no depth: the driver's NaN pixel
+      ++finite;
+      if (range && !(z >= zmin && z <= zmax)) continue;
+      bin_point(i, column);
+    }
+  } else {
+    BinNearestFirst(frame, budget, range, zmin, zmax, 4.0F * options.voxel_size_m, nearest_first, finite, stats,
+                    [&](std::size_t i) { bin_point(i, width != 0 ? i % width : 0); },
+                    [&] { return voxels.voxels(); });
   }
   flush();
   stats.finite_points = finite;

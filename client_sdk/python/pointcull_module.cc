@@ -120,6 +120,7 @@ py::dict ResultDict(const FrameResultInfo& r) {
   d["error"] = r.error.ok() ? py::object(py::none()) : py::object(py::str(r.error.ToString()));
   d["threshold"] = r.threshold;
   d["decoded_points"] = r.decoded_points;
+  d["analysed_depth_m"] = r.analysed_depth_m;
   d["stamp"] = Seconds(r.stamp.capture_time);
   d["frame_id"] = r.stamp.frame_id;
   d["model_id"] = r.model_id;

@@ -90,6 +90,7 @@ FrameResultInfo FromWire(const v1::FrameResult& r) {
   info.threshold = r.entropy_threshold();
   info.server_us = r.timings().total_us();
   info.decoded_points = r.decoded_point_count();
+  info.analysed_depth_m = r.analysed_depth_m();
   if (r.has_capture_time()) info.stamp.capture_time = WallTimeFromWire(r.capture_time());
   info.stamp.frame_id = r.frame_id();
   info.model_id = r.model_id();

@@ -14,8 +14,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using detail::MicrosSince;
 
-FilterOptions ArrivalFilter(float voxel, bool plane) {
+FilterOptions ArrivalFilter(float voxel, bool plane, std::uint32_t max_voxels) {
   FilterOptions f;
+  f.max_voxels = max_voxels;
   f.range_enabled = false;
   f.outlier_enabled = false;
   f.plane_enabled = plane;
@@ -63,17 +64,19 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     struct CachedFilter {
       float voxel = 0;
       bool plane = false;
+      std::uint32_t max_voxels = 0;
       std::unique_ptr<FrameFilter> filter;
     };
     constexpr std::size_t kCachedFilters = 4;
     thread_local std::vector<CachedFilter> filters;
     auto it = std::find_if(filters.begin(), filters.end(), [&](const CachedFilter& c) {
-      return c.voxel == options.voxel_size_m && c.plane == plane_wanted;
+      return c.voxel == options.voxel_size_m && c.plane == plane_wanted && c.max_voxels == options.max_frame_voxels;
     });
     if (it == filters.end()) {
       if (filters.size() == kCachedFilters) filters.erase(filters.begin());
-      filters.push_back(CachedFilter{options.voxel_size_m, plane_wanted,
-                                     std::make_unique<FrameFilter>(ArrivalFilter(options.voxel_size_m, plane_wanted))});
+      filters.push_back(CachedFilter{options.voxel_size_m, plane_wanted, options.max_frame_voxels,
+                                     std::make_unique<FrameFilter>(
+                                         ArrivalFilter(options.voxel_size_m, plane_wanted, options.max_frame_voxels))});
       it = filters.end() - 1;
     }
     FrameFilter* filter = it->filter.get();
@@ -90,22 +93,29 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     const std::uint64_t kept = cleaned.stats.kept_points, voxels = cleaned.stats.kept_voxels;
     out.voxelized = options.voxelize_dense_frames && 4 * kept > 5 * voxels;
     out.plane_removed = cleaned.stats.plane_found;
-    if (out.plane_removed || out.voxelized) {
+    out.points_left_out = cleaned.stats.beyond_budget_points;
+    if (out.points_left_out > 0) out.analysed_depth_m = cleaned.stats.budget_depth_m;
+    if (out.plane_removed || out.voxelized || out.points_left_out > 0) {
       out.cleaned = std::move(cleaned.cloud);
       if (out.plane_removed && !plane) plane = cleaned.stats.plane;
     }
   }
-  if (out.points(input).size() > options.max_frame_voxels && options.max_frame_voxels > 0) {
+  std::uint32_t cap = options.max_frame_voxels;
+  if (out.voxelized && options.max_unfiltered_voxels > 0 && (cap == 0 || options.max_unfiltered_voxels < cap)) {
+    cap = options.max_unfiltered_voxels;
+  }
+  if (cap > 0 && out.points(input).size() > cap) {
     // Bounded work: the nearest voxels are the ones a robot acts on.
-    if (!(out.plane_removed || out.voxelized)) out.cleaned = input;
+    if (!(out.plane_removed || out.voxelized || out.points_left_out > 0)) out.cleaned = input;
     std::vector<PointXYZRGB>& pts = out.cleaned.points;
-    const auto keep = static_cast<std::ptrdiff_t>(options.max_frame_voxels);
-    auto range2 = [](const PointXYZRGB& p) { return p.x * p.x + p.y * p.y + p.z * p.z; };
+    const auto keep = static_cast<std::ptrdiff_t>(cap);
+    // Nearest by depth, as the voxelization's own budget and the SDK's range cut measure it.
     std::nth_element(pts.begin(), pts.begin() + keep, pts.end(),
-                     [&](const PointXYZRGB& a, const PointXYZRGB& b) { return range2(a) < range2(b); });
-    out.voxels_left_out = static_cast<std::uint32_t>(pts.size() - options.max_frame_voxels);
-    pts.resize(options.max_frame_voxels);
-    out.cleaned.width = options.max_frame_voxels;
+                     [](const PointXYZRGB& a, const PointXYZRGB& b) { return a.z < b.z; });
+    out.voxels_left_out = static_cast<std::uint32_t>(pts.size() - cap);
+    out.analysed_depth_m = pts[static_cast<std::size_t>(keep)].z;
+    pts.resize(cap);
+    out.cleaned.width = cap;
     out.cleaned.height = 1;
   }
   const PointCloud& cloud = out.points(input);
@@ -143,6 +153,7 @@ FrameAnalysis FramePipeline::Analyze(const PointCloud& input, const SupportPlane
   const DescribedFrame frame = DescribeWith(input, support, &times, session.options,
                                             classifier ? classifier->descriptor() : DescriptorSettings{});
   const PointCloud& cloud = frame.points(input);
+  analysis.analysed_depth_m = frame.analysed_depth_m;
 
   auto start = Clock::now();
   std::vector<Prediction> predictions(frame.clusters.size());

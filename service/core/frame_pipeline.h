@@ -38,7 +38,15 @@ struct PipelineOptions {
   /// unchanged.
   bool voxelize_dense_frames = true;
   /// Then at most this many voxels go on, the nearest to the sensor (ServerConfig::max_frame_voxels).
+  /// An unfiltered frame is voxelized nearest first and stops there too, so its voxelization costs
+  /// what a frame of this many voxels does, not what the whole room's would.
   std::uint32_t max_frame_voxels = 40000;
+  /// A frame the server had to voxelize (it arrived unfiltered) goes on with at most this many
+  /// voxels after its plane is removed, the nearest: what about 15 ms of one core analyses in all
+  /// (pointcull-vision-bench, "Unfiltered frames"), whatever the scene. A robot wanting more of its
+  /// scene analysed filters it with the SDK, whose range cut and plane removal leave the objects.
+  /// 0: only max_frame_voxels bounds them (ServerConfig::max_unfiltered_voxels).
+  std::uint32_t max_unfiltered_voxels = 5000;
   /// Each session's tracker (SessionVision) is built with these.
   TrackerOptions tracker;
 };
@@ -74,6 +82,7 @@ struct SessionVision {
 struct FrameAnalysis {
   std::vector<DetectedObjectOut> objects;
   ThresholdStep step;
+  float analysed_depth_m = 0;  ///< DescribedFrame::analysed_depth_m
 };
 
 /// Thread-safety: Analyze() is const and may run concurrently for different sessions.
@@ -96,12 +105,16 @@ class FramePipeline {
     bool plane_removed = false;
     /// The frame held several points per voxel (a client sent it unfiltered) and was voxelized.
     bool voxelized = false;
-    /// Voxels beyond max_frame_voxels, the farthest from the sensor, left out.
+    /// Voxels beyond max_frame_voxels (max_unfiltered_voxels for a voxelized frame), the farthest
+    /// from the sensor, left out; and points the voxelization's budget did not bin.
     std::uint32_t voxels_left_out = 0;
+    std::uint32_t points_left_out = 0;
+    /// When anything was left out: the depth (z) the frame was analysed to.
+    float analysed_depth_m = 0;
     PointCloud cleaned;  ///< the frame voxelized and/or without its leftover plane, when either happened
     std::vector<Cluster> clusters;
     const PointCloud& points(const PointCloud& input) const {
-      return plane_removed || voxelized || voxels_left_out > 0 ? cleaned : input;
+      return plane_removed || voxelized || voxels_left_out > 0 || points_left_out > 0 ? cleaned : input;
     }
   };
   /// `support`: the plane the robot removed, if any; a leftover plane the server removes itself

@@ -76,6 +76,7 @@ FrameOutcome FrameProcessor::Process(const FrameInput& input, SessionVision* ses
       FrameAnalysis analysis = pipeline_->Analyze(*cloud, input.support_plane, *session, out.times);
       out.objects = std::move(analysis.objects);
       out.step = analysis.step;
+      out.analysed_depth_m = analysis.analysed_depth_m;
     } catch (const std::exception& e) {
       out.error = Status(ErrorCode::kInternal, std::string("vision pipeline failed: ") + e.what());
     }

@@ -60,6 +60,8 @@ struct FrameOutcome {
   /// Non-OK: the frame was rejected (a per-frame error, the session goes on).
   Status error;
   std::uint32_t decoded_points = 0;
+  /// FrameResult.analysed_depth_m: 0, or the distance within which the frame was analysed.
+  float analysed_depth_m = 0;
   StageTimes times;
   std::vector<DetectedObjectOut> objects;
   /// Algorithm 2's step for this frame (before == after when nothing changed).

@@ -72,6 +72,7 @@ FrameProcessorOptions ProcessorOptions(const ServerConfig& config) {
 PipelineOptions PipelineFromConfig(const ServerConfig& config) {
   PipelineOptions o;
   o.max_frame_voxels = config.max_frame_voxels;
+  o.max_unfiltered_voxels = config.max_unfiltered_voxels;
   return o;
 }
 

@@ -419,6 +419,7 @@ void StreamReactor::AnswerLocked(const FrameOutcome& outcome, std::chrono::stead
     v1::FrameResult* r = response.mutable_result();
     r->set_sequence(outcome.sequence);
     r->set_decoded_point_count(outcome.decoded_points);
+    r->set_analysed_depth_m(outcome.analysed_depth_m);
     r->set_model_id(model_->model_id());
     if (outcome.error.ok()) threshold_ = outcome.step.after;
     r->set_entropy_threshold(threshold_);

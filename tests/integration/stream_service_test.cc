@@ -119,6 +119,14 @@ TEST_F(StreamServiceTest, OrganizedRealFramesWithNaNPixelsAreAnswered) {
     EXPECT_EQ(result.sequence(), sequence);
     EXPECT_FALSE(result.has_error()) << file << ": " << result.error().message();
     EXPECT_EQ(result.decoded_point_count(), finite) << file;
+    // A room sent whole is analysed within the unfiltered voxel budget, nearest first, and says so;
+    // a tabletop's objects (the table removed) fit it whole.
+    if (file.find("office1") != std::string::npos) {
+      EXPECT_GT(result.analysed_depth_m(), 1.0F) << file;
+    } else if (file.find("milk_cartoon") != std::string::npos) {
+      EXPECT_EQ(result.analysed_depth_m(), 0.0F) << file;
+      EXPECT_GT(result.objects_size(), 0) << file;
+    }
   }
   EXPECT_GE(sequence, 3U) << "the real VGA frames (organized, with NaN pixels) were not all found";
   EXPECT_TRUE(stream.Finish().ok());

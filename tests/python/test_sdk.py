@@ -108,6 +108,7 @@ def test_a_loopback_session_receives_results_and_threshold_updates(server):
     assert len(session.trace_id) == 32 and int(session.trace_id, 16) != 0
     assert r["stamp"] == pytest.approx(1_700_000_000.25, abs=1e-6)
     assert r["decoded_points"] > 1000
+    assert r["analysed_depth_m"] == 0.0  # the SDK filtered the frame: the server analysed all of it
     assert len(r["objects"]) >= 1
     assert all(len(o["centroid"]) == 3 for o in r["objects"])
     # More scenes: Algorithm 2 moves the threshold on each answered frame, and says why.

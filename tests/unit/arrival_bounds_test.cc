@@ -1,9 +1,11 @@
 // The server's cost follows the scene, not what a client chose to send: a frame denser than the
 // session's voxel grid is voxelized on arrival, and no frame goes on with more than
-// max_frame_voxels voxels (the nearest are kept).
+// max_frame_voxels voxels (the nearest, by depth, are kept), one sent unfiltered with no more than
+// max_unfiltered_voxels.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/frame_pipeline.h"
@@ -85,19 +87,81 @@ TEST(ArrivalBoundsTest, NoFrameGoesOnWithMoreThanTheVoxelBudgetAndTheNearestAreK
   options.max_frame_voxels = 300;
   const FramePipeline pipeline(options, nullptr);
   PointCloud frame = BoxFace(1, 3);
-  // Tilt it so that the voxels' ranges differ: farther along x.
+  // Tilt it so that the voxels' depths differ: deeper along x.
   for (PointXYZRGB& p : frame.points) p.z += p.x;
   const auto described = pipeline.Describe(frame);
   const PointCloud& kept = described.points(frame);
   ASSERT_EQ(kept.size(), 300U);
-  EXPECT_EQ(described.voxels_left_out, 600U);
-  auto range2 = [](const PointXYZRGB& p) { return p.x * p.x + p.y * p.y + p.z * p.z; };
+  // Each point is its own voxel: those the nearest-first voxelization never binned plus those the
+  // cap dropped after it are the other 600.
+  EXPECT_EQ(described.voxels_left_out + described.points_left_out, 600U);
+  EXPECT_GT(described.analysed_depth_m, 0.0F);
   std::vector<float> all;
-  for (const PointXYZRGB& p : frame.points) all.push_back(range2(p));
+  for (const PointXYZRGB& p : frame.points) all.push_back(p.z);
   std::sort(all.begin(), all.end());
-  float farthest_kept = 0;
-  for (const PointXYZRGB& p : kept.points) farthest_kept = std::max(farthest_kept, range2(p));
-  EXPECT_LE(farthest_kept, all[299]);
+  float deepest_kept = 0;
+  for (const PointXYZRGB& p : kept.points) deepest_kept = std::max(deepest_kept, p.z);
+  EXPECT_LE(deepest_kept, all[299]);
+}
+
+// A frame sent unfiltered goes on with at most max_unfiltered_voxels voxels, the nearest; one the
+// robot filtered keeps up to max_frame_voxels.
+TEST(ArrivalBoundsTest, AnUnfilteredFrameIsAnalysedNearestFirstWithinItsOwnBudget) {
+  PipelineOptions options = WithoutPlaneRemoval();
+  options.max_unfiltered_voxels = 250;
+  const FramePipeline pipeline(options, nullptr);
+  PointCloud dense = BoxFace(6, 4);
+  for (PointXYZRGB& p : dense.points) p.z += p.x;  // tilted: the voxels' depths differ
+  const auto described = pipeline.Describe(dense);
+  EXPECT_TRUE(described.voxelized);
+  const PointCloud& kept = described.points(dense);
+  ASSERT_EQ(kept.size(), 250U);
+  FilterOptions grid;
+  grid.range_enabled = grid.outlier_enabled = grid.plane_enabled = false;
+  FrameFilter voxelize(grid);
+  FilteredFrame all;
+  voxelize.Apply(dense, all);
+  EXPECT_EQ(described.voxels_left_out, all.stats.kept_voxels - 250U);
+  float deepest_kept = 0;
+  for (const PointXYZRGB& p : kept.points) deepest_kept = std::max(deepest_kept, p.z);
+  EXPECT_LE(deepest_kept, described.analysed_depth_m);
+  EXPECT_GT(described.analysed_depth_m, 1.0F);
+  // The same face as the robot's filter sends it (one point a voxel) is not the server's to cut.
+  const PointCloud filtered = BoxFace(1, 5);
+  const auto as_sent = pipeline.Describe(filtered);
+  EXPECT_EQ(as_sent.points(filtered).size(), 900U);
+  EXPECT_EQ(as_sent.analysed_depth_m, 0.0F);
+}
+
+// Real VGA frames sent whole (NaN pixels dropped, as the server does): a room is voxelized nearest
+// first and analysed within the unfiltered budget; a tabletop's voxels off the table fit it whole.
+TEST(ArrivalBoundsTest, RealUnfilteredFramesStayWithinTheBudgets) {
+  const PipelineOptions options;
+  const FramePipeline pipeline(options, nullptr);
+  for (const std::string file : {"real/office1.pcd", "real/milk_cartoon_all_small_clorox.pcd"}) {
+    POINTCULL_NEED_DATA(file);
+    auto raw = LoadPcd(::pointcull::testing::DataPath(file));
+    ASSERT_TRUE(raw.ok()) << file << ": " << raw.status().ToString();
+    std::erase_if(raw->points, [](const PointXYZRGB& p) { return !p.IsFinite(); });
+    raw->width = static_cast<std::uint32_t>(raw->points.size());
+    raw->height = 1;
+    const auto described = pipeline.Describe(*raw);
+    EXPECT_TRUE(described.voxelized) << file;
+    const std::size_t analysed = described.points(*raw).size();
+    EXPECT_LE(analysed, options.max_unfiltered_voxels) << file;
+    if (file == "real/office1.pcd") {
+      // 181 k voxels in all: the voxelization stopped near max_frame_voxels, the cap took 6000.
+      EXPECT_GT(described.points_left_out, 100000U) << file;
+      EXPECT_EQ(analysed, options.max_unfiltered_voxels) << file;
+      EXPECT_GT(described.analysed_depth_m, 1.0F) << file;
+      EXPECT_FALSE(described.clusters.empty()) << file;
+    } else {
+      EXPECT_EQ(described.points_left_out, 0U) << file;
+      EXPECT_EQ(described.voxels_left_out, 0U) << file;
+      EXPECT_EQ(described.analysed_depth_m, 0.0F) << file;
+      EXPECT_GE(described.clusters.size(), 3U) << file;
+    }
+  }
 }
 
 }  // namespace

@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <random>
+#include <map>
+#include <set>
 
 #include "pointcull/scene_entropy.h"
 
@@ -156,6 +160,110 @@ TEST(FrameFilterTest, ValidatesOptions) {
   o = FilterOptions{};
   o.plane_iterations = 0;
   EXPECT_FALSE(ValidateFilterOptions(o).ok());
+}
+
+// The voxel budget: binning goes nearest first and stops after the slab that fills the budget.
+FilterOptions BudgetOnly(std::uint32_t max_voxels) {
+  FilterOptions o;
+  o.range_enabled = false;
+  o.outlier_enabled = false;
+  o.plane_enabled = false;
+  o.max_voxels = max_voxels;
+  return o;
+}
+
+TEST(FrameFilterTest, AVoxelBudgetKeepsTheNearestVoxelsAndCountsTheRest) {
+  const PointCloud cloud = FloorWithBox(4);  // the floor reaches from 1 to 3 m
+  FrameFilter unbounded(BudgetOnly(0));
+  FilteredFrame all;
+  unbounded.Apply(cloud, all);
+  ASSERT_GT(all.stats.kept_voxels, 20000U);
+  EXPECT_EQ(all.stats.beyond_budget_points, 0U);
+  EXPECT_EQ(all.stats.budget_depth_m, 0.0F);
+
+  const std::uint32_t budget = 5000;
+  FrameFilter bounded(BudgetOnly(budget));
+  FilteredFrame near;
+  std::vector<std::uint8_t> kept;
+  bounded.Apply(cloud, near, &kept);
+  // At least the budget, and at most one more slab (4 cm of floor, 2 m wide: < 1000 voxels).
+  EXPECT_GE(near.stats.kept_voxels, budget);
+  EXPECT_LT(near.stats.kept_voxels, budget + 1000);
+  const float cut = near.stats.budget_depth_m;
+  EXPECT_GT(cut, 1.0F);
+  EXPECT_LT(cut, 3.0F);
+  std::uint32_t beyond = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float z = cloud.points[i].z;
+    if (kept[i]) {
+      EXPECT_LT(z, cut + 1e-4F) << i;
+    } else {
+      EXPECT_GE(z, cut - 0.04F - 1e-4F) << i;  // only points of the last slab or beyond are out
+      ++beyond;
+    }
+  }
+  EXPECT_EQ(near.stats.beyond_budget_points, beyond);
+  EXPECT_EQ(near.stats.kept_points + beyond, static_cast<std::uint32_t>(cloud.size()));
+  // The voxels it kept wholly inside the cut are the unbounded filter's: the same cells with the same
+  // point counts.
+  auto cell = [](const PointXYZRGB& c) {
+    return std::array<long, 3>{std::lround(std::floor(c.x / 0.01F)), std::lround(std::floor(c.y / 0.01F)),
+                               std::lround(std::floor(c.z / 0.01F))};
+  };
+  std::map<std::array<long, 3>, std::uint32_t> near_cells;
+  for (std::size_t v = 0; v < near.cloud.size(); ++v) near_cells[cell(near.cloud.points[v])] = near.voxel_counts[v];
+  std::size_t compared = 0;
+  for (std::size_t v = 0; v < all.cloud.size(); ++v) {
+    if (all.cloud.points[v].z >= cut - 0.04F) continue;
+    const auto it = near_cells.find(cell(all.cloud.points[v]));
+    ASSERT_NE(it, near_cells.end()) << v;
+    EXPECT_EQ(it->second, all.voxel_counts[v]) << v;
+    ++compared;
+  }
+  EXPECT_GT(compared, budget / 2);
+}
+
+TEST(FrameFilterTest, ABudgetTheFrameDoesNotFillChangesNoVoxel) {
+  const PointCloud cloud = FloorWithBox(5);
+  FrameFilter unbounded(BudgetOnly(0)), roomy(BudgetOnly(1000000));
+  FilteredFrame a, b;
+  unbounded.Apply(cloud, a);
+  roomy.Apply(cloud, b);
+  EXPECT_EQ(a.stats.kept_voxels, b.stats.kept_voxels);
+  EXPECT_EQ(b.stats.beyond_budget_points, 0U);
+  EXPECT_EQ(std::accumulate(b.voxel_counts.begin(), b.voxel_counts.end(), 0U), static_cast<std::uint32_t>(cloud.size()));
+  // A budget under the point count but over the voxel count: the slower nearest-first path, the
+  // same voxels.
+  FrameFilter tight(BudgetOnly(a.stats.kept_voxels + 1));
+  FilteredFrame c;
+  tight.Apply(cloud, c);
+  EXPECT_EQ(c.stats.kept_voxels, a.stats.kept_voxels);
+  EXPECT_EQ(c.stats.beyond_budget_points, 0U);
+  std::vector<std::uint32_t> ca = a.voxel_counts, cc = c.voxel_counts;
+  std::sort(ca.begin(), ca.end());
+  std::sort(cc.begin(), cc.end());
+  EXPECT_EQ(ca, cc);
+}
+
+TEST(FrameFilterTest, ABudgetOnHostileCoordinatesStaysBoundedAndDefined) {
+  PointCloud cloud;
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < 2000; ++i) {
+    const float f = static_cast<float>(i);
+    cloud.points.push_back(PointXYZRGB{0.01F * f, 0, 1.0F + 0.001F * f, 1, 2, 3, 255});
+  }
+  cloud.points.push_back(PointXYZRGB{0, 0, 3e38F, 0, 0, 0, 255});  // far beyond any slab count
+  cloud.points.push_back(PointXYZRGB{0, 0, -3e38F, 0, 0, 0, 255});
+  cloud.points.push_back(PointXYZRGB{0, 0, inf, 0, 0, 0, 255});
+  cloud.points.push_back(PointXYZRGB{nan, nan, nan, 0, 0, 0, 255});
+  cloud.width = static_cast<std::uint32_t>(cloud.size());
+  FrameFilter filter(BudgetOnly(100));
+  FilteredFrame out;
+  filter.Apply(cloud, out);
+  EXPECT_EQ(out.stats.finite_points, 2003U);
+  EXPECT_LE(out.stats.kept_voxels, 2000U);
+  // The -3e38 point shares the first slab, the 3e38 one the last; the real ones fill the budget.
+  EXPECT_GE(out.stats.kept_voxels, 100U);
 }
 
 }  // namespace

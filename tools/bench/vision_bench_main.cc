@@ -71,8 +71,11 @@ service::FrameOutcome ProcessOnce(const service::FrameProcessor& processor,
 // VGA frame, NaN pixels and all, as RAW (issue 21: bounded by voxelizing on arrival).
 void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, const FramePipeline& pipeline) {
   std::printf("\n== Unfiltered frames: the sensor's whole VGA frame as RAW (NaN pixels flagged), one core ==\n");
-  std::printf("%-38s %7s %7s %8s %8s | %8s %8s %8s %8s\n", "frame", "points", "valid", "med_ms", "p99_ms",
-              "decode", "segment", "normals", "describe");
+  std::printf("target: median <= 15 ms. After its plane, at most %u voxels (the nearest) are analysed; depth_m:\n"
+              "how deep the analysed part reaches (0: all of the frame), objects: what the frame's result holds\n",
+              pipeline.options().max_unfiltered_voxels);
+  std::printf("%-38s %7s %7s %8s %8s | %8s %8s %8s %8s | %7s %7s\n", "frame", "points", "valid", "med_ms", "p99_ms",
+              "decode", "segment", "normals", "describe", "depth_m", "objects");
   for (const std::string name : {"milk_cartoon_all_small_clorox.pcd", "table_scene_mug_stereo_textured.pcd",
                                  "office1.pcd"}) {
     auto raw = LoadPcd(a.data + "/real/" + name);
@@ -90,6 +93,8 @@ void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, co
     std::vector<double> times;
     std::vector<double> stage_sum(4, 0);
     std::uint32_t valid = 0;
+    float depth = 0;
+    std::size_t objects = 0;
     const int reps = std::max(5, a.reps / 3);
     for (int r = 0; r < reps + 1; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -103,6 +108,8 @@ void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, co
       }
       if (r < 1) continue;
       valid = out.decoded_points;
+      depth = out.analysed_depth_m;
+      objects = out.objects.size();
       times.push_back(ms);
       const std::uint32_t st[4] = {out.times.decode_us, out.times.segment_us, out.times.normals_us,
                                    out.times.describe_us};
@@ -110,9 +117,12 @@ void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, co
     }
     if (times.empty()) continue;
     const double n = static_cast<double>(times.size());
-    std::printf("%-38s %7zu %7u %8.2f %8.2f | %8.2f %8.2f %8.2f %8.2f\n", name.c_str(), raw->size(), valid,
-                bench::Percentile(times, 0.5), bench::Percentile(times, 0.99), stage_sum[0] / n,
-                stage_sum[1] / n, stage_sum[2] / n, stage_sum[3] / n);
+    // Issue 21's bound: a client's whole VGA frame costs the server at most 15 ms (voxelized on
+    // arrival nearest first, then at most max_unfiltered_voxels voxels analysed).
+    if (bench::Percentile(times, 0.5) > 15.0) ok_speed = false;
+    std::printf("%-38s %7zu %7u %8.2f %8.2f | %8.2f %8.2f %8.2f %8.2f | %7.2f %7zu\n", name.c_str(), raw->size(),
+                valid, bench::Percentile(times, 0.5), bench::Percentile(times, 0.99), stage_sum[0] / n,
+                stage_sum[1] / n, stage_sum[2] / n, stage_sum[3] / n, depth, objects);
   }
 }
 

@@ -47,6 +47,12 @@ struct FilterOptions {
 
   /// Edge of the world-aligned voxels (origin at 0), metres. Also the entropy grid.
   float voxel_size_m = 0.01F;
+
+  /// A bound on the work: about this many voxels at most, the nearest. Points are binned in order
+  /// of depth (z), in slabs four voxel edges thick, and binning stops after the slab that fills the
+  /// budget; the deeper points are left out (FilterStats::beyond_budget_points). 0: no bound. A
+  /// robot may bound its own cost with it; the server bounds the frames that arrive unfiltered.
+  std::uint32_t max_voxels = 0;
 };
 
 /// Validates options: sizes positive, range ordered, etc.
@@ -60,6 +66,10 @@ struct FilterStats {
   std::uint32_t plane_points = 0;
   std::uint32_t kept_points = 0;  ///< points in kept voxels (the entropy's d_t)
   std::uint32_t kept_voxels = 0;
+  /// In range but beyond FilterOptions::max_voxels: deeper than budget_depth_m (z), not binned (nor
+  /// counted in in_range_points).
+  std::uint32_t beyond_budget_points = 0;
+  float budget_depth_m = 0;  ///< where the voxel budget stopped binning; 0 when it did not
   bool plane_found = false;
   /// a x + b y + c z + d = 0 with (a, b, c) unit length; zeros when no plane was found.
   std::array<float, 4> plane{};
