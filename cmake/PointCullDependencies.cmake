@@ -5,7 +5,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # The payload CRC-32 (zlib1g-dev; gRPC, protobuf and PCL already depend on zlib), and the
 # simulator's PNG images.
-find_package(ZLIB REQUIRED)
+find_package(ZLIB 1.2.9 REQUIRED)  # crc32_z
 if(POINTCULL_WITH_SESSION)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)

@@ -36,7 +36,7 @@ runtime_packages=(
 # cross_arm64_test.sh): Debian's arm64 libraries installed beside this machine's (multiarch).
 # libgomp1:arm64 because the programs then run under qemu on that arm64 C library, not the
 # cross toolchain's (see cmake/aarch64-linux-gnu.cmake).
-arm64_packages=(libgrpc++-dev:arm64 libprotobuf-dev:arm64 libdraco-dev:arm64 libgomp1:arm64)
+arm64_packages=(libgrpc++-dev:arm64 libprotobuf-dev:arm64 libdraco-dev:arm64 libgomp1:arm64 zlib1g-dev:arm64)
 
 packages=("${build_packages[@]}" "${arm64_packages[@]}")
 case "${1:-}" in

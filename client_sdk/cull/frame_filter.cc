@@ -63,7 +63,9 @@ void BinNearestFirst(const PointCloud& frame, std::uint32_t budget, bool range, 
     if (z != z) continue;
     ++finite;
     if (range ? !(z >= zmin && z <= zmax) : !std::isfinite(z)) continue;
-    const auto s = static_cast<std::uint32_t>(std::clamp(z * inv, 0.0F, last));
+    // NaN-safe (a degenerate voxel edge makes 0 * inf): anything not above 0 is the first slab.
+    const float q = z * inv;
+    const auto s = static_cast<std::uint32_t>(q >= last ? last : (q > 0.0F ? q : 0.0F));
     slab_of[i] = s;
     ++count[s];
   }

@@ -68,15 +68,18 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
       std::unique_ptr<FrameFilter> filter;
     };
     constexpr std::size_t kCachedFilters = 4;
+    // Voxelizing on arrival stops near max_frame_voxels (nearest first), so a room sent whole costs
+    // what its nearest voxels do; with voxelization off a frame keeps its points as they came.
+    const std::uint32_t arrival_budget = options.voxelize_dense_frames ? options.max_frame_voxels : 0;
     thread_local std::vector<CachedFilter> filters;
     auto it = std::find_if(filters.begin(), filters.end(), [&](const CachedFilter& c) {
-      return c.voxel == options.voxel_size_m && c.plane == plane_wanted && c.max_voxels == options.max_frame_voxels;
+      return c.voxel == options.voxel_size_m && c.plane == plane_wanted && c.max_voxels == arrival_budget;
     });
     if (it == filters.end()) {
       if (filters.size() == kCachedFilters) filters.erase(filters.begin());
-      filters.push_back(CachedFilter{options.voxel_size_m, plane_wanted, options.max_frame_voxels,
+      filters.push_back(CachedFilter{options.voxel_size_m, plane_wanted, arrival_budget,
                                      std::make_unique<FrameFilter>(
-                                         ArrivalFilter(options.voxel_size_m, plane_wanted, options.max_frame_voxels))});
+                                         ArrivalFilter(options.voxel_size_m, plane_wanted, arrival_budget))});
       it = filters.end() - 1;
     }
     FrameFilter* filter = it->filter.get();
@@ -94,7 +97,7 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     out.voxelized = options.voxelize_dense_frames && 4 * kept > 5 * voxels;
     out.plane_removed = cleaned.stats.plane_found;
     out.points_left_out = cleaned.stats.beyond_budget_points;
-    if (out.points_left_out > 0) out.analysed_depth_m = cleaned.stats.budget_depth_m;
+    if (out.points_left_out > 0) out.analysed_depth_m = std::max(cleaned.stats.budget_depth_m, 1e-3F);
     if (out.plane_removed || out.voxelized || out.points_left_out > 0) {
       out.cleaned = std::move(cleaned.cloud);
       if (out.plane_removed && !plane) plane = cleaned.stats.plane;
@@ -113,7 +116,8 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     std::nth_element(pts.begin(), pts.begin() + keep, pts.end(),
                      [](const PointXYZRGB& a, const PointXYZRGB& b) { return a.z < b.z; });
     out.voxels_left_out = static_cast<std::uint32_t>(pts.size() - cap);
-    out.analysed_depth_m = pts[static_cast<std::size_t>(keep)].z;
+    // Never 0, which says the whole frame was analysed (a cut at or behind the sensor's plane).
+    out.analysed_depth_m = std::max(pts[static_cast<std::size_t>(keep)].z, 1e-3F);
     pts.resize(cap);
     out.cleaned.width = cap;
     out.cleaned.height = 1;

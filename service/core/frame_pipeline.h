@@ -111,7 +111,9 @@ class FramePipeline {
     std::uint32_t points_left_out = 0;
     /// When anything was left out: the depth (z) the frame was analysed to.
     float analysed_depth_m = 0;
-    PointCloud cleaned;  ///< the frame voxelized and/or without its leftover plane, when either happened
+    /// The frame as the pipeline worked on it when it is not the input: voxelized, without its
+    /// leftover plane, or cut to a voxel budget.
+    PointCloud cleaned;
     std::vector<Cluster> clusters;
     const PointCloud& points(const PointCloud& input) const {
       return plane_removed || voxelized || voxels_left_out > 0 || points_left_out > 0 ? cleaned : input;

@@ -60,7 +60,7 @@ struct FrameOutcome {
   /// Non-OK: the frame was rejected (a per-frame error, the session goes on).
   Status error;
   std::uint32_t decoded_points = 0;
-  /// FrameResult.analysed_depth_m: 0, or the distance within which the frame was analysed.
+  /// FrameResult.analysed_depth_m: 0, or the depth (z) the frame was analysed to.
   float analysed_depth_m = 0;
   StageTimes times;
   std::vector<DetectedObjectOut> objects;

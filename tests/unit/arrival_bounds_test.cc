@@ -122,14 +122,32 @@ TEST(ArrivalBoundsTest, AnUnfilteredFrameIsAnalysedNearestFirstWithinItsOwnBudge
   FilteredFrame all;
   voxelize.Apply(dense, all);
   EXPECT_EQ(described.voxels_left_out, all.stats.kept_voxels - 250U);
+  // The kept are the nearest: no voxel left out lies before the reported depth.
+  std::size_t before = 0, up_to = 0;
+  for (const PointXYZRGB& v : all.cloud.points) {
+    before += v.z < described.analysed_depth_m ? 1 : 0;
+    up_to += v.z <= described.analysed_depth_m ? 1 : 0;
+  }
+  EXPECT_LE(before, 250U);
+  EXPECT_GT(up_to, 250U);
   float deepest_kept = 0;
   for (const PointXYZRGB& p : kept.points) deepest_kept = std::max(deepest_kept, p.z);
   EXPECT_LE(deepest_kept, described.analysed_depth_m);
   EXPECT_GT(described.analysed_depth_m, 1.0F);
-  // The same face as the robot's filter sends it (one point a voxel) is not the server's to cut.
-  const PointCloud filtered = BoxFace(1, 5);
+  // A frame as the robot's filter sends it (one point a voxel), larger than the unfiltered budget,
+  // is not cut to it: max_frame_voxels bounds it.
+  PointCloud filtered;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) {
+      filtered.points.push_back(PointXYZRGB{0.01F * (static_cast<float>(i) + 0.5F),
+                                            0.01F * (static_cast<float>(j) + 0.5F), 1.005F + 0.01F * i, 9, 9, 9, 255});
+    }
+  }
+  filtered.width = static_cast<std::uint32_t>(filtered.points.size());
+  filtered.height = 1;
   const auto as_sent = pipeline.Describe(filtered);
-  EXPECT_EQ(as_sent.points(filtered).size(), 900U);
+  EXPECT_FALSE(as_sent.voxelized);
+  EXPECT_EQ(as_sent.points(filtered).size(), 1600U);
   EXPECT_EQ(as_sent.analysed_depth_m, 0.0F);
 }
 
@@ -150,7 +168,7 @@ TEST(ArrivalBoundsTest, RealUnfilteredFramesStayWithinTheBudgets) {
     const std::size_t analysed = described.points(*raw).size();
     EXPECT_LE(analysed, options.max_unfiltered_voxels) << file;
     if (file == "real/office1.pcd") {
-      // 181 k voxels in all: the voxelization stopped near max_frame_voxels, the cap took 6000.
+      // 181 k voxels in all: the voxelization stopped near max_frame_voxels, the cap took max_unfiltered_voxels.
       EXPECT_GT(described.points_left_out, 100000U) << file;
       EXPECT_EQ(analysed, options.max_unfiltered_voxels) << file;
       EXPECT_GT(described.analysed_depth_m, 1.0F) << file;

@@ -195,10 +195,11 @@ TEST(FrameFilterTest, AVoxelBudgetKeepsTheNearestVoxelsAndCountsTheRest) {
   std::uint32_t beyond = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float z = cloud.points[i].z;
+    // Slabs are whole: kept points lie before the cut, left-out ones after it.
     if (kept[i]) {
       EXPECT_LT(z, cut + 1e-4F) << i;
     } else {
-      EXPECT_GE(z, cut - 0.04F - 1e-4F) << i;  // only points of the last slab or beyond are out
+      EXPECT_GE(z, cut - 1e-4F) << i;
       ++beyond;
     }
   }
@@ -214,7 +215,7 @@ TEST(FrameFilterTest, AVoxelBudgetKeepsTheNearestVoxelsAndCountsTheRest) {
   for (std::size_t v = 0; v < near.cloud.size(); ++v) near_cells[cell(near.cloud.points[v])] = near.voxel_counts[v];
   std::size_t compared = 0;
   for (std::size_t v = 0; v < all.cloud.size(); ++v) {
-    if (all.cloud.points[v].z >= cut - 0.04F) continue;
+    if (all.cloud.points[v].z >= cut - 0.01F) continue;  // a voxel the cut may cross
     const auto it = near_cells.find(cell(all.cloud.points[v]));
     ASSERT_NE(it, near_cells.end()) << v;
     EXPECT_EQ(it->second, all.voxel_counts[v]) << v;
@@ -250,7 +251,7 @@ TEST(FrameFilterTest, ABudgetOnHostileCoordinatesStaysBoundedAndDefined) {
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
   for (int i = 0; i < 2000; ++i) {
     const float f = static_cast<float>(i);
-    cloud.points.push_back(PointXYZRGB{0.01F * f, 0, 1.0F + 0.001F * f, 1, 2, 3, 255});
+    cloud.points.push_back(PointXYZRGB{0.01F * f + 0.005F, 0, 1.0F + 0.001F * f, 1, 2, 3, 255});  // voxel centres
   }
   cloud.points.push_back(PointXYZRGB{0, 0, 3e38F, 0, 0, 0, 255});  // far beyond any slab count
   cloud.points.push_back(PointXYZRGB{0, 0, -3e38F, 0, 0, 0, 255});
@@ -261,9 +262,18 @@ TEST(FrameFilterTest, ABudgetOnHostileCoordinatesStaysBoundedAndDefined) {
   FilteredFrame out;
   filter.Apply(cloud, out);
   EXPECT_EQ(out.stats.finite_points, 2003U);
-  EXPECT_LE(out.stats.kept_voxels, 2000U);
-  // The -3e38 point shares the first slab, the 3e38 one the last; the real ones fill the budget.
+  // The -3e38 point shares the first slab (and is off the voxel grid), the 3e38 one the last; the
+  // real ones, one a voxel and 40 to a 4 cm slab from z = 1 m, fill the budget in the third slab.
   EXPECT_GE(out.stats.kept_voxels, 100U);
+  EXPECT_LE(out.stats.kept_voxels, 121U);
+  EXPECT_NEAR(out.stats.budget_depth_m, 1.12F, 0.001F);
+  EXPECT_EQ(out.stats.beyond_budget_points + out.stats.kept_points, 2001U);  // and the 3e38 one
+  // A degenerate edge (the constructor does not validate) must not make the slab index undefined.
+  FilterOptions degenerate = BudgetOnly(100);
+  degenerate.voxel_size_m = 1e-42F;
+  FrameFilter odd(degenerate);
+  odd.Apply(cloud, out);
+  EXPECT_EQ(out.stats.finite_points, 2003U);
 }
 
 }  // namespace

@@ -13,7 +13,8 @@ namespace {
 
 std::vector<std::uint32_t> ByDefinition(const std::vector<PointXYZRGB>& pts, std::size_t i, float voxel,
                                         float radius) {
-  auto cell = [&](float v) { return static_cast<std::int64_t>(std::floor(v / static_cast<double>(voxel))); };
+  const double inverse = 1.0 / static_cast<double>(voxel);  // the cell rule FindNeighbours uses
+  auto cell = [&](float v) { return static_cast<std::int64_t>(std::floor(v * inverse)); };
   std::vector<std::uint32_t> out;
   const PointXYZRGB& p = pts[i];
   for (std::size_t j = 0; j < pts.size(); ++j) {

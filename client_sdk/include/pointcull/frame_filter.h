@@ -48,10 +48,12 @@ struct FilterOptions {
   /// Edge of the world-aligned voxels (origin at 0), metres. Also the entropy grid.
   float voxel_size_m = 0.01F;
 
-  /// A bound on the work: about this many voxels at most, the nearest. Points are binned in order
-  /// of depth (z), in slabs four voxel edges thick, and binning stops after the slab that fills the
-  /// budget; the deeper points are left out (FilterStats::beyond_budget_points). 0: no bound. A
-  /// robot may bound its own cost with it; the server bounds the frames that arrive unfiltered.
+  /// A bound on the work, the nearest voxels first: points are binned in order of depth (z), in
+  /// slabs four voxel edges thick, and binning stops after the first slab that brings the voxels to
+  /// this many; the deeper points are left out (FilterStats::beyond_budget_points). That last slab
+  /// may add any number past it (a wall facing the sensor lies in one), so a caller needing an exact
+  /// count trims after (the server does). 0: no bound. A robot may bound its own cost with it; the
+  /// server bounds the frames that arrive unfiltered.
   std::uint32_t max_voxels = 0;
 };
 

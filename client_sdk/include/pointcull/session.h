@@ -103,7 +103,7 @@ struct FrameResultInfo {
   std::uint32_t server_us = 0;
   std::uint32_t decoded_points = 0;  ///< points the server decoded
   /// 0 when the server analysed the whole frame; else the depth (z, m) it analysed it to, the deeper
-  /// part left out by its voxel budgets (a frame sent unfiltered: 6000 voxels, the nearest).
+  /// part left out by its voxel budgets (a frame sent unfiltered: 5000 voxels, the nearest).
   float analysed_depth_m = 0;
   /// The capture time given to Submit() for this frame, and the time from it to the result's
   /// arrival, on the robot's steady clock (no clock skew: both ends are this process's). Both are
