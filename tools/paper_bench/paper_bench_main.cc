@@ -31,6 +31,7 @@ using namespace pointcull::paper_bench;
 struct Args {
   std::vector<std::string> sets = {"A", "B", "C"};
   int seeds = 3;
+  int first_seed = 1;
   int frames_per_lap = 31;
   std::string out = "pointcull-bench-out";
   std::string target;  // empty: an in-process server on a loopback port
@@ -42,7 +43,7 @@ struct Args {
 };
 
 constexpr const char* kAbout =
-    "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--frames-per-lap N] [--out DIR]\n"
+    "usage: pointcull-bench [--sets A,B,C] [--seeds N] [--first-seed K] [--frames-per-lap N] [--out DIR]\n"
     "                       [--target HOST:PORT] [--initial-threshold NATS] [--no-progress]\n"
     "                       [--threshold-delta NATS] [--threshold-max NATS] (in-process server)\n"
     "                       [--object-link M] [--object-min-points N] (paper_loop's object guard)\n"
@@ -62,7 +63,9 @@ std::optional<int> Parse(int argc, char** argv, Args& a) {
   flags::FlagTable t("pointcull-bench", kAbout);
   t.EnumList<std::string>("sets", &a.sets, {{"A", "A"}, {"B", "B"}, {"C", "C"}}, "object sets to run")
       .ValueName("SET,...");
-  t.Int("seeds", &a.seeds, 1, 1000, "seeds per set (1..N): each renders its own frames");
+  t.Int("seeds", &a.seeds, 1, 1000, "seeds per set (from --first-seed on): each renders its own frames");
+  t.Int("first-seed", &a.first_seed, 1, 1000000,
+        "the first seed: the targets are scored on seeds 1-3; later ones render frames nothing was tuned on");
   t.Int("frames-per-lap", &a.frames_per_lap, 2, 10000, "frames of the robot's lap around a set");
   t.String("out", &a.out, "directory for the CSV files and plots").ValueName("DIR");
   t.String("target", &a.target, "a running pointcull-server (default: one in process on a loopback port)")
@@ -232,7 +235,7 @@ int main(int argc, char** argv) {
   } else {
     for (const std::string& name : a.sets) {
       SetRuns set{name, true, {}};
-      for (int seed = 1; seed <= a.seeds && ok; ++seed) {
+      for (int seed = a.first_seed; seed < a.first_seed + a.seeds && ok; ++seed) {
         const auto frames = RenderSet(*sim::ParseSet(name), seed, a.frames_per_lap);
         ok = RunAll(frames, name, seed, a, set);
       }
