@@ -26,6 +26,8 @@ struct Neighbourhood {
 };
 
 /// Neighbours within `radius` metres among the 27 voxels (edge `voxel` metres) around each point.
+/// Points whose voxel or a neighbouring one lies off the packed key's grid (beyond ~2^20 voxel edges
+/// from the origin: 10 km at 1 cm) get none. Each list runs voxel by voxel in (dx, dy, dz) order.
 /// Thread-safety: pure function.
 Neighbourhood FindNeighbours(std::span<const PointXYZRGB> points, float voxel, float radius);
 
