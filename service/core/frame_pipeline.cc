@@ -100,6 +100,7 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
     if (out.points_left_out > 0) out.analysed_depth_m = std::max(cleaned.stats.budget_depth_m, 1e-3F);
     if (out.plane_removed || out.voxelized || out.points_left_out > 0) {
       out.cleaned = std::move(cleaned.cloud);
+      out.replaced = true;
       if (out.plane_removed && !plane) plane = cleaned.stats.plane;
     }
   }
@@ -109,7 +110,10 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
   }
   if (cap > 0 && out.points(input).size() > cap) {
     // Bounded work: the nearest voxels are the ones a robot acts on.
-    if (!(out.plane_removed || out.voxelized || out.points_left_out > 0)) out.cleaned = input;
+    if (!out.replaced) {
+      out.cleaned = input;
+      out.replaced = true;
+    }
     std::vector<PointXYZRGB>& pts = out.cleaned.points;
     const auto keep = static_cast<std::ptrdiff_t>(cap);
     // Nearest by depth, as the voxelization's own budget and the SDK's range cut measure it.

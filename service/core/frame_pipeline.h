@@ -34,8 +34,8 @@ struct PipelineOptions {
   /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it
   /// was, not the SDK's filtered one) is voxelized at that grid on arrival, so the server's cost
   /// follows the scene's voxels and not the sensor's resolution. Dense: 1.25 points per occupied
-  /// voxel or more (filtered real frames: <= 1.003; unfiltered: >= 1.41). A filtered frame (one point per voxel, bar a few rounded over an edge) passes
-  /// unchanged.
+  /// voxel or more (filtered real frames: <= 1.003; unfiltered: >= 1.41). A filtered frame (one
+  /// point per voxel, bar a few rounded over an edge) passes unchanged.
   bool voxelize_dense_frames = true;
   /// Then at most this many voxels go on, the nearest to the sensor (ServerConfig::max_frame_voxels).
   /// An unfiltered frame is voxelized nearest first and stops there too, so its voxelization costs
@@ -111,12 +111,13 @@ class FramePipeline {
     std::uint32_t points_left_out = 0;
     /// When anything was left out: the depth (z) the frame was analysed to.
     float analysed_depth_m = 0;
-    /// The frame as the pipeline worked on it when it is not the input: voxelized, without its
-    /// leftover plane, or cut to a voxel budget.
+    /// The frame as the pipeline worked on it when it is not the input (`replaced`): voxelized,
+    /// without its leftover plane, or cut to a voxel budget.
     PointCloud cleaned;
+    bool replaced = false;
     std::vector<Cluster> clusters;
     const PointCloud& points(const PointCloud& input) const {
-      return plane_removed || voxelized || voxels_left_out > 0 || points_left_out > 0 ? cleaned : input;
+      return replaced ? cleaned : input;
     }
   };
   /// `support`: the plane the robot removed, if any; a leftover plane the server removes itself

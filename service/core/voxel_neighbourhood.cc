@@ -22,10 +22,9 @@ constexpr std::size_t kSentinels = 4;
 // The occupied voxels in key order, each with the run of its points in `members`.
 struct VoxelRuns {
   std::vector<std::uint64_t> keys;  // followed by kSentinels x kPastTheEnd
-  std::vector<std::array<std::int64_t, 3>> cells;
-  std::vector<std::uint32_t> start;  // into members; one more than keys
+  std::vector<std::uint32_t> start;  // into members; one more than voxels
   std::vector<std::uint32_t> members;
-  std::size_t size() const { return cells.size(); }
+  std::size_t size() const { return start.size() - 1; }
 };
 
 // A voxel's 26 neighbours come from 9 columns (x+dx, y+dy), three cells of each (z-1..z+1). In the
@@ -41,15 +40,19 @@ std::vector<std::uint32_t> NeighbourVoxels(const VoxelRuns& voxels, std::vector<
   offsets.assign(nv + 1, 0);
   std::array<std::size_t, 9> cursor{};
   std::size_t pos = 0;
+  // The key's fields carry kVoxelKeyOffset (voxel_index_map.h): a neighbour's key is the voxel's
+  // plus or minus one in a field, and every neighbour cell fits the key when each field is within
+  // one of neither end.
+  constexpr std::uint64_t kField = (1ULL << 21) - 1;
+  auto inner = [](std::uint64_t f) { return f >= 2 && f <= kField - 1; };
   for (std::size_t v = 0; v < nv; ++v) {
-    const auto& c = voxels.cells[v];
+    const std::uint64_t key = keys[v];
     // Only voxels whose every neighbour cell fits the key have neighbours (as points off the grid).
-    if (detail::VoxelInKeyRange(c[0] + 1, c[1] + 1, c[2] + 1) &&
-        detail::VoxelInKeyRange(c[0] - 1, c[1] - 1, c[2] - 1)) {
+    if (inner(key >> 42) && inner((key >> 21) & kField) && inner(key & kField)) {
       std::size_t d = 0;
-      for (int dx = -1; dx <= 1; ++dx) {
-        for (int dy = -1; dy <= 1; ++dy, ++d) {
-          const std::uint64_t lower = detail::PackVoxelKey(c[0] + dx, c[1] + dy, c[2] - 1);
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy, ++d) {
+          const std::uint64_t lower = key + static_cast<std::uint64_t>(dx * (1LL << 42) + dy * (1LL << 21) - 1);
           const std::uint64_t upper = lower + 2;  // z + 1 in the same column
           std::size_t u = cursor[d];
           u += keys[u] < lower;  // the sentinels stop every cursor
@@ -78,12 +81,10 @@ Neighbourhood FindNeighbours(std::span<const PointXYZRGB> points, float voxel, f
     std::uint32_t index;
   };
   std::vector<Keyed> sorted;
-  std::vector<std::array<std::int64_t, 3>> cell_of_point(n);
   sorted.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = points[i];
     const std::array<std::int64_t, 3> c{CellIndex(p.x, inv), CellIndex(p.y, inv), CellIndex(p.z, inv)};
-    cell_of_point[i] = c;
     // Points off the key's grid have no neighbours and are nobody's.
     if (detail::VoxelInKeyRange(c[0], c[1], c[2])) {
       sorted.push_back(Keyed{detail::PackVoxelKey(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)});
@@ -98,7 +99,6 @@ Neighbourhood FindNeighbours(std::span<const PointXYZRGB> points, float voxel, f
   for (std::size_t s = 0; s < sorted.size(); ++s) {
     if (voxels.keys.empty() || voxels.keys.back() != sorted[s].key) {
       voxels.keys.push_back(sorted[s].key);
-      voxels.cells.push_back(cell_of_point[sorted[s].index]);
       voxels.start.push_back(static_cast<std::uint32_t>(s));
     }
     voxels.members.push_back(sorted[s].index);

@@ -69,11 +69,9 @@ class Reader {
       auto item = Value();
       if (!item || v.fields.count(key) > 0) return std::nullopt;  // duplicate keys: refused
       v.fields.emplace(key, std::move(*item));
-      Space();
-      if (at_ >= s_.size()) return std::nullopt;
-      if (s_[at_] == ',') { ++at_; continue; }
-      if (s_[at_] == '}') return ++at_, v;
-      return std::nullopt;
+      const Next next = AfterItem('}');
+      if (next == Next::kDone) return v;
+      if (next == Next::kBad) return std::nullopt;
     }
   }
   std::optional<JsonValue> Array() {
@@ -86,12 +84,19 @@ class Reader {
       auto item = Value();
       if (!item) return std::nullopt;
       v.items.push_back(std::move(*item));
-      Space();
-      if (at_ >= s_.size()) return std::nullopt;
-      if (s_[at_] == ',') { ++at_; continue; }
-      if (s_[at_] == ']') return ++at_, v;
-      return std::nullopt;
+      const Next next = AfterItem(']');
+      if (next == Next::kDone) return v;
+      if (next == Next::kBad) return std::nullopt;
     }
+  }
+  // After an object's or array's item: a comma, its closing bracket, or malformed input.
+  enum class Next { kMore, kDone, kBad };
+  Next AfterItem(char close) {
+    Space();
+    if (at_ >= s_.size()) return Next::kBad;
+    if (s_[at_] == ',') return ++at_, Next::kMore;
+    if (s_[at_] == close) return ++at_, Next::kDone;
+    return Next::kBad;
   }
   static int Hex(char c) {
     if (c >= '0' && c <= '9') return c - '0';

@@ -98,5 +98,23 @@ TEST(VoxelNeighbourhoodTest, PointsOffTheKeysGridHaveNoNeighboursAndAreNobodys) 
   EXPECT_TRUE(FindNeighbours({}, 0.01F, 0.02F).neighbours.empty());
 }
 
+TEST(VoxelNeighbourhoodTest, AtTheKeysGridEdgeTheOutermostCellsHaveNoNeighboursButAreNeighbours) {
+  // 1 m voxels, one point a cell along x at both ends of the 21-bit key (cells -2^20+1 .. 2^20-1
+  // fit it; a cell has neighbours only when the cells on either side fit too).
+  constexpr float kEdge = 1 << 20;
+  auto at = [](float cell) { return PointXYZRGB{cell + 0.5F, 0.5F, 0.5F, 0, 0, 0, 255}; };
+  const std::vector<PointXYZRGB> pts = {at(kEdge - 3), at(kEdge - 2), at(kEdge - 1), at(kEdge),
+                                        at(-kEdge + 2), at(-kEdge + 1), at(-kEdge)};
+  const Neighbourhood nb = FindNeighbours(pts, 1.0F, 1.5F);
+  auto of = [&](std::size_t i) { return std::vector<std::uint32_t>(nb.Of(i).begin(), nb.Of(i).end()); };
+  EXPECT_EQ(of(0), (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(of(1), (std::vector<std::uint32_t>{0, 2}));  // the outermost cell is still a neighbour
+  EXPECT_TRUE(of(2).empty());
+  EXPECT_TRUE(of(3).empty());  // off the grid
+  EXPECT_EQ(of(4), (std::vector<std::uint32_t>{5}));
+  EXPECT_TRUE(of(5).empty());
+  EXPECT_TRUE(of(6).empty());  // off the grid, and nobody's neighbour
+}
+
 }  // namespace
 }  // namespace pointcull::service
