@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -34,6 +35,9 @@ enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
 
 // Points in order of depth (z), in slabs: a counting sort into `indices` (stable, so neighbouring
 // pixels of a slab stay neighbours, which the binning's runs feed on).
+constexpr std::uint32_t kMaxSlabs = 1U << 14;  // 164 m at 1 cm voxels
+constexpr std::uint32_t kSkipped = 0xFFFFFFFFU;
+
 struct NearestFirstOrder {
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> slab_start;  // into indices; one more than slabs
@@ -41,16 +45,13 @@ struct NearestFirstOrder {
   std::vector<std::uint32_t> slab_of_point;
 };
 
-// Bins points through `bin` slab by slab, nearest first, until `voxels()` reaches `budget` at the
-// end of a slab; the points of the farther slabs are counted in stats.beyond_budget_points. Slabs
-// are `slab` thick from z = 0; nearer points share the first, and the last holds everything beyond
-// kMaxSlabs slabs (a hostile frame's coordinates may be anything finite), so one pass sorts.
-template <class BinPoint, class VoxelCount>
-void BinNearestFirst(const PointCloud& frame, std::uint32_t budget, bool range, float zmin, float zmax,
-                     float slab, NearestFirstOrder& order, std::uint32_t& finite, FilterStats& stats,
-                     BinPoint bin, VoxelCount voxels) {
-  constexpr std::uint32_t kMaxSlabs = 1U << 14;  // 164 m at 1 cm voxels
-  constexpr std::uint32_t kSkipped = 0xFFFFFFFFU;
+// Sorts the points to bin by depth into `order`: slabs `slab` thick from z = 0; nearer points share
+// the first, and the last holds everything beyond kMaxSlabs slabs (a hostile frame's coordinates may
+// be anything finite), so one pass sorts. The caller bins slab by slab and stops at its budget (no
+// callback: the binning loop's running sums must stay in registers, which a closure handed to
+// another function would prevent).
+void SortNearestFirst(const PointCloud& frame, bool range, float zmin, float zmax, float slab,
+                      NearestFirstOrder& order, std::uint32_t& finite) {
   const std::size_t n = frame.points.size();
   order.slab_of_point.resize(n);
   std::uint32_t* slab_of = order.slab_of_point.data();
@@ -76,16 +77,6 @@ void BinNearestFirst(const PointCloud& frame, std::uint32_t budget, bool range, 
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t s = slab_of[i];
     if (s != kSkipped) order.indices[order.cursor[s]++] = static_cast<std::uint32_t>(i);
-  }
-  for (std::uint32_t s = 0; s < kMaxSlabs; ++s) {
-    const std::uint32_t end = order.slab_start[s + 1];
-    if (end == order.slab_start[s]) continue;
-    for (std::uint32_t k = order.slab_start[s]; k < end; ++k) bin(order.indices[k]);
-    if (voxels() >= budget && end < total) {
-      stats.beyond_budget_points = total - end;
-      stats.budget_depth_m = slab * static_cast<float>(s + 1);
-      return;
-    }
   }
 }
 
@@ -122,10 +113,133 @@ struct FrameFilter::Impl {
   std::vector<RowEntry> above;
   NearestFirstOrder nearest_first;
 
+  struct BinCounts {
+    std::uint32_t finite = 0, in_range = 0;
+  };
+  // BinPoints' runs: the voxel key of each and the end of each (in the chunk); entry 0 a sentinel.
+  static constexpr std::size_t kChunk = 4096;
+  std::vector<std::uint64_t> run_key = std::vector<std::uint64_t>(kChunk + 1);
+  std::vector<std::uint32_t> run_end = std::vector<std::uint32_t>(kChunk + 1);
+  std::vector<std::uint8_t> depth_in_range = std::vector<std::uint8_t>(kChunk + 8);
+  std::vector<std::uint32_t> column_in_chunk = std::vector<std::uint32_t>(kChunk);
+
   void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
+  void BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first, std::size_t last,
+                 std::size_t first_column, std::size_t width, bool record_points, BinCounts& counts);
   void RemoveOutliers(FilterStats& stats);
   void RemovePlane(FilterStats& stats);
 };
+
+// Bins points [first, last) of `frame` (through `order` when given, else in place and in one row,
+// `first` in column `first_column`; at most kChunk), in two passes. The first computes each point's
+// voxel key and notes where the key changes (a run of neighbouring pixels in one voxel ends),
+// storing every point's run end unconditionally so
+// no branch depends on the data but the validity checks, which are long-lived in a frame (NaN
+// areas, the far room). The second looks each run's voxel up once and adds up its points, which the
+// first pass has just brought into the cache. A run never crosses a call: a row's end or a chunk's
+// splits it, which only costs a lookup.
+void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
+                                  std::size_t last, std::size_t first_column, std::size_t width,
+                                  bool record_points, BinCounts& counts) {
+  constexpr std::uint64_t kNoVoxel = ~0ULL;
+  const bool range = options.range_enabled;
+  const float zmin = options.min_range_m, zmax = options.max_range_m;
+  // Offsetting by kVoxelKeyOffset makes every in-grid coordinate positive, so truncation is floor
+  // and one comparison per axis rejects NaN, infinities and points off the grid alike. Double keeps
+  // the voxel boundaries exact after the offset (a float would blur them by 1/8 voxel).
+  const double inv_d = 1.0 / static_cast<double>(options.voxel_size_m);
+  const double offset = detail::kVoxelKeyOffset;
+  const double grid_max = 2.0 * detail::kVoxelKeyOffset - 1.0;
+  const PointXYZRGB* points = frame.points.data();
+  const std::size_t count = last - first;
+  std::uint64_t* key_of_run = run_key.data();
+  std::uint32_t* end_of_run = run_end.data();
+  // Run 0 is a sentinel that ends where the chunk starts.
+  key_of_run[0] = kNoVoxel;
+  end_of_run[0] = 0;
+  std::size_t runs = 0;
+  std::uint64_t last_key = kNoVoxel;
+  std::uint32_t finite = 0, in_range = 0;
+  // Which points have a depth in range: branch-free, so it vectorises. NaN fails both comparisons;
+  // without a range cut every finite depth passes and the grid check below rejects infinities.
+  const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
+  const float hi = range ? zmax : std::numeric_limits<float>::infinity();
+  std::uint8_t* depth_ok = depth_in_range.data();
+  for (std::size_t j = 0; j < count; ++j) {
+    const float z = points[order != nullptr ? order[first + j] : first + j].z;
+    finite += z == z ? 1U : 0U;  // else no depth: the driver's NaN pixel
+    depth_ok[j] = static_cast<std::uint8_t>((z >= lo) & (z <= hi));
+  }
+  std::fill(depth_ok + count, depth_ok + count + 8, std::uint8_t{0});
+  for (std::size_t j = 0; j < count;) {
+    std::uint64_t eight;
+    std::memcpy(&eight, depth_ok + j, sizeof eight);
+    if (eight == 0) {  // eight points without a voxel (NaN areas, the far room): one step
+      runs += last_key != kNoVoxel ? 1U : 0U;
+      last_key = kNoVoxel;
+      key_of_run[runs] = kNoVoxel;
+      j = std::min(j + 8, count);
+      end_of_run[runs] = static_cast<std::uint32_t>(j);
+      continue;
+    }
+    for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
+      std::uint64_t key = kNoVoxel;
+      if (depth_ok[j] != 0) {
+        const PointXYZRGB& p = points[order != nullptr ? order[first + j] : first + j];
+        const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
+        // Bitwise, not short-circuit: one branch for all six checks.
+        if ((fx >= 1.0) & (fx < grid_max) & (fy >= 1.0) & (fy < grid_max) & (fz >= 1.0) & (fz < grid_max)) {
+          ++in_range;
+          key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(fx), static_cast<std::uint32_t>(fy),
+                                           static_cast<std::uint32_t>(fz));
+          // Sorted points have no place in a row: their columns once, for the guess from above.
+          if (order != nullptr && width != 0) {
+            column_in_chunk[j] = static_cast<std::uint32_t>(order[first + j] % width);
+          }
+        }
+      }
+      runs += key != last_key ? 1U : 0U;
+      last_key = key;
+      key_of_run[runs] = key;
+      end_of_run[runs] = static_cast<std::uint32_t>(j + 1);
+    }
+  }
+  counts.finite += finite;
+  counts.in_range += in_range;
+
+  for (std::size_t r = 1; r <= runs; ++r) {
+    const std::uint64_t key = key_of_run[r];
+    if (key == kNoVoxel) continue;
+    const std::size_t begin = end_of_run[r - 1], end = end_of_run[r];
+    auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
+    // An organized frame's pixel above is the best guess after the pixel to the left (which a run
+    // already is): checking it avoids most hash probes, cache misses on large tables.
+    auto column_of = [&](std::size_t j) { return order != nullptr ? column_in_chunk[j] : first_column + j; };
+    std::uint32_t index = 0;
+    if (width != 0 && above[column_of(begin)].key == key) {
+      index = above[column_of(begin)].index;
+    } else {
+      bool inserted = false;
+      std::uint32_t block = 0;
+      index = voxels.FindOrInsert(key, inserted, block);
+      if (inserted) {
+        acc.push_back(VoxelAccumulator{});
+        block_of_voxel.push_back(block);
+        if (block >= block_counts.size()) block_counts.resize(block + 1, 0);
+      }
+    }
+    VoxelAccumulator run{};
+    for (std::size_t j = begin; j < end; ++j) run.Add(points[point_index(j)]);
+    acc[index].Add(run);
+    block_counts[block_of_voxel[index]] += run.count;
+    if (width != 0) {
+      for (std::size_t j = begin; j < end; ++j) above[column_of(j)] = RowEntry{key, index};
+    }
+    if (record_points) {
+      for (std::size_t j = begin; j < end; ++j) voxel_of_point[point_index(j)] = index;
+    }
+  }
+}
 
 void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterStats& stats) {
   const bool range = options.range_enabled;
@@ -135,78 +249,47 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   block_counts.clear();
   block_of_voxel.clear();
   if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
-  std::uint64_t last_key = ~0ULL;
-  std::uint32_t last_index = 0;
   // Organized frames: the voxel of the pixel above is the next best guess after the pixel to the
   // left, and checking it avoids most hash probes (cache misses on large tables).
   const std::size_t width = frame.IsOrganized() ? frame.width : 0;
   above.assign(width, RowEntry{~0ULL, 0});
-  VoxelAccumulator run{};
-  auto flush = [&] {
-    if (run.count == 0) return;
-    block_counts[block_of_voxel[last_index]] += run.count;
-    acc[last_index].Add(run);
-    run = VoxelAccumulator{};
-  };
-  std::uint32_t finite = 0, in_range = 0;
+  BinCounts counts;
   const std::size_t n = frame.points.size();
-  // Offsetting by kVoxelKeyOffset makes every in-grid coordinate positive, so truncation is floor
-  // and one comparison per axis rejects NaN, infinities and points off the grid alike. Double keeps
-  // the voxel boundaries exact after the offset (a float would blur them by 1/8 voxel).
-  const double inv_d = 1.0 / static_cast<double>(options.voxel_size_m);
-  const double offset = detail::kVoxelKeyOffset;
-  const double grid_max = 2.0 * detail::kVoxelKeyOffset - 1.0;
-  // One point into its voxel; `column` is its pixel's column in an organized frame.
-  auto bin_point = [&](std::size_t i, std::size_t column) {
-    const PointXYZRGB& p = frame.points[i];
-    const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
-    if (!(fx >= 1.0 && fx < grid_max && fy >= 1.0 && fy < grid_max && fz >= 1.0 && fz < grid_max)) {
-      return;
-    }
-    ++in_range;
-    const auto ox = static_cast<std::uint32_t>(fx), oy = static_cast<std::uint32_t>(fy),
-               oz = static_cast<std::uint32_t>(fz);
-    const std::uint64_t key = detail::PackOffsetVoxelKey(ox, oy, oz);
-    // Neighbouring pixels of an organized frame mostly share a voxel: they are summed in registers
-    // and flushed to the voxel's accumulator when the voxel changes, so neither the hash nor a
-    // store-to-load dependency through memory is paid per point.
-    if (key != last_key) {
-      flush();
-      if (width != 0 && above[column].key == key) {
-        last_index = above[column].index;
-      } else {
-        bool inserted = false;
-        std::uint32_t block = 0;
-        last_index = voxels.FindOrInsert(ox, oy, oz, inserted, block);
-        if (inserted) {
-          acc.push_back(VoxelAccumulator{});
-          block_of_voxel.push_back(block);
-          if (block >= block_counts.size()) block_counts.resize(block + 1, 0);
-        }
-      }
-      last_key = key;
-    }
-    if (width != 0) above[column] = RowEntry{key, last_index};
-    run.Add(p);
-    if (record_points) voxel_of_point[i] = last_index;
-  };
   const std::uint32_t budget = options.max_voxels;
   if (budget == 0 || n <= budget) {
-    std::size_t column = 0;
-    for (std::size_t i = 0; i < n; ++i, ++column) {
-      if (column == width) column = 0;
-      const float z = frame.points[i].z;
-      if (z != z) continue;  // no depth: the driver's NaN pixel
-      ++finite;
-      if (range && !(z >= zmin && z <= zmax)) continue;
-      bin_point(i, column);
+    // Row by row, a row in pieces of at most kChunk (an unorganized frame is one row).
+    const std::size_t row = width != 0 ? width : n;
+    for (std::size_t row_first = 0; row_first < n; row_first += row) {
+      const std::size_t row_last = std::min(n, row_first + row);
+      for (std::size_t first = row_first; first < row_last; first += kChunk) {
+        BinPoints(frame, nullptr, first, std::min(row_last, first + kChunk), first - row_first, width,
+                  record_points, counts);
+      }
     }
   } else {
-    BinNearestFirst(frame, budget, range, zmin, zmax, 4.0F * options.voxel_size_m, nearest_first, finite, stats,
-                    [&](std::size_t i) { bin_point(i, width != 0 ? i % width : 0); },
-                    [&] { return voxels.voxels(); });
+    // Nearest first, slab by slab, until the voxels reach the budget at the end of a slab; the
+    // points of the farther slabs are counted in stats.beyond_budget_points.
+    const float slab = 4.0F * options.voxel_size_m;
+    NearestFirstOrder& order = nearest_first;
+    std::uint32_t sorted_finite = 0;
+    SortNearestFirst(frame, range, zmin, zmax, slab, order, sorted_finite);
+    const std::uint32_t total = order.slab_start[kMaxSlabs];
+    for (std::uint32_t s = 0; s < kMaxSlabs; ++s) {
+      const std::uint32_t end = order.slab_start[s + 1];
+      if (end == order.slab_start[s]) continue;
+      for (std::uint32_t first = order.slab_start[s]; first < end; first += kChunk) {
+        BinPoints(frame, order.indices.data(), first, std::min<std::size_t>(end, first + kChunk), 0, width,
+                  record_points, counts);
+      }
+      if (voxels.voxels() >= budget && end < total) {
+        stats.beyond_budget_points = total - end;
+        stats.budget_depth_m = slab * static_cast<float>(s + 1);
+        break;
+      }
+    }
+    counts.finite = sorted_finite;  // the sort saw every point; the slabs only the binned ones
   }
-  flush();
+  const std::uint32_t finite = counts.finite, in_range = counts.in_range;
   stats.finite_points = finite;
   stats.in_range_points = in_range;
   fate.assign(acc.size(), VoxelFate::kKept);

@@ -30,26 +30,20 @@ class VoxelBlockGrid {
   std::uint32_t voxels() const { return voxels_; }
   std::uint32_t blocks() const { return used_blocks_; }
 
-  /// Voxel index for offset coordinates (see PackOffsetVoxelKey), inserting when absent; `block`
-  /// receives the voxel's block index.
-  std::uint32_t FindOrInsert(std::uint32_t ox, std::uint32_t oy, std::uint32_t oz, bool& inserted,
-                             std::uint32_t& block) {
-    const std::uint64_t block_key =
-        PackOffsetVoxelKey(ox >> kBlockBits, oy >> kBlockBits, oz >> kBlockBits);
-    if (block_key != last_block_key_) {
-      bool new_block = false;
-      last_block_ = blocks_.FindOrInsert(block_key, new_block);
-      if (new_block) {
-        if (last_block_ >= pool_.size()) pool_.emplace_back();
-        pool_[last_block_].fill(kNotFound);
-        ++used_blocks_;
-      }
-      last_block_key_ = block_key;
-    }
+  /// Voxel index for a packed offset key (PackOffsetVoxelKey), inserting when absent; `block`
+  /// receives the voxel's block index. Inline up to the block (the binning calls it per run of
+  /// points; a call's register saves cost more than the lookup), the hash out of line.
+  [[gnu::always_inline]] std::uint32_t FindOrInsert(std::uint64_t key, bool& inserted, std::uint32_t& block) {
+    // Each 21-bit field shifted down by kBlockBits, the bits that crossed into the field below
+    // masked off: the block's own packed key.
+    constexpr std::uint64_t kField = (1ULL << (21 - kBlockBits)) - 1;
+    constexpr std::uint64_t kBlockKeyMask = kField | (kField << 21) | (kField << 42);
+    const std::uint64_t block_key = (key >> kBlockBits) & kBlockKeyMask;
+    if (block_key != last_block_key_) SwitchBlock(block_key);
     block = last_block_;
-    constexpr std::uint32_t mask = (1U << kBlockBits) - 1U;
-    const std::uint32_t local = ((ox & mask) << (2 * kBlockBits)) | ((oy & mask) << kBlockBits) |
-                                (oz & mask);
+    constexpr std::uint64_t mask = (1U << kBlockBits) - 1U;
+    const auto local = static_cast<std::uint32_t>((((key >> 42) & mask) << (2 * kBlockBits)) |
+                                                  (((key >> 21) & mask) << kBlockBits) | (key & mask));
     std::uint32_t& slot = pool_[last_block_][local];
     inserted = slot == kNotFound;
     if (inserted) slot = voxels_++;
@@ -57,6 +51,17 @@ class VoxelBlockGrid {
   }
 
  private:
+  [[gnu::noinline]] void SwitchBlock(std::uint64_t block_key) {
+    bool new_block = false;
+    last_block_ = blocks_.FindOrInsert(block_key, new_block);
+    if (new_block) {
+      if (last_block_ >= pool_.size()) pool_.emplace_back();
+      pool_[last_block_].fill(kNotFound);
+      ++used_blocks_;
+    }
+    last_block_key_ = block_key;
+  }
+
   VoxelIndexMap blocks_;
   std::vector<std::array<std::uint32_t, kBlockVoxels>> pool_;
   std::uint32_t used_blocks_ = 0;

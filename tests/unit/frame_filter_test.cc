@@ -134,6 +134,80 @@ TEST(FrameFilterTest, OrganizedAndUnorganizedInputGiveTheSameVoxels) {
   EXPECT_DOUBLE_EQ(SceneEntropy(oa.voxel_counts), SceneEntropy(ob.voxel_counts));
 }
 
+// The binning takes an organized frame row by row, a row in chunks of a few thousand pixels, and
+// adds up runs of neighbouring pixels in one voxel at once; whatever the runs, chunks and gaps, the
+// voxels must be those of putting every point into its voxel one by one.
+TEST(FrameFilterTest, RunsRowsAndGapsGiveThePointByPointVoxels) {
+  constexpr std::uint32_t kWidth = 9000, kHeight = 3;  // rows longer than the binning's chunk
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> run_length(1, 12), kind(0, 9), colour(0, 255);
+  PointCloud frame;
+  frame.width = kWidth;
+  frame.height = kHeight;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  float x = -1.0F;
+  while (frame.points.size() < std::size_t{kWidth} * kHeight) {
+    const int n = run_length(rng);
+    const int k = kind(rng);
+    for (int i = 0; i < n; ++i) {
+      auto c = [&] { return static_cast<std::uint8_t>(colour(rng)); };
+      PointXYZRGB p{x, 0.1F, 1.5F, c(), c(), c(), 255};
+      if (k == 0 && i % 2 == 1) p.x = p.y = p.z = nan;  // NaN pixels inside a run of one voxel
+      if (k == 1 && i % 3 == 2) p.z = 9.0F;              // out of range inside a run
+      frame.points.push_back(p);
+      x += 0.0011F;  // about nine pixels a voxel
+      if (x > 1.0F) x = -1.0F;
+    }
+  }
+  frame.points.resize(std::size_t{kWidth} * kHeight);
+  FilterOptions options;
+  options.outlier_enabled = false;
+  options.plane_enabled = false;
+
+  struct Expected {
+    std::uint32_t count = 0;
+    double sx = 0, sy = 0, sz = 0;
+    std::uint32_t sr = 0;
+  };
+  std::map<std::array<std::int64_t, 3>, std::size_t> index_of;
+  std::vector<Expected> expected;
+  std::vector<std::uint32_t> expected_output(frame.points.size(), FrameFilter::kDropped);
+  const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
+  for (std::size_t i = 0; i < frame.points.size(); ++i) {
+    const PointXYZRGB& p = frame.points[i];
+    if (!(p.z >= options.min_range_m && p.z <= options.max_range_m)) continue;
+    const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(std::floor(p.x * inv)),
+                                         static_cast<std::int64_t>(std::floor(p.y * inv)),
+                                         static_cast<std::int64_t>(std::floor(p.z * inv))};
+    const auto [it, fresh] = index_of.emplace(key, expected.size());
+    if (fresh) expected.emplace_back();
+    Expected& e = expected[it->second];
+    ++e.count;
+    e.sx += p.x, e.sy += p.y, e.sz += p.z;
+    e.sr += p.r;
+    expected_output[i] = static_cast<std::uint32_t>(it->second);
+  }
+
+  for (const bool organized : {true, false}) {
+    PointCloud input = frame;
+    if (!organized) input.width = static_cast<std::uint32_t>(input.points.size()), input.height = 1;
+    FrameFilter filter(options);
+    FilteredFrame out;
+    std::vector<std::uint32_t> point_to_output;
+    filter.Apply(input, out, nullptr, &point_to_output);
+    ASSERT_EQ(out.cloud.size(), expected.size()) << "organized " << organized;
+    for (std::size_t v = 0; v < expected.size(); ++v) {
+      const Expected& e = expected[v];
+      ASSERT_EQ(out.voxel_counts[v], e.count) << v;
+      EXPECT_NEAR(out.cloud.points[v].x, e.sx / e.count, 1e-5) << v;
+      EXPECT_NEAR(out.cloud.points[v].y, e.sy / e.count, 1e-5) << v;
+      EXPECT_NEAR(out.cloud.points[v].z, e.sz / e.count, 1e-5) << v;
+      EXPECT_EQ(out.cloud.points[v].r, (e.sr + e.count / 2) / e.count) << v;
+    }
+    EXPECT_EQ(point_to_output, expected_output) << "organized " << organized;
+  }
+}
+
 TEST(FrameFilterTest, IsolatedPointsAreOutliers) {
   PointCloud cloud;
   for (int i = 0; i < 4000; ++i) {  // a dense 20x20 cm patch
