@@ -32,6 +32,12 @@ struct VoxelAccumulator {
 };
 
 enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
+static_assert(static_cast<int>(VoxelFate::kKept) == 0, "fates are or-ed into kKept");
+
+// The per-voxel passes are written with masks, not branches: which voxels are outliers, on the
+// plane or kept follows no pattern in voxel order, and compilers turn a conditional add into a
+// branch mispredicted on every other voxel.
+std::uint32_t MaskIf(bool b) { return 0U - static_cast<std::uint32_t>(b); }
 
 // Points in order of depth (z), in slabs: a counting sort into `indices` (stable, so neighbouring
 // pixels of a slab stay neighbours, which the binning's runs feed on).
@@ -103,9 +109,11 @@ struct FrameFilter::Impl {
   std::vector<std::uint32_t> block_counts;    // points per block (the outlier cell)
   std::vector<std::uint32_t> block_of_voxel;
   std::vector<VoxelFate> fate;
+  std::vector<std::uint8_t> on_plane;
   std::vector<std::uint32_t> voxel_of_point;
   std::vector<detail::WeightedPoint> centroids;
   std::vector<std::uint32_t> output_of_voxel;
+  std::vector<std::uint32_t> kept_voxel;
   struct RowEntry {
     std::uint64_t key;
     std::uint32_t index;
@@ -302,23 +310,21 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
 }
 
 void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
-  for (std::size_t v = 0; v < acc.size(); ++v) {
-    if (block_counts[block_of_voxel[v]] < options.outlier_min_points) {
-      fate[v] = VoxelFate::kOutlier;
-      stats.outlier_points += acc[v].count;
-    }
+  std::uint64_t outlier_points = 0;
+  for (std::size_t v = 0; v < acc.size(); ++v) {  // every fate is kKept here
+    const std::uint32_t outlier = MaskIf(block_counts[block_of_voxel[v]] < options.outlier_min_points);
+    fate[v] = static_cast<VoxelFate>(outlier & static_cast<std::uint32_t>(VoxelFate::kOutlier));
+    outlier_points += acc[v].count & outlier;
   }
+  stats.outlier_points = static_cast<std::uint32_t>(outlier_points);
 }
 
 void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
   std::vector<detail::WeightedPoint>& candidates = centroids;  // outliers are skipped by weight 0
   std::uint64_t candidate_points = 0;
   for (std::size_t v = 0; v < acc.size(); ++v) {
-    if (fate[v] == VoxelFate::kOutlier) {
-      candidates[v].weight = 0;
-    } else {
-      candidate_points += candidates[v].weight;
-    }
+    candidates[v].weight &= MaskIf(fate[v] != VoxelFate::kOutlier);
+    candidate_points += candidates[v].weight;
   }
   detail::PlaneFitOptions fit;
   fit.distance = options.plane_distance_m;
@@ -328,12 +334,15 @@ void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
   const auto plane = detail::FitDominantPlane(candidates, fit);
   if (!plane) return;
   const auto& pl = *plane;
+  // One pass for which voxels lie on the plane and how many points they hold (an outlier has
+  // weight 0); the fates change only when the plane is taken.
+  on_plane.resize(acc.size());
   std::uint64_t inlier_points = 0;
   for (std::size_t v = 0; v < acc.size(); ++v) {
     const detail::WeightedPoint& c = candidates[v];
-    if (c.weight > 0 && std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance) {
-      inlier_points += c.weight;
-    }
+    const std::uint32_t in = MaskIf(std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance);
+    on_plane[v] = static_cast<std::uint8_t>(in & MaskIf(c.weight > 0) & 1U);
+    inlier_points += c.weight & in;
   }
   if (candidate_points == 0 || inlier_points < options.plane_min_points ||
       static_cast<double>(inlier_points) < options.plane_min_fraction * static_cast<double>(candidate_points)) {
@@ -341,12 +350,10 @@ void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
   }
   stats.plane_found = true;
   stats.plane = pl;
-  for (std::size_t v = 0; v < acc.size(); ++v) {
-    const detail::WeightedPoint& c = candidates[v];
-    if (c.weight > 0 && std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance) {
-      fate[v] = VoxelFate::kPlane;
-      stats.plane_points += acc[v].count;
-    }
+  stats.plane_points = static_cast<std::uint32_t>(inlier_points);
+  for (std::size_t v = 0; v < acc.size(); ++v) {  // a voxel on the plane is no outlier: kKept so far
+    const auto plane_fate = static_cast<std::uint32_t>(VoxelFate::kPlane) * on_plane[v];
+    fate[v] = static_cast<VoxelFate>(static_cast<std::uint32_t>(fate[v]) | plane_fate);
   }
 }
 
@@ -379,23 +386,33 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.stats.plane_us = MicrosSince(t);
   t = Clock::now();
 
-  out.cloud.points.clear();
-  out.voxel_counts.clear();
-  out.cloud.points.reserve(s.acc.size());
-  out.voxel_counts.reserve(s.acc.size());
-  if (per_point) s.output_of_voxel.assign(s.acc.size(), kDropped);
-  for (std::size_t v = 0; v < s.acc.size(); ++v) {
-    if (s.fate[v] != VoxelFate::kKept) continue;
-    if (per_point) s.output_of_voxel[v] = static_cast<std::uint32_t>(out.cloud.points.size());
+  // The kept voxels are listed first, without a branch on the fates (plane and objects interleave
+  // in voxel order, so a branch would be mispredicted on every other voxel), then written.
+  const std::size_t voxels = s.acc.size();
+  s.kept_voxel.resize(voxels);
+  std::size_t kept = 0;
+  for (std::size_t v = 0; v < voxels; ++v) {
+    s.kept_voxel[kept] = static_cast<std::uint32_t>(v);
+    kept += static_cast<std::size_t>(s.fate[v] == VoxelFate::kKept);
+  }
+  out.cloud.points.resize(kept);
+  out.voxel_counts.resize(kept);
+  std::uint64_t kept_points = 0;
+  for (std::size_t k = 0; k < kept; ++k) {
+    const std::uint32_t v = s.kept_voxel[k];
     const VoxelAccumulator& a = s.acc[v];
     const detail::WeightedPoint& c = s.centroids[v];
     const std::uint32_t half = a.count / 2;  // round the mean colour
-    out.cloud.points.push_back(PointXYZRGB{c.x, c.y, c.z,
-                                           static_cast<std::uint8_t>((a.sr + half) / a.count),
-                                           static_cast<std::uint8_t>((a.sg + half) / a.count),
-                                           static_cast<std::uint8_t>((a.sb + half) / a.count), 255});
-    out.voxel_counts.push_back(a.count);
-    out.stats.kept_points += a.count;
+    out.cloud.points[k] = PointXYZRGB{c.x, c.y, c.z, static_cast<std::uint8_t>((a.sr + half) / a.count),
+                                      static_cast<std::uint8_t>((a.sg + half) / a.count),
+                                      static_cast<std::uint8_t>((a.sb + half) / a.count), 255};
+    out.voxel_counts[k] = a.count;
+    kept_points += a.count;
+  }
+  out.stats.kept_points = static_cast<std::uint32_t>(kept_points);
+  if (per_point) {
+    s.output_of_voxel.assign(voxels, kDropped);
+    for (std::size_t k = 0; k < kept; ++k) s.output_of_voxel[s.kept_voxel[k]] = static_cast<std::uint32_t>(k);
   }
   out.stats.kept_voxels = static_cast<std::uint32_t>(out.voxel_counts.size());
   out.cloud.width = out.stats.kept_voxels;

@@ -46,20 +46,25 @@ std::uint64_t Score(const Sample& s, const Plane& pl, float dist) {
   return score;
 }
 
-inline bool Inlier(const Plane& pl, const WeightedPoint& p, float dist) {
-  return p.weight > 0 && std::fabs(pl[0] * p.x + pl[1] * p.y + pl[2] * p.z + pl[3]) <= dist;
-}
-
 // Least-squares plane through the weighted inliers of `plane`, in one pass: first and second
 // moments about a reference point (to keep the subtraction well conditioned), then the normal is
-// the eigenvector of the covariance's smallest eigenvalue.
+// the eigenvector of the covariance's smallest eigenvalue. The inliers are listed first, without a
+// branch (which voxels lie on the plane follows no pattern a predictor could learn), then summed.
 std::optional<Plane> Refine(std::span<const WeightedPoint> points, const Plane& plane, float dist,
-                            const Eigen::Vector3d& ref) {
+                            const Eigen::Vector3d& ref, std::vector<std::uint32_t>& inliers) {
+  inliers.resize(points.size());
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const WeightedPoint& p = points[i];
+    inliers[count] = static_cast<std::uint32_t>(i);
+    const bool in = std::fabs(plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3]) <= dist;
+    count += static_cast<std::size_t>(in & (p.weight > 0));
+  }
   double w = 0;
   Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
   Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
-  for (const WeightedPoint& p : points) {
-    if (!Inlier(plane, p, dist)) continue;
+  for (std::size_t k = 0; k < count; ++k) {
+    const WeightedPoint& p = points[inliers[k]];
     const double pw = p.weight;
     const double dx = p.x - ref.x(), dy = p.y - ref.y(), dz = p.z - ref.z();
     w += pw;
@@ -131,8 +136,9 @@ std::optional<Plane> FitDominantPlane(std::span<const WeightedPoint> points,
   if (!best) return std::nullopt;
   const Eigen::Vector3d ref(s.x[0], s.y[0], s.z[0]);
   // Two refinement rounds: the first recentres on the inliers, the second settles the tilt.
+  std::vector<std::uint32_t> inliers;
   for (int round = 0; round < 2; ++round) {
-    auto refined = Refine(points, *best, options.distance, ref);
+    auto refined = Refine(points, *best, options.distance, ref, inliers);
     if (!refined) break;
     best = refined;
   }
