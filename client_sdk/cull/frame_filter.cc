@@ -309,23 +309,22 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   }
 }
 
+// Outliers also leave the plane's candidates: their centroids' weight becomes 0.
 void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
   std::uint64_t outlier_points = 0;
   for (std::size_t v = 0; v < acc.size(); ++v) {  // every fate is kKept here
     const std::uint32_t outlier = MaskIf(block_counts[block_of_voxel[v]] < options.outlier_min_points);
     fate[v] = static_cast<VoxelFate>(outlier & static_cast<std::uint32_t>(VoxelFate::kOutlier));
     outlier_points += acc[v].count & outlier;
+    centroids[v].weight &= ~outlier;
   }
   stats.outlier_points = static_cast<std::uint32_t>(outlier_points);
 }
 
 void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
-  std::vector<detail::WeightedPoint>& candidates = centroids;  // outliers are skipped by weight 0
-  std::uint64_t candidate_points = 0;
-  for (std::size_t v = 0; v < acc.size(); ++v) {
-    candidates[v].weight &= MaskIf(fate[v] != VoxelFate::kOutlier);
-    candidate_points += candidates[v].weight;
-  }
+  const std::vector<detail::WeightedPoint>& candidates = centroids;  // outliers have weight 0
+  // Every binned point is in one voxel: the candidates hold all but the outliers' points.
+  const std::uint64_t candidate_points = std::uint64_t{stats.in_range_points} - stats.outlier_points;
   detail::PlaneFitOptions fit;
   fit.distance = options.plane_distance_m;
   fit.iterations = options.plane_iterations;
