@@ -32,6 +32,7 @@ add_library(pointcull_service_core STATIC
   core/convexity_segmenter.cc
   core/occlusion_gaps.cc
   core/rim_merge.cc
+  core/base_band_merge.cc
   core/normals.cc
   core/svm_classifier.cc
   core/model_store.cc

@@ -139,7 +139,10 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
 
   start = Clock::now();
   auto clusters = SegmentByConvexity(cloud.points, neighbours, normals, curvature, options.segmenter);
-  if (plane) MergeClustersSharingARim(cloud.points, *plane, options.rim_merge, clusters);
+  if (plane) {
+    MergeClustersSharingARim(cloud.points, *plane, options.rim_merge, clusters);
+    JoinBaseBands(cloud.points, *plane, options.base_bands, clusters);
+  }
   t.segment_us += MicrosSince(start);
 
   start = Clock::now();

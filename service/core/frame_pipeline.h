@@ -12,6 +12,7 @@
 #include "pointcull/frame_filter.h"
 #include "pointcull/point_cloud.h"
 #include "core/frame_processor.h"
+#include "core/base_band_merge.h"
 #include "core/rim_merge.h"
 #include "core/convexity_segmenter.h"
 #include "core/svm_classifier.h"
@@ -29,6 +30,9 @@ struct PipelineOptions {
   ConvexitySegmenterOptions segmenter;
   /// Joins the pieces of bowls and pots split by their own occlusion; needs the support plane.
   RimMergeOptions rim_merge;
+  /// Joins objects' bases, parted from them by the plane cut's edge, to the objects; needs the
+  /// support plane.
+  BaseBandOptions base_bands;
   /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
   bool remove_leftover_plane = true;
   /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it

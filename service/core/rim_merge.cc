@@ -1,5 +1,8 @@
 #include "core/rim_merge.h"
 
+#include "core/cluster_joins.h"
+#include "core/plane_frame.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -8,21 +11,6 @@
 
 namespace pointcull::service {
 namespace {
-
-struct PlaneFrame {
-  std::array<float, 3> u, v;
-  float toward_sensor;
-};
-
-PlaneFrame MakePlaneFrame(const std::array<float, 4>& plane) {
-  const std::array<float, 3> n{plane[0], plane[1], plane[2]};
-  const std::array<float, 3> e = std::abs(n[0]) < 0.6F ? std::array<float, 3>{1, 0, 0} : std::array<float, 3>{0, 1, 0};
-  std::array<float, 3> u{n[1] * e[2] - n[2] * e[1], n[2] * e[0] - n[0] * e[2], n[0] * e[1] - n[1] * e[0]};
-  const float length = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-  for (float& c : u) c /= length;
-  const std::array<float, 3> v{n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
-  return PlaneFrame{u, v, plane[3] >= 0 ? 1.0F : -1.0F};
-}
 
 struct Rim {
   float top = 0;
@@ -70,9 +58,7 @@ std::size_t MergeClustersSharingARim(std::span<const PointXYZRGB> points, const 
                                      std::vector<std::vector<std::uint32_t>>& clusters) {
   if (!options.enabled || clusters.size() < 2) return 0;
   const PlaneFrame frame = MakePlaneFrame(plane);
-  auto height = [&](const PointXYZRGB& p) {
-    return frame.toward_sensor * (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3]);
-  };
+  auto height = [&](const PointXYZRGB& p) { return frame.Height(p); };
   std::vector<Rim> rims(clusters.size());
   for (std::size_t c = 0; c < clusters.size(); ++c) {
     Rim& rim = rims[c];
@@ -81,23 +67,16 @@ std::size_t MergeClustersSharingARim(std::span<const PointXYZRGB> points, const 
     for (const std::uint32_t i : clusters[c]) {
       const PointXYZRGB& p = points[i];
       if (height(p) < rim.top - options.rim_band_m) continue;
-      rim.points.push_back({p.x * frame.u[0] + p.y * frame.u[1] + p.z * frame.u[2],
-                            p.x * frame.v[0] + p.y * frame.v[1] + p.z * frame.v[2]});
+      rim.points.push_back(frame.InPlane(p));
     }
     if (rim.points.size() >= options.min_rim_points) rim.circle = FitCircle(rim.points);
   }
 
-  std::vector<std::size_t> parent(clusters.size());
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
-  auto root = [&](std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  ClusterJoins joins(clusters.size());
   auto agrees = [&](const RimCircle& part, double joint_radius) {
     return part.valid && std::abs(part.radius - joint_radius) <= options.max_radius_disagreement * joint_radius;
   };
   std::vector<std::array<double, 2>> both;
-  std::size_t merges = 0;
   for (std::size_t a = 0; a < clusters.size(); ++a) {
     for (std::size_t b = a + 1; b < clusters.size(); ++b) {
       const Rim& ra = rims[a];
@@ -110,24 +89,11 @@ std::size_t MergeClustersSharingARim(std::span<const PointXYZRGB> points, const 
           !agrees(ra.circle, joint.radius) || !agrees(rb.circle, joint.radius)) {
         continue;
       }
-      if (root(a) != root(b)) {
-        parent[root(a)] = root(b);
-        ++merges;
-      }
+      joins.Join(a, b);
     }
   }
-  if (merges == 0) return 0;
-  std::vector<std::vector<std::uint32_t>> merged(clusters.size());
-  for (std::size_t c = 0; c < clusters.size(); ++c) {
-    auto& into = merged[root(c)];
-    into.insert(into.end(), clusters[c].begin(), clusters[c].end());
-  }
-  clusters.clear();
-  for (auto& m : merged) {
-    if (!m.empty()) clusters.push_back(std::move(m));
-  }
-  std::stable_sort(clusters.begin(), clusters.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
-  return merges;
+  joins.Apply(clusters);
+  return joins.joins();
 }
 
 }  // namespace pointcull::service
