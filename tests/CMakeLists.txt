@@ -53,6 +53,7 @@ add_executable(pointcull_unit_tests
   unit/model_store_test.cc
   unit/rim_merge_test.cc
   unit/base_band_merge_test.cc
+  unit/leftover_plane_test.cc
   unit/convexity_segmenter_test.cc
   unit/unknown_label_test.cc
   unit/model_test.cc

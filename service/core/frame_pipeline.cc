@@ -56,7 +56,10 @@ FramePipeline::DescribedFrame FramePipeline::DescribeWith(const PointCloud& inpu
   DescribedFrame out;
   SupportPlane plane = support;
   auto start = Clock::now();
-  const bool plane_wanted = options.remove_leftover_plane && input.size() >= 2000;
+  // Only when the robot removed no plane of its own: after its support plane is gone, the largest
+  // plane left is mostly an object's face with slices of the objects beside it (a box's side and a
+  // band of the water heater next to it: 43 % of a simulated set C frame), not a second floor.
+  const bool plane_wanted = options.remove_leftover_plane && !support && input.size() >= 2000;
   if (plane_wanted || options.voxelize_dense_frames) {
     // One filter per worker thread and voxel edge (sessions may differ): its buffers are reused
     // frame after frame instead of being mapped and faulted in anew (which also serialises

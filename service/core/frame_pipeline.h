@@ -33,7 +33,9 @@ struct PipelineOptions {
   /// Joins objects' bases, parted from them by the plane cut's edge, to the objects; needs the
   /// support plane.
   BaseBandOptions base_bands;
-  /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it.
+  /// A frame that still holds a dominant plane (>= 30 % and >= 2000 of its points) loses it, when
+  /// the robot did not send the support plane it removed (Frame.support_plane): a robot that did
+  /// not filter its floor still gets objects, and one that did keeps its objects' large faces.
   bool remove_leftover_plane = true;
   /// A frame denser than the session's voxel grid (a client that sent the sensor's frame as it
   /// was, not the SDK's filtered one) is voxelized at that grid on arrival, so the server's cost
