@@ -141,11 +141,10 @@ struct FrameFilter::Impl {
 // Bins points [first, last) of `frame` (through `order` when given, else in place and in one row,
 // `first` in column `first_column`; at most kChunk), in two passes. The first computes each point's
 // voxel key and notes where the key changes (a run of neighbouring pixels in one voxel ends),
-// storing every point's run end unconditionally so
-// no branch depends on the data but the validity checks, which are long-lived in a frame (NaN
-// areas, the far room). The second looks each run's voxel up once and adds up its points, which the
-// first pass has just brought into the cache. A run never crosses a call: a row's end or a chunk's
-// splits it, which only costs a lookup.
+// storing every point's run end unconditionally, so no branch depends on the data but the validity
+// checks, which are long-lived in a frame (NaN areas, the far room). The second looks each run's
+// voxel up once and adds up its points, which the first pass has just brought into the cache. A
+// run never crosses a call: a row's end or a chunk's splits it, which only costs a lookup.
 void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
                                   std::size_t last, std::size_t first_column, std::size_t width,
                                   bool record_points, BinCounts& counts) {
