@@ -35,6 +35,14 @@ std::vector<std::array<double, 2>> ConvexHull(std::vector<std::array<double, 2>>
 }
 
 double OutsideDistance(std::span<const std::array<double, 2>> hull, const std::array<double, 2>& p) {
+  if (hull.empty()) return std::numeric_limits<double>::infinity();
+  if (hull.size() < 3) {  // a point or a segment (a flat face seen edge-on from above): its distance
+    const auto& a = hull.front();
+    const auto& b = hull.back();
+    const double dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
+    const double t = length2 > 0 ? std::clamp(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0, 1.0) : 0.0;
+    return std::hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy));
+  }
   double outside = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const auto& a = hull[i];
@@ -78,7 +86,7 @@ std::size_t JoinBaseBands(std::span<const PointXYZRGB> points, const std::array<
     for (const std::uint32_t i : clusters[b]) flat.push_back(frame.InPlane(points[i]));
     std::size_t best = clusters.size(), best_inside = 0;
     for (std::size_t c = 0; c < clusters.size(); ++c) {  // larger clusters first: ties go to them
-      if (band[c] || footprint[c].size() < 3) continue;
+      if (band[c] || footprint[c].empty()) continue;
       std::size_t inside = 0;
       for (const auto& p : flat) inside += OutsideDistance(footprint[c], p) <= options.footprint_margin_m ? 1 : 0;
       if (inside > best_inside) best = c, best_inside = inside;

@@ -42,11 +42,12 @@ std::size_t JoinBaseBands(std::span<const PointXYZRGB> points, const std::array<
                           const BaseBandOptions& options, std::vector<std::vector<std::uint32_t>>& clusters);
 
 /// Convex hull of 2D points, counter-clockwise, no repeated or collinear vertices (Andrew's
-/// monotone chain); fewer than 3 vertices when the points are collinear.
+/// monotone chain); the two ends when the points are collinear, the point when they are one.
 std::vector<std::array<double, 2>> ConvexHull(std::vector<std::array<double, 2>> points);
 
 /// How far `p` lies outside the convex polygon `hull` (counter-clockwise): the largest signed
-/// distance to an edge's line, <= 0 inside (a widened hull's test, with corners mitred).
+/// distance to an edge's line, <= 0 inside (a widened hull's test, with corners mitred); for a
+/// hull of one or two vertices (a flat face seen from above is a segment), the distance to it.
 double OutsideDistance(std::span<const std::array<double, 2>> hull, const std::array<double, 2>& p);
 
 }  // namespace pointcull::service

@@ -1,4 +1,5 @@
 #include "core/base_band_merge.h"
+#include "core/frame_pipeline.h"
 
 #include <gtest/gtest.h>
 
@@ -50,7 +51,11 @@ TEST(BaseBandMergeTest, ConvexHullAndOutsideDistance) {
   EXPECT_NEAR(OutsideDistance(hull, {0.5, 0.5}), -0.5, 1e-12);
   EXPECT_NEAR(OutsideDistance(hull, {1.25, 0.5}), 0.25, 1e-12);
   EXPECT_NEAR(OutsideDistance(hull, {0.5, -0.1}), 0.1, 1e-12);
-  EXPECT_LT(ConvexHull({{0, 0}, {1, 1}, {2, 2}}).size(), 3U);  // collinear: no polygon
+  const auto segment = ConvexHull({{0, 0}, {1, 1}, {2, 2}, {1, 1}});  // collinear: the two ends
+  ASSERT_EQ(segment.size(), 2U);
+  EXPECT_NEAR(OutsideDistance(segment, {1, 1}), 0.0, 1e-12);
+  EXPECT_NEAR(OutsideDistance(segment, {0, 1}), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(OutsideDistance(segment, {3, 2}), 1.0, 1e-12);  // beyond an end: to the end
 }
 
 TEST(BaseBandMergeTest, JoinsTheBaseOfTheObjectStandingOnIt) {
@@ -98,6 +103,42 @@ TEST(BaseBandMergeTest, ATallerObjectInsideAFootprintIsNoBand) {
   off.enabled = false;
   EXPECT_EQ(JoinBaseBands(points, kTable, off, band), 0U);
   EXPECT_EQ(JoinBaseBands(points, kTable, BaseBandOptions{}, band), 1U);
+}
+
+}  // namespace
+}  // namespace pointcull::service
+
+namespace pointcull::service {
+namespace {
+
+// Through the pipeline: a box's front face standing on the floor the robot removed, and what the
+// plane cut left of its base, a band 2-3 cm high that a gap parts from the face (as a bevelled base
+// would): one object when the pipeline knows the support plane, two without the join.
+TEST(BaseBandMergeTest, ThePipelineJoinsTheBandWhenItKnowsTheSupportPlane) {
+  // Camera looking along +z, y down; the floor is y = 0.4 m, so a point h above it has y = 0.4 - h.
+  const SupportPlane floor = std::array<float, 4>{0, -1, 0, 0.4F};
+  PointCloud frame;
+  auto row = [&](float height) {
+    for (int i = 0; i < 30; ++i) {
+      frame.points.push_back(
+          PointXYZRGB{-0.15F + 0.01F * static_cast<float>(i) + 0.005F, 0.4F - height, 1.5F, 120, 80, 40, 255});
+    }
+  };
+  row(0.02F);
+  row(0.03F);
+  for (float h = 0.055F; h < 0.30F; h += 0.01F) row(h);
+  frame.width = static_cast<std::uint32_t>(frame.points.size());
+
+  const FramePipeline pipeline(PipelineOptions{}, nullptr);
+  const auto joined = pipeline.Describe(frame, floor);
+  ASSERT_EQ(joined.clusters.size(), 1U);
+  EXPECT_EQ(joined.clusters[0].indices.size(), frame.size());
+
+  PipelineOptions without;
+  without.base_bands.enabled = false;
+  const auto apart = FramePipeline(without, nullptr).Describe(frame, floor);
+  ASSERT_EQ(apart.clusters.size(), 2U);
+  EXPECT_EQ(apart.clusters[1].indices.size(), 60U);  // the band
 }
 
 }  // namespace
