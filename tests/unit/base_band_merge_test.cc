@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace pointcull::service {
@@ -56,6 +57,23 @@ TEST(BaseBandMergeTest, ConvexHullAndOutsideDistance) {
   EXPECT_NEAR(OutsideDistance(segment, {1, 1}), 0.0, 1e-12);
   EXPECT_NEAR(OutsideDistance(segment, {0, 1}), std::sqrt(0.5), 1e-12);
   EXPECT_NEAR(OutsideDistance(segment, {3, 2}), 1.0, 1e-12);  // beyond an end: to the end
+}
+
+TEST(BaseBandMergeTest, LargeHullsAreExactAfterTheInteriorIsSkipped) {
+  // Over 64 points the hull first drops those strictly inside the polygon of extreme points.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::array<double, 2>> square{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  for (int i = 0; i < 2000; ++i) square.push_back({u(rng) * 0.999, u(rng) * 0.999});
+  const auto four = ConvexHull(square);
+  ASSERT_EQ(four.size(), 4U);
+  std::vector<std::array<double, 2>> circle;
+  for (int i = 0; i < 500; ++i) {
+    const double a = 2 * 3.14159265358979 * i / 500;
+    circle.push_back({std::cos(a), std::sin(a)});
+    circle.push_back({0.5 * u(rng), 0.5 * u(rng)});  // inside
+  }
+  EXPECT_EQ(ConvexHull(circle).size(), 500U);  // every point on the circle is a vertex
 }
 
 TEST(BaseBandMergeTest, JoinsTheBaseOfTheObjectStandingOnIt) {
