@@ -167,13 +167,14 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   std::size_t runs = 0;
   std::uint64_t last_key = kNoVoxel;
   std::uint32_t finite = 0, in_range = 0;
+  auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
   // Which points have a depth in range: branch-free, so it vectorises. NaN fails both comparisons;
   // without a range cut every finite depth passes and the grid check below rejects infinities.
   const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
   const float hi = range ? zmax : std::numeric_limits<float>::infinity();
   std::uint8_t* depth_ok = depth_in_range.data();
   for (std::size_t j = 0; j < count; ++j) {
-    const float z = points[order != nullptr ? order[first + j] : first + j].z;
+    const float z = points[point_index(j)].z;
     finite += z == z ? 1U : 0U;  // else no depth: the driver's NaN pixel
     depth_ok[j] = static_cast<std::uint8_t>((z >= lo) & (z <= hi));
   }
@@ -192,7 +193,7 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
     for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
       std::uint64_t key = kNoVoxel;
       if (depth_ok[j] != 0) {
-        const PointXYZRGB& p = points[order != nullptr ? order[first + j] : first + j];
+        const PointXYZRGB& p = points[point_index(j)];
         const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
         // Bitwise, not short-circuit: one branch for all six checks.
         if ((fx >= 1.0) & (fx < grid_max) & (fy >= 1.0) & (fy < grid_max) & (fz >= 1.0) & (fz < grid_max)) {
@@ -201,7 +202,7 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
                                            static_cast<std::uint32_t>(fz));
           // Sorted points have no place in a row: their columns once, for the guess from above.
           if (order != nullptr && width != 0) {
-            column_in_chunk[j] = static_cast<std::uint32_t>(order[first + j] % width);
+            column_in_chunk[j] = static_cast<std::uint32_t>(point_index(j) % width);
           }
         }
       }
@@ -214,14 +215,13 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   counts.finite += finite;
   counts.in_range += in_range;
 
+  auto column_of = [&](std::size_t j) { return order != nullptr ? column_in_chunk[j] : first_column + j; };
   for (std::size_t r = 1; r <= runs; ++r) {
     const std::uint64_t key = key_of_run[r];
     if (key == kNoVoxel) continue;
     const std::size_t begin = end_of_run[r - 1], end = end_of_run[r];
-    auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
     // An organized frame's pixel above is the best guess after the pixel to the left (which a run
     // already is): checking it avoids most hash probes, cache misses on large tables.
-    auto column_of = [&](std::size_t j) { return order != nullptr ? column_in_chunk[j] : first_column + j; };
     std::uint32_t index = 0;
     if (width != 0 && above[column_of(begin)].key == key) {
       index = above[column_of(begin)].index;
@@ -256,8 +256,6 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   block_counts.clear();
   block_of_voxel.clear();
   if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
-  // Organized frames: the voxel of the pixel above is the next best guess after the pixel to the
-  // left, and checking it avoids most hash probes (cache misses on large tables).
   const std::size_t width = frame.IsOrganized() ? frame.width : 0;
   above.assign(width, RowEntry{~0ULL, 0});
   BinCounts counts;

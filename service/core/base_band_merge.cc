@@ -15,39 +15,6 @@ double Cross(const std::array<double, 2>& o, const std::array<double, 2>& a, con
   return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
 }
 
-// A hull's edges as lines (unit outward normal, offset) for the many point tests of one band:
-// a point is within `margin` when no edge has it farther out (the mitred widening of
-// OutsideDistance, without a square root per edge and point).
-class Footprint {
- public:
-  explicit Footprint(std::vector<std::array<double, 2>> hull) : hull_(std::move(hull)) {
-    if (hull_.size() < 3) return;
-    for (std::size_t i = 0; i < hull_.size(); ++i) {
-      const auto& a = hull_[i];
-      const auto& b = hull_[(i + 1) % hull_.size()];
-      const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
-      if (length <= 0) continue;
-      const double nx = (b[1] - a[1]) / length, ny = -(b[0] - a[0]) / length;  // outward (CCW hull)
-      edges_.push_back({nx, ny, nx * a[0] + ny * a[1]});
-    }
-  }
-  bool empty() const { return hull_.empty(); }
-  bool Within(const std::array<double, 2>& p, double margin) const {
-    if (hull_.size() < 3) return OutsideDistance(hull_, p) <= margin;
-    for (const auto& e : edges_) {
-      if (e[0] * p[0] + e[1] * p[1] - e[2] > margin) return false;
-    }
-    return true;
-  }
-
- private:
-  std::vector<std::array<double, 2>> hull_;
-  std::vector<std::array<double, 3>> edges_;
-};
-
-}  // namespace
-
-namespace {
 
 // Andrew's monotone chain on points sorted and without repeats.
 std::vector<std::array<double, 2>> MonotoneChain(const std::vector<std::array<double, 2>>& points) {
@@ -102,25 +69,38 @@ std::vector<std::array<double, 2>> ConvexHull(std::vector<std::array<double, 2>>
   return MonotoneChain(points);
 }
 
-double OutsideDistance(std::span<const std::array<double, 2>> hull, const std::array<double, 2>& p) {
-  if (hull.empty()) return std::numeric_limits<double>::infinity();
-  if (hull.size() < 3) {  // a point or a segment (a flat face seen edge-on from above): its distance
-    const auto& a = hull.front();
-    const auto& b = hull.back();
+Footprint::Footprint(std::vector<std::array<double, 2>> hull) : hull_(std::move(hull)) {
+  if (hull_.size() < 3) return;
+  for (std::size_t i = 0; i < hull_.size(); ++i) {
+    const auto& a = hull_[i];
+    const auto& b = hull_[(i + 1) % hull_.size()];
+    const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
+    if (length <= 0) continue;
+    const double nx = (b[1] - a[1]) / length, ny = -(b[0] - a[0]) / length;  // outward: the hull is CCW
+    edges_.push_back({nx, ny, nx * a[0] + ny * a[1]});
+  }
+}
+
+double Footprint::Outside(const std::array<double, 2>& p) const {
+  if (hull_.empty()) return std::numeric_limits<double>::infinity();
+  if (hull_.size() < 3) {  // a point or a segment: its distance
+    const auto& a = hull_.front();
+    const auto& b = hull_.back();
     const double dx = b[0] - a[0], dy = b[1] - a[1], length2 = dx * dx + dy * dy;
     const double t = length2 > 0 ? std::clamp(((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2, 0.0, 1.0) : 0.0;
     return std::hypot(p[0] - (a[0] + t * dx), p[1] - (a[1] + t * dy));
   }
   double outside = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const auto& a = hull[i];
-    const auto& b = hull[(i + 1) % hull.size()];
-    const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
-    if (length <= 0) continue;
-    // Counter-clockwise: the inside is on the left, so a negative cross product is outside.
-    outside = std::max(outside, -Cross(a, b, p) / length);
-  }
+  for (const auto& e : edges_) outside = std::max(outside, e[0] * p[0] + e[1] * p[1] - e[2]);
   return outside;
+}
+
+bool Footprint::Within(const std::array<double, 2>& p, double margin) const {
+  if (hull_.size() < 3) return Outside(p) <= margin;
+  for (const auto& e : edges_) {  // out past one edge's line is out: no need for the others
+    if (e[0] * p[0] + e[1] * p[1] - e[2] > margin) return false;
+  }
+  return true;
 }
 
 std::size_t JoinBaseBands(std::span<const PointXYZRGB> points, const std::array<float, 4>& plane,

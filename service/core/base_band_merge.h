@@ -45,10 +45,21 @@ std::size_t JoinBaseBands(std::span<const PointXYZRGB> points, const std::array<
 /// monotone chain); the two ends when the points are collinear, the point when they are one.
 std::vector<std::array<double, 2>> ConvexHull(std::vector<std::array<double, 2>> points);
 
-/// How far `p` lies outside the convex polygon `hull` (counter-clockwise): the largest signed
-/// distance to an edge's line, <= 0 inside (a widened hull's test, with corners mitred); for a
-/// hull of one or two vertices (a flat face seen from above is a segment), the distance to it.
-double OutsideDistance(std::span<const std::array<double, 2>> hull, const std::array<double, 2>& p);
+/// A convex hull (ConvexHull's) seen as the lines of its edges, for testing many points against it.
+class Footprint {
+ public:
+  explicit Footprint(std::vector<std::array<double, 2>> hull);
+  /// How far `p` lies outside: the largest signed distance to an edge's line, <= 0 inside (the
+  /// hull widened by d has its corners mitred); for a hull of one or two vertices (a flat face seen
+  /// from above is a segment), the distance to it; infinity for no hull.
+  double Outside(const std::array<double, 2>& p) const;
+  /// Outside(p) <= margin, stopping at the first edge that says no.
+  bool Within(const std::array<double, 2>& p, double margin) const;
+
+ private:
+  std::vector<std::array<double, 2>> hull_;
+  std::vector<std::array<double, 3>> edges_;  // unit outward normal, offset
+};
 
 }  // namespace pointcull::service
 

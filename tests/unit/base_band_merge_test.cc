@@ -45,18 +45,24 @@ std::vector<std::uint32_t> Slab(std::vector<PointXYZRGB>& points, float x0, floa
   return cluster;
 }
 
-TEST(BaseBandMergeTest, ConvexHullAndOutsideDistance) {
+TEST(BaseBandMergeTest, ConvexHullAndFootprintDistance) {
   std::vector<std::array<double, 2>> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0.5}, {0.5, 0}, {0.2, 0.7}};
   const auto hull = ConvexHull(square);
   ASSERT_EQ(hull.size(), 4U);  // the interior point and the one on an edge are not vertices
-  EXPECT_NEAR(OutsideDistance(hull, {0.5, 0.5}), -0.5, 1e-12);
-  EXPECT_NEAR(OutsideDistance(hull, {1.25, 0.5}), 0.25, 1e-12);
-  EXPECT_NEAR(OutsideDistance(hull, {0.5, -0.1}), 0.1, 1e-12);
+  const Footprint footprint(hull);
+  EXPECT_NEAR(footprint.Outside({0.5, 0.5}), -0.5, 1e-12);
+  EXPECT_NEAR(footprint.Outside({1.25, 0.5}), 0.25, 1e-12);
+  EXPECT_NEAR(footprint.Outside({0.5, -0.1}), 0.1, 1e-12);
   const auto segment = ConvexHull({{0, 0}, {1, 1}, {2, 2}, {1, 1}});  // collinear: the two ends
   ASSERT_EQ(segment.size(), 2U);
-  EXPECT_NEAR(OutsideDistance(segment, {1, 1}), 0.0, 1e-12);
-  EXPECT_NEAR(OutsideDistance(segment, {0, 1}), std::sqrt(0.5), 1e-12);
-  EXPECT_NEAR(OutsideDistance(segment, {3, 2}), 1.0, 1e-12);  // beyond an end: to the end
+  const Footprint line(segment);
+  EXPECT_NEAR(line.Outside({1, 1}), 0.0, 1e-12);
+  EXPECT_NEAR(line.Outside({0, 1}), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(line.Outside({3, 2}), 1.0, 1e-12);  // beyond an end: to the end
+  EXPECT_TRUE(footprint.Within({1.1, 0.5}, 0.15));
+  EXPECT_FALSE(footprint.Within({1.2, 0.5}, 0.15));
+  EXPECT_TRUE(line.Within({0, 1}, 0.75));
+  EXPECT_FALSE(line.Within({0, 1}, 0.7));
 }
 
 TEST(BaseBandMergeTest, LargeHullsAreExactAfterTheInteriorIsSkipped) {
