@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "lane4.h"
 #include "plane_fit.h"
 #include "pointcull_internal/micros.h"
 #include "voxel_block_grid.h"
@@ -14,21 +15,18 @@
 namespace pointcull {
 namespace {
 
-struct VoxelAccumulator {
-  std::uint32_t count;
-  float sx, sy, sz;
-  std::uint32_t sr, sg, sb;
+using detail::Broadcast;
+using detail::ColourLanes;
+using detail::F4;
+using detail::I4;
+using detail::LaneBits;
 
-  void Add(const PointXYZRGB& p) {
-    ++count;
-    sx += p.x, sy += p.y, sz += p.z;
-    sr += p.r, sg += p.g, sb += p.b;
-  }
-  void Add(const VoxelAccumulator& o) {
-    count += o.count;
-    sx += o.sx, sy += o.sy, sz += o.sz;
-    sr += o.sr, sg += o.sg, sb += o.sb;
-  }
+constexpr std::int32_t kInvalid = INT32_MIN;  // a key lane off the grid or out of range
+
+// A voxel's sums: coordinates as a vector (lane 3 zero), colours and the point count as integers.
+struct alignas(16) VoxelAccumulator {
+  F4 sum;
+  std::uint32_t sr, sg, sb, count;
 };
 
 enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
@@ -105,146 +103,184 @@ Status ValidateFilterOptions(const FilterOptions& o) {
 struct FrameFilter::Impl {
   FilterOptions options;
   detail::VoxelBlockGrid voxels;
+  // The voxels' sums, indices [0, voxel_count); sized ahead (a chunk's runs can each add a voxel) so
+  // that adding a run needs no branch on whether its voxel is new.
   std::vector<VoxelAccumulator> acc;
-  std::vector<std::uint32_t> block_counts;    // points per block (the outlier cell)
   std::vector<std::uint32_t> block_of_voxel;
+  std::size_t voxel_count = 0;
+  std::vector<std::uint32_t> block_counts;  // points per block (the outlier cell)
   std::vector<VoxelFate> fate;
   std::vector<std::uint8_t> on_plane;
   std::vector<std::uint32_t> voxel_of_point;
   std::vector<detail::WeightedPoint> centroids;
   std::vector<std::uint32_t> output_of_voxel;
   std::vector<std::uint32_t> kept_voxel;
-  struct RowEntry {
-    std::uint64_t key;
-    std::uint32_t index;
-  };
-  std::vector<RowEntry> above;
   NearestFirstOrder nearest_first;
 
   struct BinCounts {
     std::uint32_t finite = 0, in_range = 0;
   };
-  // BinPoints' runs: the voxel key of each and the end of each (in the chunk); entry 0 a sentinel.
+  // BinPoints' chunk (an organized frame's row, or a piece of at most kChunk points) and its runs;
+  // run 0 is a sentinel (no voxel) that ends where the chunk starts.
   static constexpr std::size_t kChunk = 4096;
-  std::vector<std::uint64_t> run_key = std::vector<std::uint64_t>(kChunk + 1);
-  std::vector<std::uint32_t> run_end = std::vector<std::uint32_t>(kChunk + 1);
+  struct Runs {
+    std::vector<I4> key = std::vector<I4>(kChunk + 9);             // voxel coordinates
+    std::vector<F4> sum = std::vector<F4>(kChunk + 9);             // coordinates added up
+    std::vector<I4> colour = std::vector<I4>(kChunk + 9);          // colours added up (ColourLanes)
+    std::vector<std::uint32_t> end = std::vector<std::uint32_t>(kChunk + 9);
+    std::vector<std::uint64_t> packed_key = std::vector<std::uint64_t>(kChunk + 9);
+    std::vector<std::uint32_t> voxel = std::vector<std::uint32_t>(kChunk + 9);
+    std::vector<std::uint32_t> run_of_point = std::vector<std::uint32_t>(kChunk + 9);
+  };
+  // This row's runs and the row above's: the pixel above a run's first pixel is the best guess for
+  // its voxel after the pixel to its left (which the run already is).
+  Runs runs_now, runs_above;
   std::vector<std::uint8_t> depth_in_range = std::vector<std::uint8_t>(kChunk + 8);
-  std::vector<std::uint32_t> column_in_chunk = std::vector<std::uint32_t>(kChunk);
 
   void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
   void BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first, std::size_t last,
-                 std::size_t first_column, std::size_t width, bool record_points, BinCounts& counts);
+                 bool row_above, bool record_points, BinCounts& counts);
   void RemoveOutliers(FilterStats& stats);
   void RemovePlane(FilterStats& stats);
 };
 
-// Bins points [first, last) of `frame` (through `order` when given, else in place and in one row,
-// `first` in column `first_column`; at most kChunk), in two passes. The first computes each point's
-// voxel key and notes where the key changes (a run of neighbouring pixels in one voxel ends),
-// storing every point's run end unconditionally, so no branch depends on the data but the validity
-// checks, which are long-lived in a frame (NaN areas, the far room). The second looks each run's
-// voxel up once and adds up its points, which the first pass has just brought into the cache. A
-// run never crosses a call: a row's end or a chunk's splits it, which only costs a lookup.
+// Bins points [first, last) of `frame` (through `order` when given, else in place; at most kChunk),
+// in two passes. The first computes each point's voxel key, notes where the key changes (a run of
+// neighbouring pixels in one voxel ends) and keeps the run's running sums, storing every point's
+// run entry unconditionally, so no branch depends on the data but the check for eight points
+// without depth (NaN areas, the far room). The second looks each run's voxel up once and adds its
+// sums. A run never crosses a call: a row's end or a chunk's splits it, which only costs a lookup.
+// With `row_above` the chunk is an organized frame's row and runs_above holds the row above.
 void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
-                                  std::size_t last, std::size_t first_column, std::size_t width,
-                                  bool record_points, BinCounts& counts) {
+                                  std::size_t last, bool row_above, bool record_points, BinCounts& counts) {
   constexpr std::uint64_t kNoVoxel = ~0ULL;
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
-  // Offsetting by kVoxelKeyOffset makes every in-grid coordinate positive, so truncation is floor
-  // and one comparison per axis rejects NaN, infinities and points off the grid alike. Double keeps
-  // the voxel boundaries exact after the offset (a float would blur them by 1/8 voxel).
-  const double inv_d = 1.0 / static_cast<double>(options.voxel_size_m);
-  const double offset = detail::kVoxelKeyOffset;
-  const double grid_max = 2.0 * detail::kVoxelKeyOffset - 1.0;
   const PointXYZRGB* points = frame.points.data();
   const std::size_t count = last - first;
-  std::uint64_t* key_of_run = run_key.data();
-  std::uint32_t* end_of_run = run_end.data();
-  // Run 0 is a sentinel that ends where the chunk starts.
-  key_of_run[0] = kNoVoxel;
-  end_of_run[0] = 0;
-  std::size_t runs = 0;
-  std::uint64_t last_key = kNoVoxel;
-  std::uint32_t finite = 0, in_range = 0;
   auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
   // Which points have a depth in range: branch-free, so it vectorises. NaN fails both comparisons;
   // without a range cut every finite depth passes and the grid check below rejects infinities.
   const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
   const float hi = range ? zmax : std::numeric_limits<float>::infinity();
   std::uint8_t* depth_ok = depth_in_range.data();
+  std::uint32_t finite = 0, in_range = 0;
   for (std::size_t j = 0; j < count; ++j) {
     const float z = points[point_index(j)].z;
     finite += z == z ? 1U : 0U;  // else no depth: the driver's NaN pixel
     depth_ok[j] = static_cast<std::uint8_t>((z >= lo) & (z <= hi));
   }
   std::fill(depth_ok + count, depth_ok + count + 8, std::uint8_t{0});
+
+  // A voxel's key is the coordinate times (1 / voxel size) in double precision, offset by
+  // kVoxelKeyOffset and truncated: every in-grid coordinate is positive after the offset, so
+  // truncation is floor, and double keeps the boundaries exact after it (those of PCL's octree on
+  // the same grid; a float would blur them by 1/8 voxel). The grid test is made on the float
+  // coordinates, within two voxels of the packed key's reach; NaN and infinities fail it. A lane off
+  // the grid or out of range is kInvalid, which no offset key is.
+  const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
+  const double offset = detail::kVoxelKeyOffset;
+  const float reach = static_cast<float>(detail::kVoxelKeyOffset - 2) * options.voxel_size_m;
+  const float inf = std::numeric_limits<float>::infinity();
+  const F4 range_lo{-inf, -inf, lo, -inf}, range_hi{inf, inf, hi, inf};
+  const F4 grid_reach{reach, reach, reach, reach};
+  const I4 xyz_lanes{-1, -1, -1, 0}, magnitude = Broadcast(0x7FFFFFFF);
+  const I4 invalid = Broadcast(kInvalid);
+  Runs& runs = runs_now;
+  I4* key_of_run = runs.key.data();
+  F4* sum_of_run = runs.sum.data();
+  I4* colour_of_run = runs.colour.data();
+  std::uint32_t* end_of_run = runs.end.data();
+  std::uint32_t* run_of = runs.run_of_point.data();
+  key_of_run[0] = invalid;
+  end_of_run[0] = 0;
+  std::size_t run = 0;
+  I4 last_key = invalid;
+  F4 sum{};
+  I4 colour{};
   for (std::size_t j = 0; j < count;) {
     std::uint64_t eight;
     std::memcpy(&eight, depth_ok + j, sizeof eight);
-    if (eight == 0) {  // eight points without a voxel (NaN areas, the far room): one step
-      runs += last_key != kNoVoxel ? 1U : 0U;
-      last_key = kNoVoxel;
-      key_of_run[runs] = kNoVoxel;
+    if (eight == 0) {  // eight points without a voxel: one step
+      run += LaneBits(last_key == invalid) != 0xF ? 1U : 0U;
+      last_key = invalid;
+      key_of_run[run] = invalid;
+      for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = static_cast<std::uint32_t>(run);
       j = std::min(j + 8, count);
-      end_of_run[runs] = static_cast<std::uint32_t>(j);
+      end_of_run[run] = static_cast<std::uint32_t>(j);
       continue;
     }
     for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
-      std::uint64_t key = kNoVoxel;
-      if (depth_ok[j] != 0) {
-        const PointXYZRGB& p = points[point_index(j)];
-        const double fx = p.x * inv_d + offset, fy = p.y * inv_d + offset, fz = p.z * inv_d + offset;
-        // Bitwise, not short-circuit: one branch for all six checks.
-        if ((fx >= 1.0) & (fx < grid_max) & (fy >= 1.0) & (fy < grid_max) & (fz >= 1.0) & (fz < grid_max)) {
-          ++in_range;
-          key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(fx), static_cast<std::uint32_t>(fy),
-                                           static_cast<std::uint32_t>(fz));
-          // Sorted points have no place in a row: their columns once, for the guess from above.
-          if (order != nullptr && width != 0) {
-            column_in_chunk[j] = static_cast<std::uint32_t>(point_index(j) % width);
-          }
-        }
-      }
-      runs += key != last_key ? 1U : 0U;
+      I4 point;
+      std::memcpy(&point, &points[point_index(j)], sizeof point);
+      const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
+      const I4 ok = (reinterpret_cast<F4>(point & magnitude & xyz_lanes) <= grid_reach) & (xyz >= range_lo) &
+                    (xyz <= range_hi);
+      const I4 key = (detail::ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
+      const bool fresh = LaneBits(key == last_key) != 0xF;
+      run += fresh ? 1U : 0U;
       last_key = key;
-      key_of_run[runs] = key;
-      end_of_run[runs] = static_cast<std::uint32_t>(j + 1);
+      const I4 keep = Broadcast(static_cast<std::int32_t>(fresh) - 1);
+      sum = reinterpret_cast<F4>(reinterpret_cast<I4>(sum) & keep) + xyz;
+      colour = (colour & keep) + ColourLanes(point);
+      key_of_run[run] = key;
+      sum_of_run[run] = sum;
+      colour_of_run[run] = colour;
+      end_of_run[run] = static_cast<std::uint32_t>(j + 1);
+      run_of[j] = static_cast<std::uint32_t>(run);
     }
   }
   counts.finite += finite;
-  counts.in_range += in_range;
 
-  auto column_of = [&](std::size_t j) { return order != nullptr ? column_in_chunk[j] : first_column + j; };
-  for (std::size_t r = 1; r <= runs; ++r) {
-    const std::uint64_t key = key_of_run[r];
-    if (key == kNoVoxel) continue;
-    const std::size_t begin = end_of_run[r - 1], end = end_of_run[r];
-    // An organized frame's pixel above is the best guess after the pixel to the left (which a run
-    // already is): checking it avoids most hash probes, cache misses on large tables.
+  // Every run can add a voxel: room for all of them, zeroed in one sweep, so adding a run needs no
+  // branch on whether its voxel is new (and never reads a stale, uncached slot).
+  if (voxel_count + run + 1 > acc.size()) {
+    acc.resize(std::max<std::size_t>(2 * acc.size(), voxel_count + run + 1));
+    block_of_voxel.resize(acc.size());
+  }
+  std::fill(acc.begin() + static_cast<std::ptrdiff_t>(voxel_count),
+            acc.begin() + static_cast<std::ptrdiff_t>(voxel_count + run + 1), VoxelAccumulator{});
+  std::uint64_t* packed_of_run = runs.packed_key.data();
+  std::uint32_t* voxel_of_run = runs.voxel.data();
+  packed_of_run[0] = kNoVoxel;
+  voxel_of_run[0] = detail::VoxelBlockGrid::kNotFound;
+  const std::uint32_t* run_above = runs_above.run_of_point.data();
+  const std::uint64_t* packed_above = runs_above.packed_key.data();
+  const std::uint32_t* voxel_above = runs_above.voxel.data();
+  for (std::size_t r = 1; r <= run; ++r) {
+    const I4 k = key_of_run[r];
+    if (LaneBits(k == invalid) != 0) {
+      packed_of_run[r] = kNoVoxel;
+      voxel_of_run[r] = detail::VoxelBlockGrid::kNotFound;
+      continue;
+    }
+    const std::uint64_t key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(k[0]), static_cast<std::uint32_t>(k[1]),
+                                                         static_cast<std::uint32_t>(k[2]));
+    const std::uint32_t begin = end_of_run[r - 1], points_in_run = end_of_run[r] - begin;
+    in_range += points_in_run;
     std::uint32_t index = 0;
-    if (width != 0 && above[column_of(begin)].key == key) {
-      index = above[column_of(begin)].index;
+    if (row_above && packed_above[run_above[begin]] == key) {
+      index = voxel_above[run_above[begin]];
     } else {
-      bool inserted = false;
       std::uint32_t block = 0;
+      bool inserted = false;
       index = voxels.FindOrInsert(key, inserted, block);
-      if (inserted) {
-        acc.push_back(VoxelAccumulator{});
-        block_of_voxel.push_back(block);
-        if (block >= block_counts.size()) block_counts.resize(block + 1, 0);
-      }
+      block_of_voxel[index] = block;
     }
-    VoxelAccumulator run{};
-    for (std::size_t j = begin; j < end; ++j) run.Add(points[point_index(j)]);
-    acc[index].Add(run);
-    block_counts[block_of_voxel[index]] += run.count;
-    if (width != 0) {
-      for (std::size_t j = begin; j < end; ++j) above[column_of(j)] = RowEntry{key, index};
-    }
-    if (record_points) {
-      for (std::size_t j = begin; j < end; ++j) voxel_of_point[point_index(j)] = index;
-    }
+    packed_of_run[r] = key;
+    voxel_of_run[r] = index;
+    VoxelAccumulator& a = acc[index];
+    const I4 c = colour_of_run[r];
+    a.sum += sum_of_run[r];
+    a.sr += static_cast<std::uint32_t>(c[0]);
+    a.sg += static_cast<std::uint32_t>(c[1]);
+    a.sb += static_cast<std::uint32_t>(c[2]);
+    a.count += points_in_run;
+  }
+  counts.in_range += in_range;
+  voxel_count = voxels.voxels();
+  if (record_points) {
+    for (std::size_t j = 0; j < count; ++j) voxel_of_point[point_index(j)] = voxel_of_run[run_of[j]];
   }
 }
 
@@ -252,24 +288,22 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
   voxels.Clear();
-  acc.clear();
-  block_counts.clear();
-  block_of_voxel.clear();
+  voxel_count = 0;
   if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
   const std::size_t width = frame.IsOrganized() ? frame.width : 0;
-  above.assign(width, RowEntry{~0ULL, 0});
   BinCounts counts;
   const std::size_t n = frame.points.size();
   const std::uint32_t budget = options.max_voxels;
   if (budget == 0 || n <= budget) {
-    // Row by row, a row in pieces of at most kChunk (an unorganized frame is one row).
-    const std::size_t row = width != 0 ? width : n;
-    for (std::size_t row_first = 0; row_first < n; row_first += row) {
-      const std::size_t row_last = std::min(n, row_first + row);
-      for (std::size_t first = row_first; first < row_last; first += kChunk) {
-        BinPoints(frame, nullptr, first, std::min(row_last, first + kChunk), first - row_first, width,
-                  record_points, counts);
-      }
+    // Row by row, the row above as a guess; a row longer than kChunk (or an unorganized frame) in
+    // pieces of kChunk, without it.
+    const bool rows = width != 0 && width <= kChunk;
+    const std::size_t step = rows ? width : kChunk;
+    runs_above.run_of_point.assign(kChunk + 9, 0);
+    runs_above.packed_key[0] = ~0ULL;
+    for (std::size_t first = 0; first < n; first += step) {
+      BinPoints(frame, nullptr, first, std::min(n, first + step), rows, record_points, counts);
+      if (rows) std::swap(runs_now, runs_above);
     }
   } else {
     // Nearest first, slab by slab, until the voxels reach the budget at the end of a slab; the
@@ -283,7 +317,7 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
       const std::uint32_t end = order.slab_start[s + 1];
       if (end == order.slab_start[s]) continue;
       for (std::uint32_t first = order.slab_start[s]; first < end; first += kChunk) {
-        BinPoints(frame, order.indices.data(), first, std::min<std::size_t>(end, first + kChunk), 0, width,
+        BinPoints(frame, order.indices.data(), first, std::min<std::size_t>(end, first + kChunk), false,
                   record_points, counts);
       }
       if (voxels.voxels() >= budget && end < total) {
@@ -297,19 +331,21 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   const std::uint32_t finite = counts.finite, in_range = counts.in_range;
   stats.finite_points = finite;
   stats.in_range_points = in_range;
-  fate.assign(acc.size(), VoxelFate::kKept);
-  centroids.resize(acc.size());
-  for (std::size_t v = 0; v < acc.size(); ++v) {
+  block_counts.assign(voxels.blocks(), 0);
+  fate.assign(voxel_count, VoxelFate::kKept);
+  centroids.resize(voxel_count);
+  for (std::size_t v = 0; v < voxel_count; ++v) {
     const VoxelAccumulator& a = acc[v];
-    const float k = 1.0F / static_cast<float>(a.count);
-    centroids[v] = detail::WeightedPoint{a.sx * k, a.sy * k, a.sz * k, a.count};
+    block_counts[block_of_voxel[v]] += a.count;
+    const F4 mean = a.sum * (1.0F / static_cast<float>(a.count));
+    centroids[v] = detail::WeightedPoint{mean[0], mean[1], mean[2], a.count};
   }
 }
 
 // Outliers also leave the plane's candidates: their centroids' weight becomes 0.
 void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
   std::uint64_t outlier_points = 0;
-  for (std::size_t v = 0; v < acc.size(); ++v) {  // every fate is kKept here
+  for (std::size_t v = 0; v < voxel_count; ++v) {  // every fate is kKept here
     const std::uint32_t outlier = MaskIf(block_counts[block_of_voxel[v]] < options.outlier_min_points);
     fate[v] = static_cast<VoxelFate>(outlier & static_cast<std::uint32_t>(VoxelFate::kOutlier));
     outlier_points += acc[v].count & outlier;
@@ -332,9 +368,9 @@ void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
   const auto& pl = *plane;
   // One pass for which voxels lie on the plane and how many points they hold (an outlier has
   // weight 0); the fates change only when the plane is taken.
-  on_plane.resize(acc.size());
+  on_plane.resize(voxel_count);
   std::uint64_t inlier_points = 0;
-  for (std::size_t v = 0; v < acc.size(); ++v) {
+  for (std::size_t v = 0; v < voxel_count; ++v) {
     const detail::WeightedPoint& c = candidates[v];
     const std::uint32_t in = MaskIf(std::abs(pl[0] * c.x + pl[1] * c.y + pl[2] * c.z + pl[3]) <= fit.distance);
     on_plane[v] = static_cast<std::uint8_t>(in & MaskIf(c.weight > 0) & 1U);
@@ -347,7 +383,7 @@ void FrameFilter::Impl::RemovePlane(FilterStats& stats) {
   stats.plane_found = true;
   stats.plane = pl;
   stats.plane_points = static_cast<std::uint32_t>(inlier_points);
-  for (std::size_t v = 0; v < acc.size(); ++v) {  // a voxel on the plane is no outlier: kKept so far
+  for (std::size_t v = 0; v < voxel_count; ++v) {  // a voxel on the plane is no outlier: kKept so far
     const auto plane_fate = static_cast<std::uint32_t>(VoxelFate::kPlane) * on_plane[v];
     fate[v] = static_cast<VoxelFate>(static_cast<std::uint32_t>(fate[v]) | plane_fate);
   }
@@ -384,7 +420,7 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
 
   // The kept voxels are listed first, without a branch on the fates (plane and objects interleave
   // in voxel order, so a branch would be mispredicted on every other voxel), then written.
-  const std::size_t voxels = s.acc.size();
+  const std::size_t voxels = s.voxel_count;
   s.kept_voxel.resize(voxels);
   std::size_t kept = 0;
   for (std::size_t v = 0; v < voxels; ++v) {

@@ -1,0 +1,82 @@
+#ifndef POINTCULL_CLIENT_SDK_CULL_LANE4_H_
+#define POINTCULL_CLIENT_SDK_CULL_LANE4_H_
+
+// Four-lane vectors for the binning's per-point work, written once with GCC/Clang vector extensions
+// (SSE2 on x86-64, NEON on arm64, plain code elsewhere). A point of PointXYZRGB is exactly one
+// vector [x, y, z, colour bits], so its voxel key, validity and a run's running sums take a handful
+// of vector operations and no branch. The few operations the extensions lack (a mask's lanes as
+// bits, bytes to lanes) are spelled per instruction set below.
+
+#include <cstdint>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__aarch64__)
+#include <arm_neon.h>
+#endif
+
+namespace pointcull::detail {
+
+using F4 = float __attribute__((vector_size(16)));
+using I4 = std::int32_t __attribute__((vector_size(16)));
+using D2 = double __attribute__((vector_size(16)));
+
+inline I4 Broadcast(std::int32_t v) { return I4{} + v; }
+
+/// Bit l set when lane l of a comparison's mask (0 or -1 a lane) is set.
+inline int LaneBits(I4 mask) {
+#if defined(__SSE2__)
+  return _mm_movemask_ps(_mm_castsi128_ps(reinterpret_cast<__m128i>(mask)));
+#elif defined(__aarch64__)
+  const uint32x4_t bits = {1, 2, 4, 8};
+  return static_cast<int>(vaddvq_u32(vandq_u32(reinterpret_cast<uint32x4_t>(mask), bits)));
+#else
+  return (mask[0] & 1) | (mask[1] & 2) | (mask[2] & 4) | (mask[3] & 8);
+#endif
+}
+
+/// A point's four colour bytes (the vector's last lane, little-endian r, g, b, a) as four lanes.
+inline I4 ColourLanes(I4 point) {
+#if defined(__SSE2__)
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i bytes = _mm_srli_si128(reinterpret_cast<__m128i>(point), 12);
+  return reinterpret_cast<I4>(_mm_unpacklo_epi16(_mm_unpacklo_epi8(bytes, zero), zero));
+#elif defined(__aarch64__)
+  const uint8x8_t bytes = vreinterpret_u8_u32(vdup_n_u32(vgetq_lane_u32(reinterpret_cast<uint32x4_t>(point), 3)));
+  return reinterpret_cast<I4>(vmovl_u16(vget_low_u16(vmovl_u8(bytes))));
+#else
+  const auto c = static_cast<std::uint32_t>(point[3]);
+  return I4{static_cast<std::int32_t>(c & 0xFFU), static_cast<std::int32_t>((c >> 8) & 0xFFU),
+            static_cast<std::int32_t>((c >> 16) & 0xFFU), static_cast<std::int32_t>(c >> 24)};
+#endif
+}
+
+/// Lanes 0-2 of `xyz` widened to double, times `scale` plus `offset`, truncated to integers (lane 3
+/// likewise). Exact for lanes in [0, 2^31); other lanes' values are unspecified (they must be
+/// masked by a validity test made on the coordinates).
+inline I4 ScaledTruncatedLanes(F4 xyz, double scale, double offset) {
+#if defined(__SSE2__)
+  const __m128 v = reinterpret_cast<__m128>(xyz);
+  const __m128d s = _mm_set1_pd(scale), o = _mm_set1_pd(offset);
+  const __m128i xy = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(v), s), o));
+  const __m128i zw = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(v, v)), s), o));
+  return reinterpret_cast<I4>(_mm_unpacklo_epi64(xy, zw));
+#elif defined(__aarch64__)
+  const float32x4_t v = reinterpret_cast<float32x4_t>(xyz);
+  const float64x2_t s = vdupq_n_f64(scale), o = vdupq_n_f64(offset);
+  const int64x2_t xy = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_f64_f32(vget_low_f32(v)), s), o));
+  const int64x2_t zw = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_high_f64_f32(v), s), o));
+  return reinterpret_cast<I4>(vcombine_s32(vmovn_s64(xy), vmovn_s64(zw)));
+#else
+  I4 out{};
+  for (int l = 0; l < 4; ++l) {
+    const double f = static_cast<double>(xyz[l]) * scale + offset;
+    out[l] = f >= 0.0 && f < 2147483647.0 ? static_cast<std::int32_t>(f) : 0;  // no out-of-range cast
+  }
+  return out;
+#endif
+}
+
+}  // namespace pointcull::detail
+
+#endif  // POINTCULL_CLIENT_SDK_CULL_LANE4_H_
