@@ -1,6 +1,7 @@
 #include "pointcull/frame_filter.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -27,6 +28,28 @@ constexpr std::int32_t kInvalid = INT32_MIN;  // a key lane off the grid or out 
 struct alignas(16) VoxelAccumulator {
   F4 sum;
   std::uint32_t sr, sg, sb, count;
+};
+
+// a / d for a voxel's colour sums, by multiplying with ceil(2^40 / d) for the counts voxels have:
+// exact while a * d < 2^40 (here a < 2^20 and d < 2^12), and three divisions per kept voxel were a
+// tenth of a room's decision. Larger counts divide.
+class ExactDivision {
+ public:
+  static const ExactDivision& Table() {
+    static const ExactDivision table;
+    return table;
+  }
+  std::uint32_t operator()(std::uint32_t a, std::uint32_t d) const {
+    return d < kTabled ? static_cast<std::uint32_t>((std::uint64_t{a} * multiplier_[d]) >> kShift) : a / d;
+  }
+
+ private:
+  static constexpr std::uint32_t kTabled = 4096;
+  static constexpr int kShift = 40;
+  ExactDivision() {
+    for (std::uint32_t d = 1; d < kTabled; ++d) multiplier_[d] = ((std::uint64_t{1} << kShift) + d - 1) / d;
+  }
+  std::array<std::uint64_t, kTabled> multiplier_{};
 };
 
 enum class VoxelFate : std::uint8_t { kKept, kOutlier, kPlane };
@@ -430,14 +453,15 @@ void FrameFilter::Apply(const PointCloud& frame, FilteredFrame& out,
   out.cloud.points.resize(kept);
   out.voxel_counts.resize(kept);
   std::uint64_t kept_points = 0;
+  const ExactDivision& divide = ExactDivision::Table();
   for (std::size_t k = 0; k < kept; ++k) {
     const std::uint32_t v = s.kept_voxel[k];
     const VoxelAccumulator& a = s.acc[v];
     const detail::WeightedPoint& c = s.centroids[v];
     const std::uint32_t half = a.count / 2;  // round the mean colour
-    out.cloud.points[k] = PointXYZRGB{c.x, c.y, c.z, static_cast<std::uint8_t>((a.sr + half) / a.count),
-                                      static_cast<std::uint8_t>((a.sg + half) / a.count),
-                                      static_cast<std::uint8_t>((a.sb + half) / a.count), 255};
+    out.cloud.points[k] = PointXYZRGB{c.x, c.y, c.z, static_cast<std::uint8_t>(divide(a.sr + half, a.count)),
+                                      static_cast<std::uint8_t>(divide(a.sg + half, a.count)),
+                                      static_cast<std::uint8_t>(divide(a.sb + half, a.count)), 255};
     out.voxel_counts[k] = a.count;
     kept_points += a.count;
   }

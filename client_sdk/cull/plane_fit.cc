@@ -38,7 +38,9 @@ std::uint64_t Score(const Sample& s, const Plane& pl, float dist) {
   const float* y = s.y.data();
   const float* z = s.z.data();
   const std::uint32_t* w = s.w.data();
-  std::uint64_t score = 0;
+  // 32-bit, so the loop vectorises in four lanes, not two: the weights are point counts of distinct
+  // voxels, which add up to at most the frame's points.
+  std::uint32_t score = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const float d = std::fabs(pl[0] * x[i] + pl[1] * y[i] + pl[2] * z[i] + pl[3]);
     score += w[i] & (0U - static_cast<std::uint32_t>(d <= dist));
