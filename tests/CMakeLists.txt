@@ -37,6 +37,7 @@ add_executable(pointcull_unit_tests
   unit/entropy_parity_test.cc
   unit/cull_policy_test.cc
   unit/frame_filter_test.cc
+  unit/provisional_voxels_test.cc
   unit/culler_test.cc
   unit/object_guard_test.cc
   unit/voxel_codec_test.cc
@@ -70,6 +71,9 @@ target_link_libraries(pointcull_unit_tests PRIVATE pointcull_test_support pointc
 target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session/wire_conversions.cc"
   "${PROJECT_SOURCE_DIR}/tools/train/clutter_scenes.cc")
 target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/session")
+# Likewise the binning's provisional-voxel merge (hidden in libpointcull_cull).
+target_sources(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/cull/provisional_voxels.cc")
+target_include_directories(pointcull_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/cull")
 target_link_libraries(pointcull_unit_tests PRIVATE pointcull::proto ZLIB::ZLIB draco::draco)
 # docs/wire-format.md's conformance vectors, read from the source tree; their generator is built so
 # it keeps compiling (`build/tests/pointcull_make_vectors tests/vectors` rewrites them).

@@ -10,7 +10,9 @@
 
 #include "lane4.h"
 #include "plane_fit.h"
+#include "provisional_voxels.h"
 #include "pointcull_internal/micros.h"
+#include "voxel_accumulator.h"
 #include "voxel_block_grid.h"
 
 namespace pointcull {
@@ -24,11 +26,7 @@ using detail::LaneBits;
 
 constexpr std::int32_t kInvalid = INT32_MIN;  // a key lane off the grid or out of range
 
-// A voxel's sums: coordinates as a vector (lane 3 zero), colours and the point count as integers.
-struct alignas(16) VoxelAccumulator {
-  F4 sum;
-  std::uint32_t sr, sg, sb, count;
-};
+using detail::VoxelAccumulator;
 
 // a / d for a voxel's colour sums, by multiplying with ceil(2^40 / d) for the counts voxels have:
 // exact while a * d < 2^40 (here a < 2^20 and d < 2^12), and three divisions per kept voxel were a
@@ -126,12 +124,19 @@ Status ValidateFilterOptions(const FilterOptions& o) {
 struct FrameFilter::Impl {
   FilterOptions options;
   detail::VoxelBlockGrid voxels;
-  // The voxels' sums, indices [0, voxel_count); sized ahead (a chunk's runs can each add a voxel) so
-  // that adding a run needs no branch on whether its voxel is new.
+  // The voxels' sums, indices [0, voxel_count) once binned; sized ahead (a chunk's runs can each add
+  // a voxel) so that adding a run needs no branch on whether its voxel is new. While binning, ids
+  // counts the voxels opened so far: provisional ones (provisional_voxels.h), or with exact_voxels
+  // (the nearest-first budget, which must count voxels as it goes) the block grid's.
   std::vector<VoxelAccumulator> acc;
-  std::vector<std::uint32_t> block_of_voxel;
-  std::size_t voxel_count = 0;
-  std::vector<std::uint32_t> block_counts;  // points per block (the outlier cell)
+  std::size_t ids = 0, voxel_count = 0;
+  bool exact_voxels = false;
+  std::vector<std::uint64_t> provisional_key;
+  detail::ProvisionalMergeScratch merge;
+  std::vector<std::uint32_t> final_voxel_of;
+  std::vector<std::uint32_t> block_of_voxel;  // exact_voxels only
+  std::vector<std::uint32_t> block_counts;
+  std::vector<std::uint32_t> cell_points;  // points in each voxel's 4x4x4 block (the outlier cell)
   std::vector<VoxelFate> fate;
   std::vector<std::uint8_t> on_plane;
   std::vector<std::uint32_t> voxel_of_point;
@@ -155,14 +160,14 @@ struct FrameFilter::Impl {
     std::vector<std::uint32_t> voxel = std::vector<std::uint32_t>(kChunk + 9);
     std::vector<std::uint32_t> run_of_point = std::vector<std::uint32_t>(kChunk + 9);
   };
-  // This row's runs and the row above's: the pixel above a run's first pixel is the best guess for
-  // its voxel after the pixel to its left (which the run already is).
+  // This row's runs and the row above's: the pixels above a run's ends are the best guesses for its
+  // voxel after the pixel to its left (which the run already is).
   Runs runs_now, runs_above;
   std::vector<std::uint8_t> depth_in_range = std::vector<std::uint8_t>(kChunk + 8);
 
   void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
   void BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first, std::size_t last,
-                 bool row_above, bool record_points, BinCounts& counts);
+                 bool record_points, BinCounts& counts);
   void RemoveOutliers(FilterStats& stats);
   void RemovePlane(FilterStats& stats);
 };
@@ -171,11 +176,12 @@ struct FrameFilter::Impl {
 // in two passes. The first computes each point's voxel key, notes where the key changes (a run of
 // neighbouring pixels in one voxel ends) and keeps the run's running sums, storing every point's
 // run entry unconditionally, so no branch depends on the data but the check for eight points
-// without depth (NaN areas, the far room). The second looks each run's voxel up once and adds its
-// sums. A run never crosses a call: a row's end or a chunk's splits it, which only costs a lookup.
-// With `row_above` the chunk is an organized frame's row and runs_above holds the row above.
+// without depth (NaN areas, the far room). The second finds each run's voxel once (the one above it
+// in runs_above, which holds an organized frame's row above and nothing otherwise, or a new
+// provisional voxel; with exact_voxels the block grid's) and adds its sums. A run never crosses a
+// call: a row's end or a chunk's splits it, which only costs a voxel.
 void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
-                                  std::size_t last, bool row_above, bool record_points, BinCounts& counts) {
+                                  std::size_t last, bool record_points, BinCounts& counts) {
   constexpr std::uint64_t kNoVoxel = ~0ULL;
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
@@ -257,12 +263,13 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
 
   // Every run can add a voxel: room for all of them, zeroed in one sweep, so adding a run needs no
   // branch on whether its voxel is new (and never reads a stale, uncached slot).
-  if (voxel_count + run + 1 > acc.size()) {
-    acc.resize(std::max<std::size_t>(2 * acc.size(), voxel_count + run + 1));
+  if (ids + run + 1 > acc.size()) {
+    acc.resize(std::max<std::size_t>(2 * acc.size(), ids + run + 1));
     block_of_voxel.resize(acc.size());
+    provisional_key.resize(acc.size());
   }
-  std::fill(acc.begin() + static_cast<std::ptrdiff_t>(voxel_count),
-            acc.begin() + static_cast<std::ptrdiff_t>(voxel_count + run + 1), VoxelAccumulator{});
+  std::fill(acc.begin() + static_cast<std::ptrdiff_t>(ids), acc.begin() + static_cast<std::ptrdiff_t>(ids + run + 1),
+            VoxelAccumulator{});
   std::uint64_t* packed_of_run = runs.packed_key.data();
   std::uint32_t* voxel_of_run = runs.voxel.data();
   packed_of_run[0] = kNoVoxel;
@@ -282,13 +289,23 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
     const std::uint32_t begin = end_of_run[r - 1], points_in_run = end_of_run[r] - begin;
     in_range += points_in_run;
     std::uint32_t index = 0;
-    if (row_above && packed_above[run_above[begin]] == key) {
-      index = voxel_above[run_above[begin]];
-    } else {
+    if (exact_voxels) {
       std::uint32_t block = 0;
       bool inserted = false;
       index = voxels.FindOrInsert(key, inserted, block);
       block_of_voxel[index] = block;
+    } else {
+      // The voxel of the pixel above the run's first or last pixel, else a new provisional one:
+      // chosen without a branch (whether the row above holds it is a coin toss), the key written
+      // either way (a voxel found above has that key already).
+      const std::uint32_t above_first = run_above[begin], above_last = run_above[begin + points_in_run - 1];
+      const std::uint32_t first_hit = MaskIf(packed_above[above_first] == key);
+      const std::uint32_t last_hit = MaskIf(packed_above[above_last] == key) & ~first_hit;
+      const auto fresh = static_cast<std::uint32_t>(ids);
+      index = (voxel_above[above_first] & first_hit) | (voxel_above[above_last] & last_hit) |
+              (fresh & ~(first_hit | last_hit));
+      ids += (first_hit | last_hit) + 1U;  // + 0 for a hit (all ones), + 1 for a new voxel
+      provisional_key[index] = key;
     }
     packed_of_run[r] = key;
     voxel_of_run[r] = index;
@@ -301,7 +318,7 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
     a.count += points_in_run;
   }
   counts.in_range += in_range;
-  voxel_count = voxels.voxels();
+  if (exact_voxels) ids = voxels.voxels();
   if (record_points) {
     for (std::size_t j = 0; j < count; ++j) voxel_of_point[point_index(j)] = voxel_of_run[run_of[j]];
   }
@@ -310,14 +327,15 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
 void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterStats& stats) {
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
+  const std::uint32_t budget = options.max_voxels;
+  const std::size_t n = frame.points.size();
+  exact_voxels = budget != 0 && n > budget;
   voxels.Clear();
-  voxel_count = 0;
+  ids = 0;
   if (record_points) voxel_of_point.assign(frame.points.size(), detail::VoxelIndexMap::kNotFound);
   const std::size_t width = frame.IsOrganized() ? frame.width : 0;
   BinCounts counts;
-  const std::size_t n = frame.points.size();
-  const std::uint32_t budget = options.max_voxels;
-  if (budget == 0 || n <= budget) {
+  if (!exact_voxels) {
     // Row by row, the row above as a guess; a row longer than kChunk (or an unorganized frame) in
     // pieces of kChunk, without it.
     const bool rows = width != 0 && width <= kChunk;
@@ -325,7 +343,7 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
     runs_above.run_of_point.assign(kChunk + 9, 0);
     runs_above.packed_key[0] = ~0ULL;
     for (std::size_t first = 0; first < n; first += step) {
-      BinPoints(frame, nullptr, first, std::min(n, first + step), rows, record_points, counts);
+      BinPoints(frame, nullptr, first, std::min(n, first + step), record_points, counts);
       if (rows) std::swap(runs_now, runs_above);
     }
   } else {
@@ -340,8 +358,8 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
       const std::uint32_t end = order.slab_start[s + 1];
       if (end == order.slab_start[s]) continue;
       for (std::uint32_t first = order.slab_start[s]; first < end; first += kChunk) {
-        BinPoints(frame, order.indices.data(), first, std::min<std::size_t>(end, first + kChunk), false,
-                  record_points, counts);
+        BinPoints(frame, order.indices.data(), first, std::min<std::size_t>(end, first + kChunk), record_points,
+                  counts);
       }
       if (voxels.voxels() >= budget && end < total) {
         stats.beyond_budget_points = total - end;
@@ -354,12 +372,23 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
   const std::uint32_t finite = counts.finite, in_range = counts.in_range;
   stats.finite_points = finite;
   stats.in_range_points = in_range;
-  block_counts.assign(voxels.blocks(), 0);
+  if (exact_voxels) {
+    voxel_count = ids;
+    block_counts.assign(voxels.blocks(), 0);
+    for (std::size_t v = 0; v < voxel_count; ++v) block_counts[block_of_voxel[v]] += acc[v].count;
+    cell_points.resize(voxel_count);
+    for (std::size_t v = 0; v < voxel_count; ++v) cell_points[v] = block_counts[block_of_voxel[v]];
+  } else {
+    voxel_count = detail::MergeProvisionalVoxels({provisional_key.data(), ids}, {acc.data(), ids}, merge, cell_points,
+                                                 record_points ? &final_voxel_of : nullptr);
+    if (record_points) {
+      for (std::uint32_t& v : voxel_of_point) v = v == detail::VoxelIndexMap::kNotFound ? v : final_voxel_of[v];
+    }
+  }
   fate.assign(voxel_count, VoxelFate::kKept);
   centroids.resize(voxel_count);
   for (std::size_t v = 0; v < voxel_count; ++v) {
     const VoxelAccumulator& a = acc[v];
-    block_counts[block_of_voxel[v]] += a.count;
     const F4 mean = a.sum * (1.0F / static_cast<float>(a.count));
     centroids[v] = detail::WeightedPoint{mean[0], mean[1], mean[2], a.count};
   }
@@ -369,7 +398,7 @@ void FrameFilter::Impl::Bin(const PointCloud& frame, bool record_points, FilterS
 void FrameFilter::Impl::RemoveOutliers(FilterStats& stats) {
   std::uint64_t outlier_points = 0;
   for (std::size_t v = 0; v < voxel_count; ++v) {  // every fate is kKept here
-    const std::uint32_t outlier = MaskIf(block_counts[block_of_voxel[v]] < options.outlier_min_points);
+    const std::uint32_t outlier = MaskIf(cell_points[v] < options.outlier_min_points);
     fate[v] = static_cast<VoxelFate>(outlier & static_cast<std::uint32_t>(VoxelFate::kOutlier));
     outlier_points += acc[v].count & outlier;
     centroids[v].weight &= ~outlier;

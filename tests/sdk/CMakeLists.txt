@@ -13,11 +13,16 @@ add_executable(pointcull_sdk_unit_tests
   ../unit/cull_policy_test.cc
   ../unit/culler_test.cc
   ../unit/frame_filter_test.cc
+  ../unit/provisional_voxels_test.cc
   ../unit/object_guard_test.cc
   ../unit/payload_header_test.cc
   ../unit/scene_entropy_test.cc
 )
 target_link_libraries(pointcull_sdk_unit_tests PRIVATE pointcull::wire pointcull::cull gtest_main pointcull_warnings)
+# The binning's provisional-voxel merge is internal (hidden in libpointcull_cull): compiled in.
+target_sources(pointcull_sdk_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/cull/provisional_voxels.cc")
+target_include_directories(pointcull_sdk_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/client_sdk/cull"
+  "${PROJECT_SOURCE_DIR}/client_sdk/internal")
 # A cross build runs it through CMAKE_CROSSCOMPILING_EMULATOR (qemu), which CMake puts in front.
 add_test(NAME SdkUnitTests COMMAND pointcull_sdk_unit_tests)
 
