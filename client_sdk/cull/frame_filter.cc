@@ -209,11 +209,11 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   // the grid or out of range is kInvalid, which no offset key is.
   const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
   const double offset = detail::kVoxelKeyOffset;
+  // Both tests at once, lane by lane: x and y within the grid, z within the grid and the range, and
+  // lane 3 (zeroed) always.
   const float reach = static_cast<float>(detail::kVoxelKeyOffset - 2) * options.voxel_size_m;
-  const float inf = std::numeric_limits<float>::infinity();
-  const F4 range_lo{-inf, -inf, lo, -inf}, range_hi{inf, inf, hi, inf};
-  const F4 grid_reach{reach, reach, reach, reach};
-  const I4 xyz_lanes{-1, -1, -1, 0}, magnitude = Broadcast(0x7FFFFFFF);
+  const F4 lower{-reach, -reach, std::max(lo, -reach), -1.0F}, upper{reach, reach, std::min(hi, reach), 1.0F};
+  const I4 xyz_lanes{-1, -1, -1, 0};
   const I4 invalid = Broadcast(kInvalid);
   Runs& runs = runs_now;
   I4* key_of_run = runs.key.data();
@@ -243,13 +243,11 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
       I4 point;
       std::memcpy(&point, &points[point_index(j)], sizeof point);
       const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
-      const I4 ok = (reinterpret_cast<F4>(point & magnitude & xyz_lanes) <= grid_reach) & (xyz >= range_lo) &
-                    (xyz <= range_hi);
+      const I4 ok = (xyz >= lower) & (xyz <= upper);
       const I4 key = (detail::ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
-      const bool fresh = LaneBits(key == last_key) != 0xF;
-      run += fresh ? 1U : 0U;
+      const I4 keep = detail::AllLanes(key == last_key);  // the run goes on: keep its sums
+      run += static_cast<std::size_t>(1 + keep[0]);
       last_key = key;
-      const I4 keep = Broadcast(static_cast<std::int32_t>(fresh) - 1);
       sum = reinterpret_cast<F4>(reinterpret_cast<I4>(sum) & keep) + xyz;
       colour = (colour & keep) + ColourLanes(point);
       key_of_run[run] = key;
