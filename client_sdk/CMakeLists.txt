@@ -67,6 +67,7 @@ add_library(pointcull_cull SHARED
   cull/scene_entropy.cc
   cull/plane_fit.cc
   cull/frame_filter.cc
+  cull/point_runs.cc
   cull/provisional_voxels.cc
   cull/cull_policy.cc
   cull/object_guard.cc

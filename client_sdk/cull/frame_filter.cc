@@ -10,6 +10,7 @@
 
 #include "lane4.h"
 #include "plane_fit.h"
+#include "point_runs.h"
 #include "provisional_voxels.h"
 #include "pointcull_internal/micros.h"
 #include "voxel_accumulator.h"
@@ -19,12 +20,10 @@ namespace pointcull {
 namespace {
 
 using detail::Broadcast;
-using detail::ColourLanes;
 using detail::F4;
 using detail::I4;
 using detail::LaneBits;
 
-constexpr std::int32_t kInvalid = INT32_MIN;  // a key lane off the grid or out of range
 
 using detail::VoxelAccumulator;
 
@@ -121,7 +120,8 @@ Status ValidateFilterOptions(const FilterOptions& o) {
   return Status();
 }
 
-struct FrameFilter::Impl {
+// Hidden: the public class is exported, and its members with it, but not its implementation.
+struct __attribute__((visibility("hidden"))) FrameFilter::Impl {
   FilterOptions options;
   detail::VoxelBlockGrid voxels;
   // The voxels' sums, indices [0, voxel_count) once binned; sized ahead (a chunk's runs can each add
@@ -148,22 +148,12 @@ struct FrameFilter::Impl {
   struct BinCounts {
     std::uint32_t finite = 0, in_range = 0;
   };
-  // BinPoints' chunk (an organized frame's row, or a piece of at most kChunk points) and its runs;
-  // run 0 is a sentinel (no voxel) that ends where the chunk starts.
-  static constexpr std::size_t kChunk = 4096;
-  struct Runs {
-    std::vector<I4> key = std::vector<I4>(kChunk + 9);             // voxel coordinates
-    std::vector<F4> sum = std::vector<F4>(kChunk + 9);             // coordinates added up
-    std::vector<I4> colour = std::vector<I4>(kChunk + 9);          // colours added up (ColourLanes)
-    std::vector<std::uint32_t> end = std::vector<std::uint32_t>(kChunk + 9);
-    std::vector<std::uint64_t> packed_key = std::vector<std::uint64_t>(kChunk + 9);
-    std::vector<std::uint32_t> voxel = std::vector<std::uint32_t>(kChunk + 9);
-    std::vector<std::uint32_t> run_of_point = std::vector<std::uint32_t>(kChunk + 9);
-  };
+  // An organized frame is binned a row at a time; other points (and rows longer than kChunk) in
+  // pieces of kChunk.
+  static constexpr std::size_t kChunk = detail::PointRuns::kMaxChunk;
   // This row's runs and the row above's: the pixels above a run's ends are the best guesses for its
   // voxel after the pixel to its left (which the run already is).
-  Runs runs_now, runs_above;
-  std::vector<std::uint8_t> depth_in_range = std::vector<std::uint8_t>(kChunk + 8);
+  detail::PointRuns runs_now, runs_above;
 
   void Bin(const PointCloud& frame, bool record_points, FilterStats& stats);
   void BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first, std::size_t last,
@@ -173,90 +163,19 @@ struct FrameFilter::Impl {
 };
 
 // Bins points [first, last) of `frame` (through `order` when given, else in place; at most kChunk),
-// in two passes. The first computes each point's voxel key, notes where the key changes (a run of
-// neighbouring pixels in one voxel ends) and keeps the run's running sums, storing every point's
-// run entry unconditionally, so no branch depends on the data but the check for eight points
-// without depth (NaN areas, the far room). The second finds each run's voxel once (the one above it
-// in runs_above, which holds an organized frame's row above and nothing otherwise, or a new
-// provisional voxel; with exact_voxels the block grid's) and adds its sums. A run never crosses a
-// call: a row's end or a chunk's splits it, which only costs a voxel.
+// in two passes. The first finds the runs of neighbouring points in one voxel and their sums
+// (point_runs.h). The second finds each run's voxel once (the one above it in runs_above, which
+// holds an organized frame's row above and nothing otherwise, or a new provisional voxel; with
+// exact_voxels the block grid's) and adds its sums. A run never crosses a call: a row's end or a
+// chunk's splits it, which only costs a voxel.
 void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
                                   std::size_t last, bool record_points, BinCounts& counts) {
   constexpr std::uint64_t kNoVoxel = ~0ULL;
-  const bool range = options.range_enabled;
-  const float zmin = options.min_range_m, zmax = options.max_range_m;
-  const PointXYZRGB* points = frame.points.data();
   const std::size_t count = last - first;
   auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
-  // Which points have a depth in range: branch-free, so it vectorises. NaN fails both comparisons;
-  // without a range cut every finite depth passes and the grid check below rejects infinities.
-  const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
-  const float hi = range ? zmax : std::numeric_limits<float>::infinity();
-  std::uint8_t* depth_ok = depth_in_range.data();
+  detail::PointRuns& runs = runs_now;
   std::uint32_t finite = 0, in_range = 0;
-  for (std::size_t j = 0; j < count; ++j) {
-    const float z = points[point_index(j)].z;
-    finite += z == z ? 1U : 0U;  // else no depth: the driver's NaN pixel
-    depth_ok[j] = static_cast<std::uint8_t>((z >= lo) & (z <= hi));
-  }
-  std::fill(depth_ok + count, depth_ok + count + 8, std::uint8_t{0});
-
-  // A voxel's key is the coordinate times (1 / voxel size) in double precision, offset by
-  // kVoxelKeyOffset and truncated: every in-grid coordinate is positive after the offset, so
-  // truncation is floor, and double keeps the boundaries exact after it (those of PCL's octree on
-  // the same grid; a float would blur them by 1/8 voxel). The grid test is made on the float
-  // coordinates, within two voxels of the packed key's reach; NaN and infinities fail it. A lane off
-  // the grid or out of range is kInvalid, which no offset key is.
-  const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
-  const double offset = detail::kVoxelKeyOffset;
-  // Both tests at once, lane by lane: x and y within the grid, z within the grid and the range, and
-  // lane 3 (zeroed) always.
-  const float reach = static_cast<float>(detail::kVoxelKeyOffset - 2) * options.voxel_size_m;
-  const F4 lower{-reach, -reach, std::max(lo, -reach), -1.0F}, upper{reach, reach, std::min(hi, reach), 1.0F};
-  const I4 xyz_lanes{-1, -1, -1, 0};
-  const I4 invalid = Broadcast(kInvalid);
-  Runs& runs = runs_now;
-  I4* key_of_run = runs.key.data();
-  F4* sum_of_run = runs.sum.data();
-  I4* colour_of_run = runs.colour.data();
-  std::uint32_t* end_of_run = runs.end.data();
-  std::uint32_t* run_of = runs.run_of_point.data();
-  key_of_run[0] = invalid;
-  end_of_run[0] = 0;
-  std::size_t run = 0;
-  I4 last_key = invalid;
-  F4 sum{};
-  I4 colour{};
-  for (std::size_t j = 0; j < count;) {
-    std::uint64_t eight;
-    std::memcpy(&eight, depth_ok + j, sizeof eight);
-    if (eight == 0) {  // eight points without a voxel: one step
-      run += LaneBits(last_key == invalid) != 0xF ? 1U : 0U;
-      last_key = invalid;
-      key_of_run[run] = invalid;
-      for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = static_cast<std::uint32_t>(run);
-      j = std::min(j + 8, count);
-      end_of_run[run] = static_cast<std::uint32_t>(j);
-      continue;
-    }
-    for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
-      I4 point;
-      std::memcpy(&point, &points[point_index(j)], sizeof point);
-      const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
-      const I4 ok = (xyz >= lower) & (xyz <= upper);
-      const I4 key = (detail::ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
-      const I4 keep = detail::AllLanes(key == last_key);  // the run goes on: keep its sums
-      run += static_cast<std::size_t>(1 + keep[0]);
-      last_key = key;
-      sum = reinterpret_cast<F4>(reinterpret_cast<I4>(sum) & keep) + xyz;
-      colour = (colour & keep) + ColourLanes(point);
-      key_of_run[run] = key;
-      sum_of_run[run] = sum;
-      colour_of_run[run] = colour;
-      end_of_run[run] = static_cast<std::uint32_t>(j + 1);
-      run_of[j] = static_cast<std::uint32_t>(run);
-    }
-  }
+  const std::size_t run = detail::FindPointRuns(frame.points.data(), order, first, count, options, runs, finite);
   counts.finite += finite;
 
   // Every run can add a voxel: room for all of them, zeroed in one sweep, so adding a run needs no
@@ -275,6 +194,11 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   const std::uint32_t* run_above = runs_above.run_of_point.data();
   const std::uint64_t* packed_above = runs_above.packed_key.data();
   const std::uint32_t* voxel_above = runs_above.voxel.data();
+  const I4* key_of_run = runs.key.data();
+  const F4* sum_of_run = runs.sum.data();
+  const I4* colour_of_run = runs.colour.data();
+  const std::uint32_t* end_of_run = runs.end.data();
+  const I4 invalid = Broadcast(detail::kInvalidLane);
   for (std::size_t r = 1; r <= run; ++r) {
     const I4 k = key_of_run[r];
     if (LaneBits(k == invalid) != 0) {
@@ -318,6 +242,7 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   counts.in_range += in_range;
   if (exact_voxels) ids = voxels.voxels();
   if (record_points) {
+    const std::uint32_t* run_of = runs.run_of_point.data();
     for (std::size_t j = 0; j < count; ++j) voxel_of_point[point_index(j)] = voxel_of_run[run_of[j]];
   }
 }

@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "vector_clones.h"
+
 namespace pointcull::detail {
 namespace {
 
@@ -32,7 +34,7 @@ std::optional<Plane> PlaneThrough(const Sample& s, std::size_t i, std::size_t j,
   return Plane{a, b, c, -(a * s.x[i] + b * s.y[i] + c * s.z[i])};
 }
 
-std::uint64_t Score(const Sample& s, const Plane& pl, float dist) {
+POINTCULL_VECTOR_CLONES std::uint64_t Score(const Sample& s, const Plane& pl, float dist) {
   const std::size_t n = s.w.size();
   const float* x = s.x.data();
   const float* y = s.y.data();

@@ -1,0 +1,103 @@
+#include "point_runs.h"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+#include "pointcull_internal/voxel_index_map.h"
+#include "vector_clones.h"
+
+namespace pointcull::detail {
+namespace {
+
+// In two steps. First which points have a depth in range, branch-free, so it vectorises (NaN fails
+// both comparisons; without a range cut every finite depth passes and the grid test rejects
+// infinities). Then, eight points at a time where any has one (NaN areas and the far room go by
+// in one step), each point's voxel key, whether it starts a run, and the run's running sums,
+// storing every point's run entry unconditionally: the last store of a run is its whole.
+// (In an anonymous namespace: GCC gives a cloned function's resolver default visibility, which would
+// export it from the library.)
+POINTCULL_VECTOR_CLONES
+std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first, std::size_t count,
+                     const FilterOptions& options, PointRuns& runs, std::uint32_t& finite_points) {
+  const bool range = options.range_enabled;
+  const float zmin = options.min_range_m, zmax = options.max_range_m;
+  auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
+  const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
+  const float hi = range ? zmax : std::numeric_limits<float>::infinity();
+  std::uint8_t* depth_ok = runs.depth_ok.data();
+  std::uint32_t finite = 0;
+  for (std::size_t j = 0; j < count; ++j) {
+    const float z = points[point_index(j)].z;
+    finite += z == z ? 1U : 0U;  // else no depth: the driver's NaN pixel
+    depth_ok[j] = static_cast<std::uint8_t>((z >= lo) & (z <= hi));
+  }
+  std::fill(depth_ok + count, depth_ok + count + 8, std::uint8_t{0});
+
+  // A voxel's key is the coordinate times (1 / voxel size) in double precision, offset by
+  // kVoxelKeyOffset and truncated: every in-grid coordinate is positive after the offset, so
+  // truncation is floor, and double keeps the boundaries exact after it (those of PCL's octree on
+  // the same grid; a float would blur them by 1/8 voxel). The grid test is made on the float
+  // coordinates, within two voxels of the packed key's reach; NaN and infinities fail it. A lane off
+  // the grid or out of range is kInvalid, which no offset key is.
+  const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
+  const double offset = kVoxelKeyOffset;
+  // Both tests at once, lane by lane: x and y within the grid, z within the grid and the range, and
+  // lane 3 (zeroed) always.
+  const float reach = static_cast<float>(kVoxelKeyOffset - 2) * options.voxel_size_m;
+  const F4 lower{-reach, -reach, std::max(lo, -reach), -1.0F}, upper{reach, reach, std::min(hi, reach), 1.0F};
+  const I4 xyz_lanes{-1, -1, -1, 0};
+  const I4 invalid = Broadcast(kInvalidLane);
+  I4* key_of_run = runs.key.data();
+  F4* sum_of_run = runs.sum.data();
+  I4* colour_of_run = runs.colour.data();
+  std::uint32_t* end_of_run = runs.end.data();
+  std::uint32_t* run_of = runs.run_of_point.data();
+  key_of_run[0] = invalid;
+  end_of_run[0] = 0;
+  std::size_t run = 0;
+  I4 last_key = invalid;
+  F4 sum{};
+  I4 colour{};
+  for (std::size_t j = 0; j < count;) {
+    std::uint64_t eight;
+    std::memcpy(&eight, depth_ok + j, sizeof eight);
+    if (eight == 0) {  // eight points without a voxel: one step
+      run += LaneBits(last_key == invalid) != 0xF ? 1U : 0U;
+      last_key = invalid;
+      key_of_run[run] = invalid;
+      for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = static_cast<std::uint32_t>(run);
+      j = std::min(j + 8, count);
+      end_of_run[run] = static_cast<std::uint32_t>(j);
+      continue;
+    }
+    for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
+      I4 point;
+      std::memcpy(&point, &points[point_index(j)], sizeof point);
+      const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
+      const I4 ok = (xyz >= lower) & (xyz <= upper);
+      const I4 key = (ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
+      const I4 keep = AllLanes(key == last_key);  // the run goes on: keep its sums
+      run += static_cast<std::size_t>(1 + keep[0]);
+      last_key = key;
+      sum = reinterpret_cast<F4>(reinterpret_cast<I4>(sum) & keep) + xyz;
+      colour = (colour & keep) + ColourLanes(point);
+      key_of_run[run] = key;
+      sum_of_run[run] = sum;
+      colour_of_run[run] = colour;
+      end_of_run[run] = static_cast<std::uint32_t>(j + 1);
+      run_of[j] = static_cast<std::uint32_t>(run);
+    }
+  }
+  finite_points += finite;
+  return run;
+}
+
+}  // namespace
+
+std::size_t FindPointRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first,
+                          std::size_t count, const FilterOptions& options, PointRuns& runs, std::uint32_t& finite) {
+  return FindRuns(points, order, first, count, options, runs, finite);
+}
+
+}  // namespace pointcull::detail
