@@ -12,6 +12,7 @@
 #include "plane_fit.h"
 #include "point_runs.h"
 #include "provisional_voxels.h"
+#include "vector_clones.h"
 #include "pointcull_internal/micros.h"
 #include "voxel_accumulator.h"
 #include "voxel_block_grid.h"
@@ -104,6 +105,76 @@ void SortNearestFirst(const PointCloud& frame, bool range, float zmin, float zma
   }
 }
 
+// The binning's second pass over a chunk's runs: each run with a voxel gets the voxel
+// voxel_of(packed key, the run's first point, its points) gives it and adds its sums there; runs
+// without get none. Keeps each run's packed key and voxel (the next row's guesses, the points'
+// voxels). Returns the points in runs with a voxel.
+template <typename VoxelOf>
+[[gnu::always_inline]] inline std::uint32_t AddRuns(detail::PointRuns& runs, std::size_t run_count,
+                                                   VoxelAccumulator* acc, VoxelOf voxel_of) {
+  constexpr std::uint64_t kNoVoxel = ~0ULL;
+  std::uint64_t* packed_of_run = runs.packed_key.data();
+  std::uint32_t* voxel_of_run = runs.voxel.data();
+  packed_of_run[0] = kNoVoxel;
+  voxel_of_run[0] = detail::VoxelBlockGrid::kNotFound;
+  const I4* key_of_run = runs.key.data();
+  const F4* sum_of_run = runs.sum.data();
+  const I4* colour_of_run = runs.colour.data();
+  const std::uint32_t* end_of_run = runs.end.data();
+  const I4 invalid = Broadcast(detail::kInvalidLane);
+  std::uint32_t in_voxels = 0;
+  for (std::size_t r = 1; r <= run_count; ++r) {
+    const I4 k = key_of_run[r];
+    if (LaneBits(k == invalid) != 0) {
+      packed_of_run[r] = kNoVoxel;
+      voxel_of_run[r] = detail::VoxelBlockGrid::kNotFound;
+      continue;
+    }
+    const std::uint64_t key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(k[0]), static_cast<std::uint32_t>(k[1]),
+                                                         static_cast<std::uint32_t>(k[2]));
+    const std::uint32_t begin = end_of_run[r - 1], points_in_run = end_of_run[r] - begin;
+    in_voxels += points_in_run;
+    const std::uint32_t index = voxel_of(key, begin, points_in_run);
+    packed_of_run[r] = key;
+    voxel_of_run[r] = index;
+    VoxelAccumulator& a = acc[index];
+    const I4 c = colour_of_run[r];
+    a.sum += sum_of_run[r];
+    a.sr += static_cast<std::uint32_t>(c[0]);
+    a.sg += static_cast<std::uint32_t>(c[1]);
+    a.sb += static_cast<std::uint32_t>(c[2]);
+    a.count += points_in_run;
+  }
+  return in_voxels;
+}
+
+// AddRuns with provisional voxels: the voxel of the pixel above the run's first or last pixel
+// (`above`: the row above's runs, or none), else a new one numbered `ids`; chosen without a branch
+// (whether the row above holds it is a coin toss), the key written either way (a voxel found above
+// has that key already).
+POINTCULL_VECTOR_CLONES std::uint32_t AddRunsToProvisionalVoxels(detail::PointRuns& runs, std::size_t run_count,
+                                                                 const detail::PointRuns& above,
+                                                                 VoxelAccumulator* acc,
+                                                                 std::uint64_t* provisional_key, std::size_t& ids) {
+  const std::uint32_t* run_above = above.run_of_point.data();
+  const std::uint64_t* packed_above = above.packed_key.data();
+  const std::uint32_t* voxel_above = above.voxel.data();
+  auto next = static_cast<std::uint32_t>(ids);
+  const std::uint32_t in_voxels =
+      AddRuns(runs, run_count, acc, [&](std::uint64_t key, std::uint32_t begin, std::uint32_t points) {
+        const std::uint32_t above_first = run_above[begin], above_last = run_above[begin + points - 1];
+        const std::uint32_t first_hit = MaskIf(packed_above[above_first] == key);
+        const std::uint32_t last_hit = MaskIf(packed_above[above_last] == key) & ~first_hit;
+        const std::uint32_t index = (voxel_above[above_first] & first_hit) | (voxel_above[above_last] & last_hit) |
+                                    (next & ~(first_hit | last_hit));
+        next += (first_hit | last_hit) + 1U;  // + 0 for a hit (all ones), + 1 for a new voxel
+        provisional_key[index] = key;
+        return index;
+      });
+  ids = next;
+  return in_voxels;
+}
+
 }  // namespace
 
 Status ValidateFilterOptions(const FilterOptions& o) {
@@ -170,7 +241,6 @@ struct __attribute__((visibility("hidden"))) FrameFilter::Impl {
 // chunk's splits it, which only costs a voxel.
 void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* order, std::size_t first,
                                   std::size_t last, bool record_points, BinCounts& counts) {
-  constexpr std::uint64_t kNoVoxel = ~0ULL;
   const std::size_t count = last - first;
   auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
   detail::PointRuns& runs = runs_now;
@@ -187,62 +257,22 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   }
   std::fill(acc.begin() + static_cast<std::ptrdiff_t>(ids), acc.begin() + static_cast<std::ptrdiff_t>(ids + run + 1),
             VoxelAccumulator{});
-  std::uint64_t* packed_of_run = runs.packed_key.data();
-  std::uint32_t* voxel_of_run = runs.voxel.data();
-  packed_of_run[0] = kNoVoxel;
-  voxel_of_run[0] = detail::VoxelBlockGrid::kNotFound;
-  const std::uint32_t* run_above = runs_above.run_of_point.data();
-  const std::uint64_t* packed_above = runs_above.packed_key.data();
-  const std::uint32_t* voxel_above = runs_above.voxel.data();
-  const I4* key_of_run = runs.key.data();
-  const F4* sum_of_run = runs.sum.data();
-  const I4* colour_of_run = runs.colour.data();
-  const std::uint32_t* end_of_run = runs.end.data();
-  const I4 invalid = Broadcast(detail::kInvalidLane);
-  for (std::size_t r = 1; r <= run; ++r) {
-    const I4 k = key_of_run[r];
-    if (LaneBits(k == invalid) != 0) {
-      packed_of_run[r] = kNoVoxel;
-      voxel_of_run[r] = detail::VoxelBlockGrid::kNotFound;
-      continue;
-    }
-    const std::uint64_t key = detail::PackOffsetVoxelKey(static_cast<std::uint32_t>(k[0]), static_cast<std::uint32_t>(k[1]),
-                                                         static_cast<std::uint32_t>(k[2]));
-    const std::uint32_t begin = end_of_run[r - 1], points_in_run = end_of_run[r] - begin;
-    in_range += points_in_run;
-    std::uint32_t index = 0;
-    if (exact_voxels) {
+  if (exact_voxels) {
+    in_range = AddRuns(runs, run, acc.data(), [&](std::uint64_t key, std::uint32_t, std::uint32_t) {
       std::uint32_t block = 0;
       bool inserted = false;
-      index = voxels.FindOrInsert(key, inserted, block);
+      const std::uint32_t index = voxels.FindOrInsert(key, inserted, block);
       block_of_voxel[index] = block;
-    } else {
-      // The voxel of the pixel above the run's first or last pixel, else a new provisional one:
-      // chosen without a branch (whether the row above holds it is a coin toss), the key written
-      // either way (a voxel found above has that key already).
-      const std::uint32_t above_first = run_above[begin], above_last = run_above[begin + points_in_run - 1];
-      const std::uint32_t first_hit = MaskIf(packed_above[above_first] == key);
-      const std::uint32_t last_hit = MaskIf(packed_above[above_last] == key) & ~first_hit;
-      const auto fresh = static_cast<std::uint32_t>(ids);
-      index = (voxel_above[above_first] & first_hit) | (voxel_above[above_last] & last_hit) |
-              (fresh & ~(first_hit | last_hit));
-      ids += (first_hit | last_hit) + 1U;  // + 0 for a hit (all ones), + 1 for a new voxel
-      provisional_key[index] = key;
-    }
-    packed_of_run[r] = key;
-    voxel_of_run[r] = index;
-    VoxelAccumulator& a = acc[index];
-    const I4 c = colour_of_run[r];
-    a.sum += sum_of_run[r];
-    a.sr += static_cast<std::uint32_t>(c[0]);
-    a.sg += static_cast<std::uint32_t>(c[1]);
-    a.sb += static_cast<std::uint32_t>(c[2]);
-    a.count += points_in_run;
+      return index;
+    });
+  } else {
+    in_range = AddRunsToProvisionalVoxels(runs, run, runs_above, acc.data(), provisional_key.data(), ids);
   }
   counts.in_range += in_range;
   if (exact_voxels) ids = voxels.voxels();
   if (record_points) {
     const std::uint32_t* run_of = runs.run_of_point.data();
+    const std::uint32_t* voxel_of_run = runs.voxel.data();
     for (std::size_t j = 0; j < count; ++j) voxel_of_point[point_index(j)] = voxel_of_run[run_of[j]];
   }
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "vector_clones.h"
+
 namespace pointcull::detail {
 namespace {
 
@@ -52,11 +54,10 @@ std::uint32_t GroupSorted(std::size_t n, KeyAt key_at, IdAt id_at, ProvisionalMe
   return block + 1;
 }
 
-}  // namespace
-
-std::size_t MergeProvisionalVoxels(std::span<const std::uint64_t> keys, std::span<VoxelAccumulator> acc,
-                                   ProvisionalMergeScratch& scratch, std::vector<std::uint32_t>& cell_points,
-                                   std::vector<std::uint32_t>* voxel_of) {
+// (In the anonymous namespace: GCC gives a cloned function's resolver default visibility.)
+POINTCULL_VECTOR_CLONES std::size_t Merge(std::span<const std::uint64_t> keys, std::span<VoxelAccumulator> acc,
+                                          ProvisionalMergeScratch& scratch, std::vector<std::uint32_t>& cell_points,
+                                          std::vector<std::uint32_t>* voxel_of) {
   const std::size_t n = keys.size();
   if (voxel_of != nullptr) voxel_of->resize(n);
   if (n == 0) {
@@ -139,6 +140,14 @@ std::size_t MergeProvisionalVoxels(std::span<const std::uint64_t> keys, std::spa
   for (std::uint32_t id = 0; id < n; ++id) cell_points[first_of[id]] = block_points[block_of[id]];
   if (voxel_of != nullptr) std::copy(first_of, first_of + n, voxel_of->begin());
   return next;
+}
+
+}  // namespace
+
+std::size_t MergeProvisionalVoxels(std::span<const std::uint64_t> keys, std::span<VoxelAccumulator> acc,
+                                   ProvisionalMergeScratch& scratch, std::vector<std::uint32_t>& cell_points,
+                                   std::vector<std::uint32_t>* voxel_of) {
+  return Merge(keys, acc, scratch, cell_points, voxel_of);
 }
 
 }  // namespace pointcull::detail
