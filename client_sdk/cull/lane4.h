@@ -23,6 +23,13 @@ using D2 = double __attribute__((vector_size(16)));
 
 inline I4 Broadcast(std::int32_t v) { return I4{} + v; }
 
+/// Four lanes from any address (a point of PointXYZRGB is only 4-byte aligned): one unaligned
+/// vector load (a memcpy into a vector went through two general registers on arm64).
+inline I4 LoadLanes(const void* p) {
+  using Unaligned = std::int32_t __attribute__((vector_size(16), aligned(4), may_alias));
+  return *static_cast<const Unaligned*>(p);
+}
+
 /// Bit l set when lane l of a comparison's mask (0 or -1 a lane) is set.
 inline int LaneBits(I4 mask) {
 #if defined(__SSE2__)

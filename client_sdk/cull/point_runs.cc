@@ -8,6 +8,8 @@
 #include "vector_clones.h"
 
 namespace pointcull::detail {
+// (In an anonymous namespace: GCC gives a cloned function's resolver default visibility, which would
+// export it from the library.)
 namespace {
 
 // In two steps. First which points have a depth in range, branch-free, so it vectorises (NaN fails
@@ -15,14 +17,21 @@ namespace {
 // infinities). Then, eight points at a time where any has one (NaN areas and the far room go by
 // in one step), each point's voxel key, whether it starts a run, and the run's running sums,
 // storing every point's run entry unconditionally: the last store of a run is its whole.
-// (In an anonymous namespace: GCC gives a cloned function's resolver default visibility, which would
-// export it from the library.)
-POINTCULL_VECTOR_CLONES
-std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first, std::size_t count,
-                     const FilterOptions& options, PointRuns& runs, std::uint32_t& finite_points) {
+// Written once for points in place and points through an order (the nearest-first budget), and
+// compiled for each: the per-point test of which it is cost the in-place loop a tenth on arm64.
+template <bool kInOrder>
+[[gnu::always_inline]] inline std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order,
+                                                   std::size_t first, std::size_t count, const FilterOptions& options,
+                                                   PointRuns& runs, std::uint32_t& finite_points) {
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
-  auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
+  auto point_index = [&](std::size_t j) -> std::size_t {
+    if constexpr (kInOrder) {
+      return order[first + j];
+    } else {
+      return first + j;
+    }
+  };
   const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
   const float hi = range ? zmax : std::numeric_limits<float>::infinity();
   std::uint8_t* depth_ok = runs.depth_ok.data();
@@ -72,8 +81,7 @@ std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order, std:
       continue;
     }
     for (const std::size_t stop = std::min(j + 8, count); j < stop; ++j) {
-      I4 point;
-      std::memcpy(&point, &points[point_index(j)], sizeof point);
+      const I4 point = LoadLanes(&points[point_index(j)]);
       const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
       const I4 ok = (xyz >= lower) & (xyz <= upper);
       const I4 key = (ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
@@ -93,11 +101,23 @@ std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order, std:
   return run;
 }
 
+POINTCULL_VECTOR_CLONES std::size_t FindRunsInPlace(const PointXYZRGB* points, std::size_t first, std::size_t count,
+                                                    const FilterOptions& options, PointRuns& runs, std::uint32_t& finite) {
+  return FindRuns<false>(points, nullptr, first, count, options, runs, finite);
+}
+
+POINTCULL_VECTOR_CLONES std::size_t FindRunsInOrder(const PointXYZRGB* points, const std::uint32_t* order,
+                                                    std::size_t first, std::size_t count, const FilterOptions& options,
+                                                    PointRuns& runs, std::uint32_t& finite) {
+  return FindRuns<true>(points, order, first, count, options, runs, finite);
+}
+
 }  // namespace
 
 std::size_t FindPointRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first,
                           std::size_t count, const FilterOptions& options, PointRuns& runs, std::uint32_t& finite) {
-  return FindRuns(points, order, first, count, options, runs, finite);
+  return order != nullptr ? FindRunsInOrder(points, order, first, count, options, runs, finite)
+                          : FindRunsInPlace(points, first, count, options, runs, finite);
 }
 
 }  // namespace pointcull::detail
