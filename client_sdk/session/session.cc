@@ -73,7 +73,8 @@ const char* ChannelStateName(grpc_connectivity_state state) {
 
 }  // namespace
 
-struct Session::Impl {
+// Hidden: the public class is exported, and its members with it, but not its implementation.
+struct __attribute__((visibility("hidden"))) Session::Impl {
   SessionOptions options;
   std::unique_ptr<Culler> culler;
   std::shared_ptr<grpc::Channel> channel;

@@ -23,7 +23,7 @@ for lib in wire cull session; do
   deps=$(ldd "$so")
   if [[ "$deps" == *vtk* ]]; then fail "libpointcull_$lib links VTK: $(grep -o 'libvtk[^ ]*' <<<"$deps" | head -3 | tr '\n' ' ')"; fi
   symbols=$(nm -DC --defined-only "$so")
-  internal=$(grep -E 'pointcull::(detail|sandbox)::|Launcher|DecoderHelper|DecodeContained' <<<"$symbols" || true)
+  internal=$(grep -E 'pointcull::(detail|sandbox)::|::Impl::|Launcher|DecoderHelper|DecodeContained|\.resolver' <<<"$symbols" || true)
   if [[ -n "$internal" ]]; then fail "libpointcull_$lib exports internal symbols:"; echo "$internal" | head -5; fi
   echo "libpointcull_$lib: $(wc -l <<<"$deps") shared libraries, $(grep -c ' T ' <<<"$symbols") exported functions"
 done
