@@ -11,9 +11,9 @@
 #include "lane4.h"
 #include "plane_fit.h"
 #include "point_runs.h"
+#include "pointcull_internal/micros.h"
 #include "provisional_voxels.h"
 #include "vector_clones.h"
-#include "pointcull_internal/micros.h"
 #include "voxel_accumulator.h"
 #include "voxel_block_grid.h"
 
@@ -24,8 +24,6 @@ using detail::Broadcast;
 using detail::F4;
 using detail::I4;
 using detail::LaneBits;
-
-
 using detail::VoxelAccumulator;
 
 // a / d for a voxel's colour sums, by multiplying with ceil(2^40 / d) for the counts voxels have:
