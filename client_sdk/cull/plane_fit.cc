@@ -19,6 +19,7 @@ constexpr int kMinIterations = 25;
 struct Sample {
   std::vector<float> x, y, z;
   std::vector<std::uint32_t> w;
+  std::vector<WeightedPoint> points;  // the same, as points (for the first refinement)
   std::uint64_t total = 0;
 };
 
@@ -110,6 +111,7 @@ std::optional<Plane> FitDominantPlane(std::span<const WeightedPoint> points,
     s.y.push_back(p.y);
     s.z.push_back(p.z);
     s.w.push_back(p.weight);
+    s.points.push_back(p);
     s.total += p.weight;
   }
   if (s.w.size() < 3) return std::nullopt;
@@ -139,10 +141,13 @@ std::optional<Plane> FitDominantPlane(std::span<const WeightedPoint> points,
   }
   if (!best) return std::nullopt;
   const Eigen::Vector3d ref(s.x[0], s.y[0], s.z[0]);
-  // Two refinement rounds: the first recentres on the inliers, the second settles the tilt.
+  // Two refinement rounds: the first recentres on the sample's inliers (an even stride of the
+  // points: the same plane to well within the distance, for a fifteenth of a room's work), the
+  // second settles the tilt on all the inliers.
   std::vector<std::uint32_t> inliers;
   for (int round = 0; round < 2; ++round) {
-    auto refined = Refine(points, *best, options.distance, ref, inliers);
+    auto refined = Refine(round == 0 ? std::span<const WeightedPoint>(s.points) : points, *best, options.distance, ref,
+                          inliers);
     if (!refined) break;
     best = refined;
   }
