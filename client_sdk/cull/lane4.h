@@ -45,8 +45,8 @@ inline int LaneBits(I4 mask) {
 /// All ones in every lane when every lane of the mask is set, else zeros (the mask's AND across
 /// lanes, without leaving the vector registers).
 inline I4 AllLanes(I4 mask) {
-  const I4 pairs = mask & __builtin_shuffle(mask, I4{1, 0, 3, 2});
-  return pairs & __builtin_shuffle(pairs, I4{2, 3, 0, 1});
+  const I4 pairs = mask & __builtin_shufflevector(mask, mask, 1, 0, 3, 2);  // GCC 12 and Clang
+  return pairs & __builtin_shufflevector(pairs, pairs, 2, 3, 0, 1);
 }
 
 /// A point's four colour bytes (the vector's last lane, little-endian r, g, b, a) as four lanes.
