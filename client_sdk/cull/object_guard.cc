@@ -1,5 +1,6 @@
 #include "pointcull/object_guard.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -66,11 +67,39 @@ class CellTable {
 
 }  // namespace
 
-struct ObjectCounter::Buffers {
+// The box of cells a frame's voxels occupy, with a cell of margin where a neighbour may be looked
+// for (x + 1, y and z either side), as a dense table's layout. A workspace's box is a few tens of
+// thousands of cells: a table of it, cleared each frame, answers "which cell is here" with one read
+// instead of a hash probe (half of a tabletop frame's guard). Larger boxes (a few voxels far apart)
+// use the hash.
+struct CellBox {
+  static constexpr std::int64_t kMaxCells = 1 << 18;  // 1 MB of indices
+  std::array<std::int64_t, 3> lo{};
+  std::int64_t nx = 0, ny = 0, nz = 0;
+  bool fits = false;
+
+  CellBox(const std::array<std::int64_t, 3>& low, const std::array<std::int64_t, 3>& high) : lo(low) {
+    nx = high[0] - low[0] + 2, ny = high[1] - low[1] + 3, nz = high[2] - low[2] + 3;
+    fits = nx <= kMaxCells && ny <= kMaxCells && nz <= kMaxCells && nx * ny <= kMaxCells && nx * ny * nz <= kMaxCells;
+  }
+  std::size_t cells() const { return static_cast<std::size_t>(nx * ny * nz); }
+  std::size_t At(const std::array<std::int64_t, 3>& c) const {
+    return static_cast<std::size_t>(((c[0] - lo[0]) * ny + (c[1] - lo[1] + 1)) * nz + (c[2] - lo[2] + 1));
+  }
+  std::ptrdiff_t Step(std::int64_t dx, std::int64_t dy, std::int64_t dz) const {
+    return static_cast<std::ptrdiff_t>((dx * ny + dy) * nz + dz);
+  }
+};
+
+// Hidden: the public class is exported, and its members with it, but not its buffers.
+struct __attribute__((visibility("hidden"))) ObjectCounter::Buffers {
   CellTable cell_of_key;                          // occupied cell -> its index below
   std::vector<std::array<std::int64_t, 3>> cells;  // per occupied cell: its coordinates
   std::vector<std::uint64_t> points;               // per occupied cell: sensor points in it
   std::vector<std::uint32_t> parent;               // union-find over cells
+  std::vector<std::array<std::int64_t, 3>> voxel_cells;  // per finite voxel: its cell
+  std::vector<std::uint32_t> voxel_index;                // per finite voxel: its index
+  std::vector<std::uint32_t> dense;  // cell indices over the cells' box, when it is small (CellBox)
 
   std::uint32_t Find(std::uint32_t x) {
     while (parent[x] != x) {
@@ -86,6 +115,9 @@ struct ObjectCounter::Buffers {
   }
 };
 
+// The neighbour joins through a dense table of the cells' box (a workspace's is a few tens of
+// thousands of cells), each neighbour one read instead of a hash probe: half of a tabletop frame's
+// guard. False, having done nothing, when the box is too large to be worth clearing.
 ObjectCounter::ObjectCounter(const ObjectGuardOptions& options)
     : options_(options), buffers_(std::make_unique<Buffers>()) {}
 ObjectCounter::~ObjectCounter() = default;
@@ -95,26 +127,49 @@ ObjectCounter& ObjectCounter::operator=(ObjectCounter&&) noexcept = default;
 std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<std::uint32_t>& voxel_points) {
   Buffers& b = *buffers_;
   const std::size_t n = voxels.points.size();
-  b.cell_of_key.Reset(n);  // at most one cell per voxel
   b.cells.clear();
   b.points.clear();
   const bool weighted = voxel_points.size() == n;
   const double inverse = 1.0 / options_.link_m;
-  // Voxels -> occupied cells, with the sensor points each cell holds.
+  // Each voxel's cell, and the box they span.
+  b.voxel_cells.clear();
+  b.voxel_index.clear();
+  std::array<std::int64_t, 3> lo{}, hi{};
   for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = voxels.points[i];
     if (!p.IsFinite()) continue;
     const std::array<std::int64_t, 3> c = {static_cast<std::int64_t>(std::floor(p.x * inverse)),
                                            static_cast<std::int64_t>(std::floor(p.y * inverse)),
                                            static_cast<std::int64_t>(std::floor(p.z * inverse))};
+    if (b.voxel_cells.empty()) lo = hi = c;
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], c[d]), hi[d] = std::max(hi[d], c[d]);
+    b.voxel_cells.push_back(c);
+    b.voxel_index.push_back(static_cast<std::uint32_t>(i));
+  }
+  const CellBox box(lo, hi);
+  // Voxels -> occupied cells (numbered as first met), with the sensor points each cell holds.
+  if (box.fits) {
+    b.dense.assign(box.cells(), CellTable::kMissing);
+  } else {
+    b.cell_of_key.Reset(n);  // at most one cell per voxel
+  }
+  for (std::size_t v = 0; v < b.voxel_cells.size(); ++v) {
+    const std::array<std::int64_t, 3>& c = b.voxel_cells[v];
     const auto next = static_cast<std::uint32_t>(b.cells.size());
-    std::uint32_t cell = b.cell_of_key.FindOrInsert(CellKey(c[0], c[1], c[2]), next);
-    if (cell == CellTable::kMissing) {
-      cell = next;
+    std::uint32_t cell = 0;
+    if (box.fits) {
+      std::uint32_t& slot = b.dense[box.At(c)];
+      if (slot == CellTable::kMissing) slot = next;
+      cell = slot;
+    } else {
+      cell = b.cell_of_key.FindOrInsert(CellKey(c[0], c[1], c[2]), next);
+      if (cell == CellTable::kMissing) cell = next;
+    }
+    if (cell == next) {
       b.cells.push_back(c);
       b.points.push_back(0);
     }
-    b.points[cell] += weighted ? voxel_points[i] : 1;
+    b.points[cell] += weighted ? voxel_points[b.voxel_index[v]] : 1;
   }
   // Each occupied cell joins its occupied neighbours; half of the 26 suffice, as every pair of
   // neighbours is then seen from one side.
@@ -123,11 +178,13 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   std::iota(b.parent.begin(), b.parent.end(), 0u);
   for (std::uint32_t cell = 0; cell < cells; ++cell) {
     const auto& c = b.cells[cell];
+    const std::uint32_t* here = box.fits ? b.dense.data() + box.At(c) : nullptr;
     for (int dx = 0; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
-          const std::uint32_t other = b.cell_of_key.Find(CellKey(c[0] + dx, c[1] + dy, c[2] + dz));
+          const std::uint32_t other = here != nullptr ? here[box.Step(dx, dy, dz)]
+                                                      : b.cell_of_key.Find(CellKey(c[0] + dx, c[1] + dy, c[2] + dz));
           if (other != CellTable::kMissing) b.Join(cell, other);
         }
       }
