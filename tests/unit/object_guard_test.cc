@@ -35,6 +35,33 @@ TEST(ObjectGuardTest, CountsSeparateObjectsAndJoinsTouchingOnes) {
   EXPECT_EQ(counter.Count(cloud, {}), 1U);
 }
 
+// A workspace's cells are looked up in a table of their box, a frame spread over tens of metres in
+// a hash: both must join and part alike.
+TEST(ObjectGuardTest, ABoxTooLargeForTheTableCountsTheSame) {
+  ObjectCounter counter;
+  PointCloud near;
+  AddBox(near, 0.0F, 10);
+  AddBox(near, 0.11F, 10);  // touches the first
+  AddBox(near, 0.40F, 10);  // apart
+  ASSERT_EQ(counter.Count(near, {}), 2U);
+  PointCloud far = near;
+  PointCloud corner;  // 30 m away on two axes: a box of some 10^6 cells
+  AddBox(corner, 30.0F, 10);
+  for (PointXYZRGB p : corner.points) {
+    p.y += 30.0F;
+    far.points.push_back(p);
+  }
+  EXPECT_EQ(counter.Count(far, {}), 3U);
+  PointCloud far_touching = far;
+  for (PointXYZRGB p : corner.points) {  // a second box touching the far one
+    p.x += 0.11F;
+    p.y += 30.0F;
+    far_touching.points.push_back(p);
+  }
+  EXPECT_EQ(counter.Count(far_touching, {}), 3U);
+  EXPECT_EQ(counter.Count(near, {}), 2U);  // and back to the table
+}
+
 TEST(ObjectGuardTest, SmallPiecesCountByTheirSensorPoints) {
   ObjectCounter counter;
   PointCloud cloud;
