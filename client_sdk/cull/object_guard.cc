@@ -67,6 +67,13 @@ class CellTable {
 
 }  // namespace
 
+// A coordinate's cell, clamped to +-2^60 cells: a finite but huge coordinate (1e30) would make the
+// conversion to int64 undefined. (CellKey keeps 21 bits of it: such points share far cells.)
+std::int64_t CellOf(float v, double inverse) {
+  constexpr double kFar = 1152921504606846976.0;  // 2^60
+  return static_cast<std::int64_t>(std::clamp(std::floor(v * inverse), -kFar, kFar));
+}
+
 // The box of cells a frame's voxels occupy, with a cell of margin where a neighbour may be looked
 // for (x + 1, y and z either side), as a dense table's layout. A workspace's box is a few tens of
 // thousands of cells: a table of it, cleared each frame, answers "which cell is here" with one read
@@ -79,8 +86,15 @@ struct CellBox {
   bool fits = false;
 
   CellBox(const std::array<std::int64_t, 3>& low, const std::array<std::int64_t, 3>& high) : lo(low) {
-    nx = high[0] - low[0] + 2, ny = high[1] - low[1] + 3, nz = high[2] - low[2] + 3;
-    fits = nx <= kMaxCells && ny <= kMaxCells && nz <= kMaxCells && nx * ny <= kMaxCells && nx * ny * nz <= kMaxCells;
+    // Spans in unsigned arithmetic: cells at opposite ends of the int64 range would overflow a
+    // signed difference (and wrap it to a "small" negative box).
+    std::array<std::uint64_t, 3> span{};
+    for (int d = 0; d < 3; ++d) span[d] = static_cast<std::uint64_t>(high[d]) - static_cast<std::uint64_t>(low[d]);
+    constexpr auto kMax = static_cast<std::uint64_t>(kMaxCells);
+    if (span[0] >= kMax || span[1] >= kMax || span[2] >= kMax) return;
+    nx = static_cast<std::int64_t>(span[0]) + 2, ny = static_cast<std::int64_t>(span[1]) + 3;
+    nz = static_cast<std::int64_t>(span[2]) + 3;
+    fits = nx * ny <= kMaxCells && nx * ny * nz <= kMaxCells;
   }
   std::size_t cells() const { return static_cast<std::size_t>(nx * ny * nz); }
   std::size_t At(const std::array<std::int64_t, 3>& c) const {
@@ -138,9 +152,7 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   for (std::size_t i = 0; i < n; ++i) {
     const PointXYZRGB& p = voxels.points[i];
     if (!p.IsFinite()) continue;
-    const std::array<std::int64_t, 3> c = {static_cast<std::int64_t>(std::floor(p.x * inverse)),
-                                           static_cast<std::int64_t>(std::floor(p.y * inverse)),
-                                           static_cast<std::int64_t>(std::floor(p.z * inverse))};
+    const std::array<std::int64_t, 3> c = {CellOf(p.x, inverse), CellOf(p.y, inverse), CellOf(p.z, inverse)};
     if (b.voxel_cells.empty()) lo = hi = c;
     for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], c[d]), hi[d] = std::max(hi[d], c[d]);
     b.voxel_cells.push_back(c);

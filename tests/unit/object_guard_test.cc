@@ -62,6 +62,32 @@ TEST(ObjectGuardTest, ABoxTooLargeForTheTableCountsTheSame) {
   EXPECT_EQ(counter.Count(near, {}), 2U);  // and back to the table
 }
 
+// Coordinates at the ends of what a float holds, or cells at the ends of int64 with a long link,
+// are counted without overflowing the box of cells (which threw, and is undefined behaviour that
+// the sanitizer job would report). Cells beyond +-2^20 share keys in the hash, so how many objects
+// such points make is not asserted, only that they count as something.
+TEST(ObjectGuardTest, CoordinatesAtTheExtremesAreCountedWithoutOverflow) {
+  ObjectCounter counter;
+  PointCloud huge;
+  huge.points = {PointXYZRGB{1e30F, 0, 1}, PointXYZRGB{0, 0, 1}, PointXYZRGB{-1e30F, 0, 1}};
+  std::uint32_t objects = 0;
+  EXPECT_NO_THROW(objects = counter.Count(huge, {200, 200, 200}));
+  EXPECT_GE(objects, 1U);
+  EXPECT_LE(objects, 3U);
+  ObjectGuardOptions long_link;
+  long_link.link_m = 1.0F;
+  ObjectCounter metres(long_link);
+  PointCloud ends;
+  ends.points = {PointXYZRGB{-5e18F, 0, 1}, PointXYZRGB{5e18F, 0, 1}};
+  EXPECT_NO_THROW(objects = metres.Count(ends, {200, 200}));
+  EXPECT_GE(objects, 1U);
+  EXPECT_LE(objects, 2U);
+  // And a workspace after them is counted as ever (the table path).
+  PointCloud box;
+  AddBox(box, 0.0F, 10);
+  EXPECT_EQ(counter.Count(box, {}), 1U);
+}
+
 TEST(ObjectGuardTest, SmallPiecesCountByTheirSensorPoints) {
   ObjectCounter counter;
   PointCloud cloud;
