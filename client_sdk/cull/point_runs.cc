@@ -48,7 +48,7 @@ template <bool kInOrder>
   // truncation is floor, and double keeps the boundaries exact after it (those of PCL's octree on
   // the same grid; a float would blur them by 1/8 voxel). The grid test is made on the float
   // coordinates, within two voxels of the packed key's reach; NaN and infinities fail it. A lane off
-  // the grid or out of range is kInvalid, which no offset key is.
+  // the grid or out of range is kInvalidLane, which no offset key is.
   const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
   const double offset = kVoxelKeyOffset;
   // Both tests at once, lane by lane: x and y within the grid, z within the grid and the range, and

@@ -3,14 +3,19 @@
 #include <algorithm>
 #include <utility>
 
+#include "pointcull_internal/voxel_index_map.h"
 #include "vector_clones.h"
+#include "voxel_block_grid.h"
 
 namespace pointcull::detail {
 namespace {
 
-constexpr int kFieldBits = 21;  // PackOffsetVoxelKey's fields
-constexpr std::uint64_t kField = (1ULL << kFieldBits) - 1;
-constexpr int kLocalBits = 6;  // a voxel's place in its 4x4x4 block
+constexpr int kFieldBits = kVoxelKeyFieldBits;
+constexpr std::uint64_t kField = kVoxelKeyField;
+// A block is the block grid's (the outlier filter's cell, whichever path bins): kBlockBits a side.
+constexpr int kBlockBits = VoxelBlockGrid::kBlockBits;
+constexpr std::uint64_t kInBlock = (1U << kBlockBits) - 1;
+constexpr int kLocalBits = 3 * kBlockBits;  // a voxel's place in its block
 
 int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - __builtin_clzll(v); }
 
@@ -73,15 +78,17 @@ POINTCULL_VECTOR_CLONES std::size_t Merge(std::span<const std::uint64_t> keys, s
   }
   int block_bits[3];
   for (int d = 0; d < 3; ++d) {
-    lo[d] &= ~std::uint64_t{3};
-    block_bits[d] = BitWidth((hi[d] - lo[d]) >> 2);
+    lo[d] &= ~kInBlock;
+    block_bits[d] = BitWidth((hi[d] - lo[d]) >> kBlockBits);
   }
   // Block-major keys, so that a block's voxels are neighbours in the sorted order.
   auto compact = [&](std::uint64_t k) {
     const std::uint64_t x = (k >> (2 * kFieldBits)) - lo[0], y = ((k >> kFieldBits) & kField) - lo[1],
                         z = (k & kField) - lo[2];
-    const std::uint64_t block = ((((x >> 2) << block_bits[1]) | (y >> 2)) << block_bits[2]) | (z >> 2);
-    return (block << kLocalBits) | ((x & 3) << 4) | ((y & 3) << 2) | (z & 3);
+    const std::uint64_t block =
+        ((((x >> kBlockBits) << block_bits[1]) | (y >> kBlockBits)) << block_bits[2]) | (z >> kBlockBits);
+    return (block << kLocalBits) | ((x & kInBlock) << (2 * kBlockBits)) | ((y & kInBlock) << kBlockBits) |
+           (z & kInBlock);
   };
   const int key_bits = block_bits[0] + block_bits[1] + block_bits[2] + kLocalBits;
   scratch.first_of.resize(n);

@@ -25,9 +25,9 @@ struct ProvisionalMergeScratch {
 
 /// Merges provisional voxels (`acc[i]` with packed offset key `keys[i]`, PackOffsetVoxelKey) that
 /// share a key into the one with the smallest index, in place: on return acc[0, n) hold the n
-/// distinct voxels in the order of their first index, cell_points[v] the points of voxel v's
-/// 4x4x4-voxel block (the outlier filter's cell), and, when given, voxel_of[i] provisional voxel
-/// i's voxel. Returns n.
+/// distinct voxels in the order of their first index, cell_points[v] the points of voxel v's block
+/// (VoxelBlockGrid's 4x4x4 voxels, the outlier filter's cell), and, when given, voxel_of[i]
+/// provisional voxel i's voxel. Returns n.
 std::size_t MergeProvisionalVoxels(std::span<const std::uint64_t> keys, std::span<VoxelAccumulator> acc,
                                    ProvisionalMergeScratch& scratch, std::vector<std::uint32_t>& cell_points,
                                    std::vector<std::uint32_t>* voxel_of);

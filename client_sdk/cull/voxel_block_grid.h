@@ -36,14 +36,15 @@ class VoxelBlockGrid {
   [[gnu::always_inline]] std::uint32_t FindOrInsert(std::uint64_t key, bool& inserted, std::uint32_t& block) {
     // Each 21-bit field shifted down by kBlockBits, the bits that crossed into the field below
     // masked off: the block's own packed key.
-    constexpr std::uint64_t kField = (1ULL << (21 - kBlockBits)) - 1;
-    constexpr std::uint64_t kBlockKeyMask = kField | (kField << 21) | (kField << 42);
+    constexpr int kBits = kVoxelKeyFieldBits;
+    constexpr std::uint64_t kField = kVoxelKeyField >> kBlockBits;
+    constexpr std::uint64_t kBlockKeyMask = kField | (kField << kBits) | (kField << (2 * kBits));
     const std::uint64_t block_key = (key >> kBlockBits) & kBlockKeyMask;
     if (block_key != last_block_key_) SwitchBlock(block_key);
     block = last_block_;
     constexpr std::uint64_t mask = (1U << kBlockBits) - 1U;
-    const auto local = static_cast<std::uint32_t>((((key >> 42) & mask) << (2 * kBlockBits)) |
-                                                  (((key >> 21) & mask) << kBlockBits) | (key & mask));
+    const auto local = static_cast<std::uint32_t>((((key >> (2 * kBits)) & mask) << (2 * kBlockBits)) |
+                                                  (((key >> kBits) & mask) << kBlockBits) | (key & mask));
     std::uint32_t& slot = pool_[last_block_][local];
     inserted = slot == kNotFound;
     if (inserted) slot = voxels_++;

@@ -246,6 +246,40 @@ FilterOptions BudgetOnly(std::uint32_t max_voxels) {
   return o;
 }
 
+// The budget bins through a hash of blocks, the rest through provisional voxels merged at the end:
+// the outlier filter's cells (blocks of voxels) must be the same either way.
+TEST(FrameFilterTest, BothBinningPathsFindTheSameOutliers) {
+  PointCloud cloud = FloorWithBox(6);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-1.0F, 1.0F);
+  for (int i = 0; i < 300; ++i) cloud.points.push_back(PointXYZRGB{u(rng), u(rng), 2.0F + u(rng), 5, 5, 5, 255});
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  FilterOptions o;
+  o.range_enabled = false;
+  o.plane_enabled = false;
+  FrameFilter provisional(o);
+  o.max_voxels = static_cast<std::uint32_t>(cloud.size()) - 1;  // the budget's path, never reached
+  FrameFilter exact(o);
+  FilteredFrame a, b;
+  provisional.Apply(cloud, a);
+  exact.Apply(cloud, b);
+  ASSERT_EQ(b.stats.beyond_budget_points, 0U);
+  ASSERT_GT(a.stats.outlier_points, 0U);
+  EXPECT_EQ(a.stats.outlier_points, b.stats.outlier_points);
+  EXPECT_EQ(a.stats.kept_voxels, b.stats.kept_voxels);
+  // The same voxels with the same counts (in another order: the budget bins nearest first).
+  auto cells = [](const FilteredFrame& f) {
+    std::map<std::array<long, 3>, std::uint32_t> m;
+    for (std::size_t v = 0; v < f.cloud.size(); ++v) {
+      const PointXYZRGB& c = f.cloud.points[v];
+      m[{std::lround(std::floor(c.x / 0.01F)), std::lround(std::floor(c.y / 0.01F)),
+         std::lround(std::floor(c.z / 0.01F))}] = f.voxel_counts[v];
+    }
+    return m;
+  };
+  EXPECT_EQ(cells(a), cells(b));
+}
+
 TEST(FrameFilterTest, AVoxelBudgetKeepsTheNearestVoxelsAndCountsTheRest) {
   const PointCloud cloud = FloorWithBox(4);  // the floor reaches from 1 to 3 m
   FrameFilter unbounded(BudgetOnly(0));

@@ -13,6 +13,8 @@
 namespace pointcull::detail {
 
 inline constexpr std::int32_t kVoxelKeyOffset = 1 << 20;  // +-1,048,575 voxels on each axis
+inline constexpr int kVoxelKeyFieldBits = 21;             // a packed key's field per axis: x, y, z
+inline constexpr std::uint64_t kVoxelKeyField = (std::uint64_t{1} << kVoxelKeyFieldBits) - 1;
 
 /// False when the voxel coordinates do not fit the 21-bit packed key.
 inline bool VoxelInKeyRange(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
