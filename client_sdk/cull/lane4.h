@@ -20,6 +20,8 @@ namespace pointcull::detail {
 using F4 = float __attribute__((vector_size(16)));
 using I4 = std::int32_t __attribute__((vector_size(16)));
 using D2 = double __attribute__((vector_size(16)));
+using D4 = double __attribute__((vector_size(32)));
+using L2 = std::int64_t __attribute__((vector_size(16)));
 
 inline I4 Broadcast(std::int32_t v) { return I4{} + v; }
 
@@ -42,11 +44,11 @@ inline int LaneBits(I4 mask) {
 #endif
 }
 
-/// All ones in every lane when every lane of the mask is set, else zeros (the mask's AND across
-/// lanes, without leaving the vector registers).
-inline I4 AllLanes(I4 mask) {
-  const I4 pairs = mask & __builtin_shufflevector(mask, mask, 1, 0, 3, 2);  // GCC 12 and Clang
-  return pairs & __builtin_shufflevector(pairs, pairs, 2, 3, 0, 1);
+/// All ones in every lane when a and b are equal in every lane, else zeros (without leaving the
+/// vector registers): compared as two 64-bit halves, then the halves' results and-ed.
+inline I4 AllLanesEqual(I4 a, I4 b) {
+  const L2 halves = reinterpret_cast<L2>(a) == reinterpret_cast<L2>(b);
+  return reinterpret_cast<I4>(halves & __builtin_shufflevector(halves, halves, 1, 0));  // GCC 12 and Clang
 }
 
 /// A point's four colour bytes (the vector's last lane, little-endian r, g, b, a) as four lanes.
@@ -65,27 +67,27 @@ inline I4 ColourLanes(I4 point) {
 #endif
 }
 
-/// Lanes 0-2 of `xyz` widened to double, times `scale` plus `offset`, truncated to integers (lane 3
-/// likewise). Exact for lanes in [0, 2^31); other lanes' values are unspecified (they must be
-/// masked by a validity test made on the coordinates).
-inline I4 ScaledTruncatedLanes(F4 xyz, double scale, double offset) {
+/// Where `ok` is set, the lane of `xyz` widened to double, times `scale` plus `offset`, truncated
+/// to an integer (exact for results in [0, 2^31)); `otherwise` elsewhere.
+inline I4 ScaledTruncatedLanes(F4 xyz, I4 ok, double scale, double offset, I4 otherwise) {
 #if defined(__SSE2__)
-  const __m128 v = reinterpret_cast<__m128>(xyz);
-  const __m128d s = _mm_set1_pd(scale), o = _mm_set1_pd(offset);
-  const __m128i xy = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(v), s), o));
-  const __m128i zw = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(v, v)), s), o));
-  return reinterpret_cast<I4>(_mm_unpacklo_epi64(xy, zw));
+  // In the vector extensions' four-lane doubles: one instruction each where AVX is on (the AVX2
+  // clones), two on SSE2. Lanes not ok are zeroed first, so that every conversion is in range.
+  const F4 safe = reinterpret_cast<F4>(reinterpret_cast<I4>(xyz) & ok);
+  const D4 scaled = __builtin_convertvector(safe, D4) * scale + offset;
+  return ok != 0 ? __builtin_convertvector(scaled, I4) : otherwise;
 #elif defined(__aarch64__)
   const float32x4_t v = reinterpret_cast<float32x4_t>(xyz);
   const float64x2_t s = vdupq_n_f64(scale), o = vdupq_n_f64(offset);
   const int64x2_t xy = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_f64_f32(vget_low_f32(v)), s), o));
   const int64x2_t zw = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_high_f64_f32(v), s), o));
-  return reinterpret_cast<I4>(vcombine_s32(vmovn_s64(xy), vmovn_s64(zw)));
+  const I4 key = reinterpret_cast<I4>(vcombine_s32(vmovn_s64(xy), vmovn_s64(zw)));
+  return (key & ok) | (otherwise & ~ok);
 #else
   I4 out{};
   for (int l = 0; l < 4; ++l) {
     const double f = static_cast<double>(xyz[l]) * scale + offset;
-    out[l] = f >= 0.0 && f < 2147483647.0 ? static_cast<std::int32_t>(f) : 0;  // no out-of-range cast
+    out[l] = ok[l] != 0 && f >= 0.0 && f < 2147483647.0 ? static_cast<std::int32_t>(f) : otherwise[l];
   }
   return out;
 #endif

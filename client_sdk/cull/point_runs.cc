@@ -84,8 +84,8 @@ template <bool kInOrder>
       const I4 point = LoadLanes(&points[point_index(j)]);
       const F4 xyz = reinterpret_cast<F4>(point & xyz_lanes);  // lane 3 zero, which every bound takes
       const I4 ok = (xyz >= lower) & (xyz <= upper);
-      const I4 key = (ScaledTruncatedLanes(xyz, inv, offset) & ok) | (invalid & ~ok);
-      const I4 keep = AllLanes(key == last_key);  // the run goes on: keep its sums
+      const I4 key = ScaledTruncatedLanes(xyz, ok, inv, offset, invalid);
+      const I4 keep = AllLanesEqual(key, last_key);  // the run goes on: keep its sums
       run += static_cast<std::size_t>(1 + keep[0]);
       last_key = key;
       sum = reinterpret_cast<F4>(reinterpret_cast<I4>(sum) & keep) + xyz;

@@ -81,14 +81,19 @@ POINTCULL_VECTOR_CLONES std::size_t Merge(std::span<const std::uint64_t> keys, s
     lo[d] &= ~kInBlock;
     block_bits[d] = BitWidth((hi[d] - lo[d]) >> kBlockBits);
   }
-  // Block-major keys, so that a block's voxels are neighbours in the sorted order.
-  auto compact = [&](std::uint64_t k) {
-    const std::uint64_t x = (k >> (2 * kFieldBits)) - lo[0], y = ((k >> kFieldBits) & kField) - lo[1],
-                        z = (k & kField) - lo[2];
-    const std::uint64_t block =
-        ((((x >> kBlockBits) << block_bits[1]) | (y >> kBlockBits)) << block_bits[2]) | (z >> kBlockBits);
-    return (block << kLocalBits) | ((x & kInBlock) << (2 * kBlockBits)) | ((y & kInBlock) << kBlockBits) |
-           (z & kInBlock);
+  // Block-major keys, so that a block's voxels are neighbours in the sorted order. The corner is
+  // taken off all three fields in one subtraction (none borrows: every field is at or above it).
+  const std::uint64_t corner = (lo[0] << (2 * kFieldBits)) | (lo[1] << kFieldBits) | lo[2];
+  auto compact = [&, corner](std::uint64_t k) {
+    constexpr std::uint64_t kBlockField = kField >> kBlockBits;
+    const std::uint64_t d = k - corner;
+    const std::uint64_t block = ((((d >> (2 * kFieldBits + kBlockBits)) << block_bits[1]) |
+                                  ((d >> (kFieldBits + kBlockBits)) & kBlockField))
+                                 << block_bits[2]) |
+                                ((d >> kBlockBits) & kBlockField);
+    const std::uint64_t local = ((d >> (2 * kFieldBits - 2 * kBlockBits)) & (kInBlock << (2 * kBlockBits))) |
+                                ((d >> (kFieldBits - kBlockBits)) & (kInBlock << kBlockBits)) | (d & kInBlock);
+    return (block << kLocalBits) | local;
   };
   const int key_bits = block_bits[0] + block_bits[1] + block_bits[2] + kLocalBits;
   scratch.first_of.resize(n);
@@ -102,13 +107,20 @@ POINTCULL_VECTOR_CLONES std::size_t Merge(std::span<const std::uint64_t> keys, s
     histograms.assign(static_cast<std::size_t>(passes) << digit, 0);
     std::vector<std::uint64_t>& sorted = scratch.sorted;
     sorted.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint64_t v = (compact(keys[i]) << 32) | i;
-      sorted[i] = v;
-      for (int p = 0; p < passes; ++p) {
-        ++histograms[(static_cast<std::size_t>(p) << digit) + ((v >> (32 + p * digit)) & mask)];
+    // The digits' counts as the words are made, for a known number of passes (a loop over a
+    // variable one cost a fifth of the merge).
+    auto fill = [&]<int kPasses>() {
+      std::uint32_t* count = histograms.data();
+      const std::size_t buckets = std::size_t{1} << digit;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t v = (compact(keys[i]) << 32) | i;
+        sorted[i] = v;
+        for (int p = 0; p < kPasses; ++p) ++count[p * buckets + ((v >> (32 + p * digit)) & mask)];
       }
-    }
+    };
+    if (passes == 1) fill.template operator()<1>();
+    if (passes == 2) fill.template operator()<2>();
+    if (passes == 3) fill.template operator()<3>();
     RadixSortHigh(sorted, scratch.spare, histograms, passes, digit);
     blocks = GroupSorted(
         n, [&](std::size_t t) { return sorted[t] >> 32; },
