@@ -22,6 +22,11 @@ using I4 = std::int32_t __attribute__((vector_size(16)));
 using D2 = double __attribute__((vector_size(16)));
 using D4 = double __attribute__((vector_size(32)));
 using L2 = std::int64_t __attribute__((vector_size(16)));
+// Two points side by side: one register where AVX is on (the AVX2 clones), two elsewhere. (Used
+// inside functions only: passed or returned, such vectors change the ABI between the clones.)
+using F8 = float __attribute__((vector_size(32)));
+using I8 = std::int32_t __attribute__((vector_size(32)));
+
 
 inline I4 Broadcast(std::int32_t v) { return I4{} + v; }
 
