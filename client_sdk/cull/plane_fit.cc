@@ -104,6 +104,9 @@ std::optional<Plane> FitDominantPlane(std::span<const WeightedPoint> points,
   Sample s;
   const std::size_t want = std::min<std::size_t>(points.size(), std::max(3U, options.sample_size));
   const double stride = want ? static_cast<double>(points.size()) / static_cast<double>(want) : 0;
+  for (auto* lane : {&s.x, &s.y, &s.z}) lane->reserve(want);  // a room's 3,000 pushes regrew each a dozen times
+  s.w.reserve(want);
+  s.points.reserve(want);
   for (std::size_t i = 0; i < want; ++i) {
     const WeightedPoint& p = points[static_cast<std::size_t>(static_cast<double>(i) * stride)];
     if (p.weight == 0) continue;
