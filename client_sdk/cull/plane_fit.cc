@@ -55,7 +55,7 @@ POINTCULL_VECTOR_CLONES std::uint64_t Score(const Sample& s, const Plane& pl, fl
 // moments about a reference point (to keep the subtraction well conditioned), then the normal is
 // the eigenvector of the covariance's smallest eigenvalue. The inliers are listed first, without a
 // branch (which voxels lie on the plane follows no pattern a predictor could learn), then summed.
-std::optional<Plane> Refine(std::span<const WeightedPoint> points, const Plane& plane, float dist,
+POINTCULL_VECTOR_CLONES std::optional<Plane> Refine(std::span<const WeightedPoint> points, const Plane& plane, float dist,
                             const Eigen::Vector3d& ref, std::vector<std::uint32_t>& inliers) {
   inliers.resize(points.size());
   std::size_t count = 0;
@@ -65,22 +65,33 @@ std::optional<Plane> Refine(std::span<const WeightedPoint> points, const Plane& 
     const bool in = std::fabs(plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3]) <= dist;
     count += static_cast<std::size_t>(in & (p.weight > 0));
   }
-  double w = 0;
-  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+  // The ten sums in three vectors, each term computed as (weight * d) * d exactly as written out
+  // term by term, and each sum added to in inlier order: the same bits, in a third of the
+  // instructions (two-lane doubles on SSE2 and NEON, four-lane where AVX is on).
+  using D4 = double __attribute__((vector_size(32)));
+  using D2 = double __attribute__((vector_size(16)));
+  D4 xx_xy_xz_yy{}, yz_zz_x_y{};  // second moments, then s1's x and y
+  D2 z_w{};                        // s1's z, the weight
+  const D4 ones{1.0, 1.0, 1.0, 1.0};
   for (std::size_t k = 0; k < count; ++k) {
     const WeightedPoint& p = points[inliers[k]];
     const double pw = p.weight;
-    const double dx = p.x - ref.x(), dy = p.y - ref.y(), dz = p.z - ref.z();
-    w += pw;
-    s1 += pw * Eigen::Vector3d(dx, dy, dz);
-    s2(0, 0) += pw * dx * dx;
-    s2(0, 1) += pw * dx * dy;
-    s2(0, 2) += pw * dx * dz;
-    s2(1, 1) += pw * dy * dy;
-    s2(1, 2) += pw * dy * dz;
-    s2(2, 2) += pw * dz * dz;
+    const D4 d = D4{p.x, p.y, p.z, 0.0} - D4{ref.x(), ref.y(), ref.z(), 0.0};
+    const D4 wd = pw * d;  // weight * dx, dy, dz
+    xx_xy_xz_yy += __builtin_shufflevector(wd, wd, 0, 0, 0, 1) * __builtin_shufflevector(d, d, 0, 1, 2, 1);
+    // (weight * dy) * dz, (weight * dz) * dz, and weight * dx, dy times one (exact).
+    yz_zz_x_y += __builtin_shufflevector(wd, wd, 1, 2, 0, 1) * __builtin_shufflevector(d, ones, 2, 2, 4, 4);
+    z_w += D2{wd[2], pw};
   }
+  const double w = z_w[1];
+  const Eigen::Vector3d s1(yz_zz_x_y[2], yz_zz_x_y[3], z_w[0]);
+  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+  s2(0, 0) = xx_xy_xz_yy[0];
+  s2(0, 1) = xx_xy_xz_yy[1];
+  s2(0, 2) = xx_xy_xz_yy[2];
+  s2(1, 1) = xx_xy_xz_yy[3];
+  s2(1, 2) = yz_zz_x_y[0];
+  s2(2, 2) = yz_zz_x_y[1];
   if (w <= 0) return std::nullopt;
   const Eigen::Vector3d mean = s1 / w;
   Eigen::Matrix3d cov = s2 / w - mean * mean.transpose();
