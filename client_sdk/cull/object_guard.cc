@@ -4,7 +4,10 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <numeric>
+
+#include "vector_clones.h"
 
 namespace pointcull {
 namespace {
@@ -65,14 +68,47 @@ class CellTable {
   std::vector<Entry> slots_;
 };
 
-}  // namespace
-
 // A coordinate's cell, clamped to +-2^60 cells: a finite but huge coordinate (1e30) would make the
-// conversion to int64 undefined. (CellKey keeps 21 bits of it: such points share far cells.)
-std::int64_t CellOf(float v, double inverse) {
+// conversion to int64 undefined. (CellKey keeps 21 bits of it: such points share far cells.) The
+// clamp by min and max, not std::clamp's branches.
+[[gnu::always_inline]] inline std::int64_t CellOf(float v, double inverse) {
   constexpr double kFar = 1152921504606846976.0;  // 2^60
-  return static_cast<std::int64_t>(std::clamp(std::floor(v * inverse), -kFar, kFar));
+  return static_cast<std::int64_t>(std::min(std::max(std::floor(v * inverse), -kFar), kFar));
 }
+
+// Each finite voxel's cell and index, and the box of the cells: a loop of its own so that it is
+// built for AVX2 too (floor is one instruction there, a dozen on baseline x86-64). Returns false
+// when no voxel is finite. (In an anonymous namespace: GCC exports a clone's resolver otherwise.)
+POINTCULL_VECTOR_CLONES bool FiniteVoxelCells(const PointCloud& voxels, double inverse,
+                                              std::vector<std::array<std::int64_t, 3>>& cells,
+                                              std::vector<std::uint32_t>& index, std::array<std::int64_t, 3>& lo,
+                                              std::array<std::int64_t, 3>& hi) {
+  cells.resize(voxels.points.size());
+  index.resize(voxels.points.size());
+  std::size_t finite = 0;
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  lo = {kNone, kNone, kNone};
+  hi = {-kNone, -kNone, -kNone};
+  for (std::size_t i = 0; i < voxels.points.size(); ++i) {
+    const PointXYZRGB& p = voxels.points[i];
+    const bool keep = p.IsFinite();  // a filtered frame's voxels are; the public API takes any cloud
+    // (A point that is not is placed at 0 and then not kept: NaN has no cell to convert.)
+    const std::array<std::int64_t, 3> c = {CellOf(keep ? p.x : 0.0F, inverse), CellOf(keep ? p.y : 0.0F, inverse),
+                                           CellOf(keep ? p.z : 0.0F, inverse)};
+    cells[finite] = c;
+    index[finite] = static_cast<std::uint32_t>(i);
+    finite += keep ? 1U : 0U;
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = keep ? std::min(lo[d], c[d]) : lo[d];
+      hi[d] = keep ? std::max(hi[d], c[d]) : hi[d];
+    }
+  }
+  cells.resize(finite);
+  index.resize(finite);
+  return finite > 0;
+}
+
+}  // namespace
 
 // The box of cells a frame's voxels occupy, with a cell of margin where a neighbour may be looked
 // for (x + 1, y and z either side), as a dense table's layout. A workspace's box is a few tens of
@@ -146,18 +182,8 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   const bool weighted = voxel_points.size() == n;
   const double inverse = 1.0 / options_.link_m;
   // Each voxel's cell, and the box they span.
-  b.voxel_cells.clear();
-  b.voxel_index.clear();
   std::array<std::int64_t, 3> lo{}, hi{};
-  for (std::size_t i = 0; i < n; ++i) {
-    const PointXYZRGB& p = voxels.points[i];
-    if (!p.IsFinite()) continue;
-    const std::array<std::int64_t, 3> c = {CellOf(p.x, inverse), CellOf(p.y, inverse), CellOf(p.z, inverse)};
-    if (b.voxel_cells.empty()) lo = hi = c;
-    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], c[d]), hi[d] = std::max(hi[d], c[d]);
-    b.voxel_cells.push_back(c);
-    b.voxel_index.push_back(static_cast<std::uint32_t>(i));
-  }
+  if (!FiniteVoxelCells(voxels, inverse, b.voxel_cells, b.voxel_index, lo, hi)) lo = hi = {0, 0, 0};
   const CellBox box(lo, hi);
   // Voxels -> occupied cells (numbered as first met), with the sensor points each cell holds.
   if (box.fits) {
@@ -188,19 +214,34 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   const auto cells = static_cast<std::uint32_t>(b.cells.size());
   b.parent.resize(cells);
   std::iota(b.parent.begin(), b.parent.end(), 0u);
-  for (std::uint32_t cell = 0; cell < cells; ++cell) {
-    const auto& c = b.cells[cell];
-    const std::uint32_t* here = box.fits ? b.dense.data() + box.At(c) : nullptr;
-    for (int dx = 0; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
-          const std::uint32_t other = here != nullptr ? here[box.Step(dx, dy, dz)]
-                                                      : b.cell_of_key.Find(CellKey(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (other != CellTable::kMissing) b.Join(cell, other);
-        }
+  constexpr int kHalf = 13;
+  std::array<std::array<int, 3>, kHalf> half{};
+  for (int dx = 0, k = 0; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;
+        half[k++] = {dx, dy, dz};
       }
     }
+  }
+  std::array<std::ptrdiff_t, kHalf> step{};
+  for (int k = 0; k < kHalf; ++k) step[k] = box.Step(half[k][0], half[k][1], half[k][2]);
+  for (std::uint32_t cell = 0; cell < cells; ++cell) {
+    const auto& c = b.cells[cell];
+    // The neighbours read first, which are occupied as bits, and only those joined: whether a
+    // neighbour is occupied is a coin toss, and a branch on each of the 13 was most of this loop.
+    std::array<std::uint32_t, kHalf> other{};
+    unsigned occupied = 0;
+    if (box.fits) {
+      const std::uint32_t* here = b.dense.data() + box.At(c);
+      for (int k = 0; k < kHalf; ++k) other[k] = here[step[k]];
+    } else {
+      for (int k = 0; k < kHalf; ++k) {
+        other[k] = b.cell_of_key.Find(CellKey(c[0] + half[k][0], c[1] + half[k][1], c[2] + half[k][2]));
+      }
+    }
+    for (int k = 0; k < kHalf; ++k) occupied |= static_cast<unsigned>(other[k] != CellTable::kMissing) << k;
+    for (; occupied != 0; occupied &= occupied - 1) b.Join(cell, other[std::countr_zero(occupied)]);
   }
   // Points per object, summed at each set's root.
   for (std::uint32_t cell = 0; cell < cells; ++cell) {
