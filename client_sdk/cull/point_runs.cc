@@ -75,12 +75,18 @@ template <bool kInOrder>
   for (std::size_t j = 0; j < count;) {
     std::uint64_t eight;
     std::memcpy(&eight, depth_ok + j, sizeof eight);
-    if (eight == 0) {  // eight points without a voxel: one step
+    if (eight == 0) {  // eight points without a voxel, and the groups of eight after them that have none
       run += LaneBits(last_key == invalid) != 0xF ? 1U : 0U;
       last_key = invalid;
       key_of_run[run] = invalid;
-      for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = static_cast<std::uint32_t>(run);
-      j = std::min(j + 8, count);
+      const auto this_run = static_cast<std::uint32_t>(run);
+      do {
+        for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = this_run;
+        j += 8;
+        if (j >= count) break;
+        std::memcpy(&eight, depth_ok + j, sizeof eight);
+      } while (eight == 0);
+      j = std::min(j, count);
       end_of_run[run] = static_cast<std::uint32_t>(j);
       continue;
     }
