@@ -181,6 +181,9 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   b.points.clear();
   const bool weighted = voxel_points.size() == n;
   const double inverse = 1.0 / options_.link_m;
+  // A link the Culler refuses (0, denormal, NaN) has no cells to count in; counting in them would
+  // convert NaN to an integer.
+  if (!std::isfinite(inverse)) return 0;
   // Each voxel's cell, and the box they span.
   std::array<std::int64_t, 3> lo{}, hi{};
   if (!FiniteVoxelCells(voxels, inverse, b.voxel_cells, b.voxel_index, lo, hi)) lo = hi = {0, 0, 0};

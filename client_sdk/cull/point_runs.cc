@@ -1,6 +1,7 @@
 #include "point_runs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -49,7 +50,11 @@ template <bool kInOrder>
   // the same grid; a float would blur them by 1/8 voxel). The grid test is made on the float
   // coordinates, within two voxels of the packed key's reach; NaN and infinities fail it. A lane off
   // the grid or out of range is kInvalidLane, which no offset key is.
-  const double inv = 1.0 / static_cast<double>(options.voxel_size_m);
+  // (A voxel size ValidateFilterOptions refuses may reach a FrameFilter built directly: 0 or NaN
+  // would make the reciprocal infinite or NaN, and 0 * inf a NaN to convert. Its grid test then
+  // passes nothing, or only points at exactly 0, and a zero scale keeps every conversion defined.)
+  const double reciprocal = 1.0 / static_cast<double>(options.voxel_size_m);
+  const double inv = std::isfinite(reciprocal) ? reciprocal : 0.0;
   const double offset = kVoxelKeyOffset;
   // Both tests at once, lane by lane: x and y within the grid, z within the grid and the range, and
   // lane 3 (zeroed) always.

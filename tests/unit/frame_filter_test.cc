@@ -236,6 +236,25 @@ TEST(FrameFilterTest, ValidatesOptions) {
   EXPECT_FALSE(ValidateFilterOptions(o).ok());
 }
 
+// A voxel size ValidateFilterOptions refuses can still reach a FrameFilter built directly: it bins
+// nothing, and defined (its reciprocal is infinite or NaN, which the keys' arithmetic must not see).
+TEST(FrameFilterTest, AVoxelSizeTheValidationRefusesBinsNothing) {
+  const PointCloud cloud = FloorWithBox(11);
+  for (const float size : {0.0F, -0.0F, std::numeric_limits<float>::quiet_NaN(), -0.01F}) {
+    for (const bool range : {true, false}) {
+      FilterOptions o;
+      o.voxel_size_m = size;
+      o.range_enabled = range;
+      ASSERT_FALSE(ValidateFilterOptions(o).ok());
+      FrameFilter filter(o);
+      FilteredFrame out;
+      filter.Apply(cloud, out);
+      EXPECT_EQ(out.stats.in_range_points, 0U) << size << " " << range;
+      EXPECT_TRUE(out.cloud.empty()) << size << " " << range;
+    }
+  }
+}
+
 // The voxel budget: binning goes nearest first and stops after the slab that fills the budget.
 FilterOptions BudgetOnly(std::uint32_t max_voxels) {
   FilterOptions o;

@@ -111,6 +111,19 @@ TEST(ObjectGuardTest, NonFinitePointsAreIgnored) {
   EXPECT_EQ(counter.Count(cloud, {}), 1U);
 }
 
+// The Culler refuses such links; a counter built with one directly must still be defined (0 * inf
+// made a NaN cell to convert to an integer), and counts nothing.
+TEST(ObjectGuardTest, AZeroOrNaNLinkCountsNothing) {
+  PointCloud cloud;
+  AddBox(cloud, 0.0F, 10);  // x = 0 exactly in its first layer
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.points.push_back({nan, 0.0F, 1.0F, 0, 0, 0, 255});
+  for (const float link : {0.0F, -0.0F, nan}) {
+    EXPECT_EQ(ObjectCounter(ObjectGuardOptions{.link_m = link}).Count(cloud, {}), 0U) << link;
+  }
+  EXPECT_EQ(ObjectCounter(ObjectGuardOptions{.link_m = 0.03F}).Count(cloud, {}), 1U);
+}
+
 TEST(ObjectGuardTest, ALongerLinkJoinsWhatAShorterOneKeepsApart) {
   PointCloud cloud;
   AddBox(cloud, 0.0F, 10);

@@ -21,6 +21,7 @@ struct ObjectGuardOptions {
   /// Off: the paper's entropy test alone decides.
   bool enabled = true;
   /// Kept voxels in occupied cells of this edge that touch (26-neighbours) belong to one object.
+  /// Finite and > 0 (the Culler refuses others; a counter given a zero or NaN link counts nothing).
   float link_m = 0.03F;
   /// Smaller pieces (sensor points, summed over their voxels) are not counted: sensor noise and
   /// glimpses at the image border come and go without anything entering.
