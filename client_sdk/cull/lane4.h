@@ -20,13 +20,13 @@ namespace pointcull::detail {
 using F4 = float __attribute__((vector_size(16)));
 using I4 = std::int32_t __attribute__((vector_size(16)));
 using D2 = double __attribute__((vector_size(16)));
-using D4 = double __attribute__((vector_size(32)));
 using L2 = std::int64_t __attribute__((vector_size(16)));
-// Two points side by side: one register where AVX is on (the AVX2 clones), two elsewhere. (Used
-// inside functions only: passed or returned, such vectors change the ABI between the clones.)
+// 32-byte vectors (four doubles; two points side by side): one register where AVX is on (the AVX2
+// clones), two elsewhere. Used inside functions only: passed or returned, they would change the ABI
+// between the clones.
+using D4 = double __attribute__((vector_size(32)));
 using F8 = float __attribute__((vector_size(32)));
 using I8 = std::int32_t __attribute__((vector_size(32)));
-
 
 inline I4 Broadcast(std::int32_t v) { return I4{} + v; }
 
@@ -69,32 +69,6 @@ inline I4 ColourLanes(I4 point) {
   const auto c = static_cast<std::uint32_t>(point[3]);
   return I4{static_cast<std::int32_t>(c & 0xFFU), static_cast<std::int32_t>((c >> 8) & 0xFFU),
             static_cast<std::int32_t>((c >> 16) & 0xFFU), static_cast<std::int32_t>(c >> 24)};
-#endif
-}
-
-/// Where `ok` is set, the lane of `xyz` widened to double, times `scale` plus `offset`, truncated
-/// to an integer (exact for results in [0, 2^31)); `otherwise` elsewhere.
-inline I4 ScaledTruncatedLanes(F4 xyz, I4 ok, double scale, double offset, I4 otherwise) {
-#if defined(__SSE2__)
-  // In the vector extensions' four-lane doubles: one instruction each where AVX is on (the AVX2
-  // clones), two on SSE2. Lanes not ok are zeroed first, so that every conversion is in range.
-  const F4 safe = reinterpret_cast<F4>(reinterpret_cast<I4>(xyz) & ok);
-  const D4 scaled = __builtin_convertvector(safe, D4) * scale + offset;
-  return ok != 0 ? __builtin_convertvector(scaled, I4) : otherwise;
-#elif defined(__aarch64__)
-  const float32x4_t v = reinterpret_cast<float32x4_t>(xyz);
-  const float64x2_t s = vdupq_n_f64(scale), o = vdupq_n_f64(offset);
-  const int64x2_t xy = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_f64_f32(vget_low_f32(v)), s), o));
-  const int64x2_t zw = vcvtq_s64_f64(vaddq_f64(vmulq_f64(vcvt_high_f64_f32(v), s), o));
-  const I4 key = reinterpret_cast<I4>(vcombine_s32(vmovn_s64(xy), vmovn_s64(zw)));
-  return (key & ok) | (otherwise & ~ok);
-#else
-  I4 out{};
-  for (int l = 0; l < 4; ++l) {
-    const double f = static_cast<double>(xyz[l]) * scale + offset;
-    out[l] = ok[l] != 0 && f >= 0.0 && f < 2147483647.0 ? static_cast<std::int32_t>(f) : otherwise[l];
-  }
-  return out;
 #endif
 }
 

@@ -165,9 +165,6 @@ struct __attribute__((visibility("hidden"))) ObjectCounter::Buffers {
   }
 };
 
-// The neighbour joins through a dense table of the cells' box (a workspace's is a few tens of
-// thousands of cells), each neighbour one read instead of a hash probe: half of a tabletop frame's
-// guard. False, having done nothing, when the box is too large to be worth clearing.
 ObjectCounter::ObjectCounter(const ObjectGuardOptions& options)
     : options_(options), buffers_(std::make_unique<Buffers>()) {}
 ObjectCounter::~ObjectCounter() = default;

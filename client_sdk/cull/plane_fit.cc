@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "lane4.h"
 #include "vector_clones.h"
 
 namespace pointcull::detail {
@@ -68,8 +69,6 @@ POINTCULL_VECTOR_CLONES std::optional<Plane> Refine(std::span<const WeightedPoin
   // The ten sums in three vectors, each term computed as (weight * d) * d exactly as written out
   // term by term, and each sum added to in inlier order: the same bits, in a third of the
   // instructions (two-lane doubles on SSE2 and NEON, four-lane where AVX is on).
-  using D4 = double __attribute__((vector_size(32)));
-  using D2 = double __attribute__((vector_size(16)));
   D4 xx_xy_xz_yy{}, yz_zz_x_y{};  // second moments, then s1's x and y
   D2 z_w{};                        // s1's z, the weight
   const D4 ones{1.0, 1.0, 1.0, 1.0};

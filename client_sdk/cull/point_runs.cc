@@ -96,13 +96,14 @@ template <bool kInOrder>
       continue;
     }
     // The eight points' keys first, two points at a time (most of a point's work, and two fill a
-    // register where AVX is on: a tenth off this pass in the AVX2 clones); the same arithmetic lane
-    // by lane as ScaledTruncatedLanes, not-ok lanes zeroed so that every conversion is in range.
+    // register where AVX is on: a tenth off this pass in the AVX2 clones); an odd point at a
+    // chunk's end is paired with itself. Lanes not ok are zeroed before the conversion, so that
+    // every conversion is in range.
     const std::size_t stop = std::min(j + 8, count);
     I4 keys[8];
-    std::size_t k = j;
-    for (; k + 1 < stop; k += 2) {
-      const I4 a = LoadLanes(&points[point_index(k)]), b = LoadLanes(&points[point_index(k + 1)]);
+    for (std::size_t k = j; k < stop; k += 2) {
+      const std::size_t second_point = k + 1 < stop ? k + 1 : k;
+      const I4 a = LoadLanes(&points[point_index(k)]), b = LoadLanes(&points[point_index(second_point)]);
       const F8 xyz = reinterpret_cast<F8>(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7) & xyz_pair_lanes);
       const I8 ok = (xyz >= lower_pair) & (xyz <= upper_pair);
       const F8 safe = reinterpret_cast<F8>(reinterpret_cast<I8>(xyz) & ok);
@@ -111,11 +112,7 @@ template <bool kInOrder>
       const I8 key = __builtin_shufflevector(__builtin_convertvector(first, I4), __builtin_convertvector(second, I4),
                                              0, 1, 2, 3, 4, 5, 6, 7);
       const I8 chosen = ok != 0 ? key : invalid_pair;
-      std::memcpy(&keys[k - j], &chosen, sizeof chosen);
-    }
-    if (k < stop) {  // an odd point at a chunk's end
-      const F4 xyz = reinterpret_cast<F4>(LoadLanes(&points[point_index(k)]) & xyz_lanes);
-      keys[k - j] = ScaledTruncatedLanes(xyz, (xyz >= lower) & (xyz <= upper), inv, offset, invalid);
+      std::memcpy(&keys[k - j], &chosen, sizeof chosen);  // k - j is even: at most keys[6], keys[7]
     }
     for (const std::size_t group = j; j < stop; ++j) {
       const I4 point = LoadLanes(&points[point_index(j)]);

@@ -82,11 +82,11 @@ TEST(ProvisionalVoxelsTest, ManyVoxelsMatchAMapOfTheirKeys) {
   for (Opened& o : opened) o.points = static_cast<std::uint32_t>(points(rng));
   std::map<std::array<std::int64_t, 3>, std::uint32_t> first, count;
   std::map<std::array<std::int64_t, 3>, std::uint32_t> block_points;
+  auto floor4 = [](std::int64_t c) { return c >= 0 ? c / 4 : -((-c + 3) / 4); };  // a coordinate's block
   std::vector<std::array<std::int64_t, 3>> order;
   for (const Opened& o : opened) {
     if (first.emplace(o.voxel, 0).second) order.push_back(o.voxel);
     count[o.voxel] += o.points;
-    auto floor4 = [](std::int64_t c) { return c >= 0 ? c / 4 : -((-c + 3) / 4); };
     block_points[{floor4(o.voxel[0]), floor4(o.voxel[1]), floor4(o.voxel[2])}] += o.points;
   }
   const Merged m = Merge(opened);
@@ -95,7 +95,6 @@ TEST(ProvisionalVoxelsTest, ManyVoxelsMatchAMapOfTheirKeys) {
     const auto& k = order[v];
     ASSERT_EQ(m.acc[v].count, count[k]) << v;
     EXPECT_FLOAT_EQ(m.acc[v].sum[2], static_cast<float>(k[2] * count[k])) << v;
-    auto floor4 = [](std::int64_t c) { return c >= 0 ? c / 4 : -((-c + 3) / 4); };
     EXPECT_EQ(m.cell_points[v], (block_points[{floor4(k[0]), floor4(k[1]), floor4(k[2])}])) << v;
   }
   for (std::size_t i = 0; i < opened.size(); ++i) ASSERT_EQ(order[m.voxel_of[i]], opened[i].voxel) << i;

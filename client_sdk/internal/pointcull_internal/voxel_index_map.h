@@ -23,14 +23,14 @@ inline bool VoxelInKeyRange(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
 }
 
 /// Packs coordinates that already carry kVoxelKeyOffset (all in [0, 2^21)).
-inline std::uint64_t PackOffsetVoxelKey(std::uint32_t ox, std::uint32_t oy, std::uint32_t oz) {
-  return (static_cast<std::uint64_t>(ox) << 42) | (static_cast<std::uint64_t>(oy) << 21) | oz;
+inline std::uint64_t PackOffsetVoxelKey(std::uint64_t ox, std::uint64_t oy, std::uint64_t oz) {
+  return (ox << (2 * kVoxelKeyFieldBits)) | (oy << kVoxelKeyFieldBits) | oz;
 }
 
 inline std::uint64_t PackVoxelKey(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-  return (static_cast<std::uint64_t>(ix + kVoxelKeyOffset) << 42) |
-         (static_cast<std::uint64_t>(iy + kVoxelKeyOffset) << 21) |
-         static_cast<std::uint64_t>(iz + kVoxelKeyOffset);
+  return PackOffsetVoxelKey(static_cast<std::uint64_t>(ix + kVoxelKeyOffset),
+                            static_cast<std::uint64_t>(iy + kVoxelKeyOffset),
+                            static_cast<std::uint64_t>(iz + kVoxelKeyOffset));
 }
 
 class VoxelIndexMap {
