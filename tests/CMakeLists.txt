@@ -213,6 +213,14 @@ set_tests_properties(SoakTest.TwentySessionsThirtySeconds PROPERTIES
   ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3;SOAK_FPS=${_soak_fps}"
   PASS_REGULAR_EXPRESSION "soak: clean")
 
+# The call-by-call A/B of two filter builds (tools/bench/filter_ab_main.cc), this build against a
+# copy of itself on the real frames: both load apart, outputs identical; a missing library refused.
+add_test(NAME FilterAbToolTest.TwoCopiesOfOneBuildLoadApartAndAgree
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/filter_ab_test.sh $<TARGET_FILE:pointcull-filter-ab>
+          $<TARGET_FILE_DIR:pointcull_cull> ${POINTCULL_DATA_DIR})
+set_tests_properties(FilterAbToolTest.TwoCopiesOfOneBuildLoadApartAndAgree PROPERTIES
+  LABELS integration TIMEOUT 120 PASS_REGULAR_EXPRESSION "filter ab: clean" SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
 # A real tool on the flag table: a malformed number is refused with exit status 2 and a message
 # naming the flag (atoi read "abc" as 0 and rendered the default lap), and --help exits 0 with
 # the generated list. The exit status is echoed so the expression checks it too; a '.' stands for

@@ -44,6 +44,12 @@ target_link_libraries(pointcull_pcl_reference PUBLIC pointcull::client_sdk point
 add_executable(pointcull-filter-bench bench/filter_bench_main.cc)
 target_link_libraries(pointcull-filter-bench PRIVATE pointcull::flags pointcull_pcl_reference pointcull_warnings)
 
+# Two builds of the robot's filter timed call by call in one process (a shared host's drift
+# swamps a few per cent between runs). Links no libpointcull_cull: it loads both builds itself.
+add_executable(pointcull-filter-ab bench/filter_ab_main.cc)
+target_include_directories(pointcull-filter-ab PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(pointcull-filter-ab PRIVATE pointcull::flags pointcull::pcd ${CMAKE_DL_LIBS} pointcull_warnings)
+
 add_executable(pointcull-sim-bench bench/sim_bench_main.cc)
 target_link_libraries(pointcull-sim-bench PRIVATE pointcull::flags pointcull::sim pointcull_warnings)
 

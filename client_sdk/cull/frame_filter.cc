@@ -243,7 +243,9 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
   auto point_index = [&](std::size_t j) { return order != nullptr ? order[first + j] : first + j; };
   detail::PointRuns& runs = runs_now;
   std::uint32_t finite = 0, in_range = 0;
-  const std::size_t run = detail::FindPointRuns(frame.points.data(), order, first, count, options, runs, finite);
+  const std::size_t points_after = order == nullptr ? frame.points.size() - last : 0;  // in place: the next row
+  const std::size_t run =
+      detail::FindPointRuns(frame.points.data(), order, first, count, points_after, options, runs, finite);
   counts.finite += finite;
 
   // Every run can add a voxel: room for all of them, zeroed in one sweep, so adding a run needs no

@@ -22,8 +22,9 @@ namespace {
 // compiled for each: the per-point test of which it is cost the in-place loop a tenth on arm64.
 template <bool kInOrder>
 [[gnu::always_inline]] inline std::size_t FindRuns(const PointXYZRGB* points, const std::uint32_t* order,
-                                                   std::size_t first, std::size_t count, const FilterOptions& options,
-                                                   PointRuns& runs, std::uint32_t& finite_points) {
+                                                   std::size_t first, std::size_t count, std::size_t points_after,
+                                                   const FilterOptions& options, PointRuns& runs,
+                                                   std::uint32_t& finite_points) {
   const bool range = options.range_enabled;
   const float zmin = options.min_range_m, zmax = options.max_range_m;
   auto point_index = [&](std::size_t j) -> std::size_t {
@@ -31,6 +32,16 @@ template <bool kInOrder>
       return order[first + j];
     } else {
       return first + j;
+    }
+  };
+  // The next chunk's points (in place: the frame's next row) asked for while this one's are worked
+  // on, the two cache lines of a group of eight as the group is reached: the hardware's own
+  // prefetch keeps up while the memory is idle, not while a busy host shares it (then 3-19 % of the
+  // decision, measured call by call against the code without it; no change on an idle one).
+  auto fetch_next = [&](std::size_t j) {
+    if constexpr (!kInOrder) {
+      if (j < points_after) __builtin_prefetch(&points[first + count + j]);
+      if (j + 4 < points_after) __builtin_prefetch(&points[first + count + j + 4]);
     }
   };
   const float lo = range ? zmin : -std::numeric_limits<float>::infinity();
@@ -86,6 +97,7 @@ template <bool kInOrder>
       key_of_run[run] = invalid;
       const auto this_run = static_cast<std::uint32_t>(run);
       do {
+        fetch_next(j);
         for (std::size_t k = 0; k < 8; ++k) run_of[j + k] = this_run;
         j += 8;
         if (j >= count) break;
@@ -99,6 +111,7 @@ template <bool kInOrder>
     // register where AVX is on: a tenth off this pass in the AVX2 clones); an odd point at a
     // chunk's end is paired with itself. Lanes not ok are zeroed before the conversion, so that
     // every conversion is in range.
+    fetch_next(j);
     const std::size_t stop = std::min(j + 8, count);
     I4 keys[8];
     for (std::size_t k = j; k < stop; k += 2) {
@@ -135,22 +148,24 @@ template <bool kInOrder>
 }
 
 POINTCULL_VECTOR_CLONES std::size_t FindRunsInPlace(const PointXYZRGB* points, std::size_t first, std::size_t count,
-                                                    const FilterOptions& options, PointRuns& runs, std::uint32_t& finite) {
-  return FindRuns<false>(points, nullptr, first, count, options, runs, finite);
+                                                    std::size_t points_after, const FilterOptions& options,
+                                                    PointRuns& runs, std::uint32_t& finite) {
+  return FindRuns<false>(points, nullptr, first, count, points_after, options, runs, finite);
 }
 
 POINTCULL_VECTOR_CLONES std::size_t FindRunsInOrder(const PointXYZRGB* points, const std::uint32_t* order,
                                                     std::size_t first, std::size_t count, const FilterOptions& options,
                                                     PointRuns& runs, std::uint32_t& finite) {
-  return FindRuns<true>(points, order, first, count, options, runs, finite);
+  return FindRuns<true>(points, order, first, count, 0, options, runs, finite);
 }
 
 }  // namespace
 
 std::size_t FindPointRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first,
-                          std::size_t count, const FilterOptions& options, PointRuns& runs, std::uint32_t& finite) {
+                          std::size_t count, std::size_t points_after, const FilterOptions& options, PointRuns& runs,
+                          std::uint32_t& finite) {
   return order != nullptr ? FindRunsInOrder(points, order, first, count, options, runs, finite)
-                          : FindRunsInPlace(points, first, count, options, runs, finite);
+                          : FindRunsInPlace(points, first, count, points_after, options, runs, finite);
 }
 
 }  // namespace pointcull::detail

@@ -37,9 +37,11 @@ struct PointRuns {
 
 /// Finds the runs of points [first, first + count) of `points` (through `order` when given, else
 /// in place; count <= kMaxChunk) into `runs` with the voxel grid and range of `options`; returns
-/// the number of runs (the last run's index) and adds the points with a depth to `finite`.
+/// the number of runs (the last run's index) and adds the points with a depth to `finite`. In
+/// place, the first min(count, points_after) points after the chunk (the next row) are prefetched.
 std::size_t FindPointRuns(const PointXYZRGB* points, const std::uint32_t* order, std::size_t first,
-                          std::size_t count, const FilterOptions& options, PointRuns& runs, std::uint32_t& finite);
+                          std::size_t count, std::size_t points_after, const FilterOptions& options, PointRuns& runs,
+                          std::uint32_t& finite);
 
 }  // namespace pointcull::detail
 
