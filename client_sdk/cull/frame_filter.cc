@@ -107,6 +107,11 @@ void SortNearestFirst(const PointCloud& frame, bool range, float zmin, float zma
 // voxel_of(packed key, the run's first point, its points) gives it and adds its sums there; runs
 // without get none. Keeps each run's packed key and voxel (the next row's guesses, the points'
 // voxels). Returns the points in runs with a voxel.
+struct VoxelOfRun {
+  std::uint32_t index;
+  bool is_new;  // opened by this run: its sums start from zero
+};
+
 template <typename VoxelOf>
 [[gnu::always_inline]] inline std::uint32_t AddRuns(detail::PointRuns& runs, std::size_t run_count,
                                                    VoxelAccumulator* acc, VoxelOf voxel_of) {
@@ -120,6 +125,7 @@ template <typename VoxelOf>
   const I4* colour_of_run = runs.colour.data();
   const std::uint32_t* end_of_run = runs.end.data();
   const I4 invalid = Broadcast(detail::kInvalidLane);
+  const VoxelAccumulator zero{};
   std::uint32_t in_voxels = 0;
   for (std::size_t r = 1; r <= run_count; ++r) {
     const I4 k = key_of_run[r];
@@ -132,16 +138,24 @@ template <typename VoxelOf>
                                                          static_cast<std::uint32_t>(k[2]));
     const std::uint32_t begin = end_of_run[r - 1], points_in_run = end_of_run[r] - begin;
     in_voxels += points_in_run;
-    const std::uint32_t index = voxel_of(key, begin, points_in_run);
+    const VoxelOfRun voxel = voxel_of(key, begin, points_in_run);
     packed_of_run[r] = key;
-    voxel_of_run[r] = index;
-    VoxelAccumulator& a = acc[index];
+    voxel_of_run[r] = voxel.index;
+    // A new voxel's sums start from a zero kept at hand, not from its slot: the slot holds an
+    // earlier frame's sums (nothing is cleared between frames) and is seldom in cache. The address
+    // is picked with a mask (as a conditional, compilers branch on it, mispredicted on every other
+    // run: whether a run opens a voxel is a coin toss).
+    const std::uintptr_t pick_zero = 0 - static_cast<std::uintptr_t>(voxel.is_new);
+    const std::uintptr_t from = (reinterpret_cast<std::uintptr_t>(&zero) & pick_zero) |
+                                (reinterpret_cast<std::uintptr_t>(&acc[voxel.index]) & ~pick_zero);
+    VoxelAccumulator a = *reinterpret_cast<const VoxelAccumulator*>(from);
     const I4 c = colour_of_run[r];
     a.sum += sum_of_run[r];
     a.sr += static_cast<std::uint32_t>(c[0]);
     a.sg += static_cast<std::uint32_t>(c[1]);
     a.sb += static_cast<std::uint32_t>(c[2]);
     a.count += points_in_run;
+    acc[voxel.index] = a;
   }
   return in_voxels;
 }
@@ -167,7 +181,7 @@ POINTCULL_VECTOR_CLONES std::uint32_t AddRunsToProvisionalVoxels(detail::PointRu
                                     (next & ~(first_hit | last_hit));
         next += (first_hit | last_hit) + 1U;  // + 0 for a hit (all ones), + 1 for a new voxel
         provisional_key[index] = key;
-        return index;
+        return VoxelOfRun{index, (first_hit | last_hit) == 0};
       });
   ids = next;
   return in_voxels;
@@ -248,22 +262,20 @@ void FrameFilter::Impl::BinPoints(const PointCloud& frame, const std::uint32_t* 
       detail::FindPointRuns(frame.points.data(), order, first, count, points_after, options, runs, finite);
   counts.finite += finite;
 
-  // Every run can add a voxel: room for all of them, zeroed in one sweep, so adding a run needs no
-  // branch on whether its voxel is new (and never reads a stale, uncached slot).
+  // Every run can add a voxel: room for all of them, so adding a run needs no branch on whether
+  // its voxel is new (a new voxel's sums start from zero, not from its slot: AddRuns).
   if (ids + run + 1 > acc.size()) {
     acc.resize(std::max<std::size_t>(2 * acc.size(), ids + run + 1));
     block_of_voxel.resize(acc.size());
     provisional_key.resize(acc.size());
   }
-  std::fill(acc.begin() + static_cast<std::ptrdiff_t>(ids), acc.begin() + static_cast<std::ptrdiff_t>(ids + run + 1),
-            VoxelAccumulator{});
   if (exact_voxels) {
     in_range = AddRuns(runs, run, acc.data(), [&](std::uint64_t key, std::uint32_t, std::uint32_t) {
       std::uint32_t block = 0;
       bool inserted = false;
       const std::uint32_t index = voxels.FindOrInsert(key, inserted, block);
       block_of_voxel[index] = block;
-      return index;
+      return VoxelOfRun{index, inserted};
     });
   } else {
     in_range = AddRunsToProvisionalVoxels(runs, run, runs_above, acc.data(), provisional_key.data(), ids);
