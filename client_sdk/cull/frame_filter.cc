@@ -103,14 +103,15 @@ void SortNearestFirst(const PointCloud& frame, bool range, float zmin, float zma
   }
 }
 
-// The binning's second pass over a chunk's runs: each run with a voxel gets the voxel
-// voxel_of(packed key, the run's first point, its points) gives it and adds its sums there; runs
-// without get none. Keeps each run's packed key and voxel (the next row's guesses, the points'
-// voxels). Returns the points in runs with a voxel.
 struct VoxelOfRun {
   std::uint32_t index;
   bool is_new;  // opened by this run: its sums start from zero
 };
+
+// The binning's second pass over a chunk's runs: each run with a voxel gets the voxel
+// voxel_of(packed key, the run's first point, its points) gives it (and whether the run opened it)
+// and adds its sums there; runs without get none. Keeps each run's packed key and voxel (the next
+// row's guesses, the points' voxels). Returns the points in runs with a voxel.
 
 template <typename VoxelOf>
 [[gnu::always_inline]] inline std::uint32_t AddRuns(detail::PointRuns& runs, std::size_t run_count,
