@@ -112,7 +112,6 @@ struct VoxelOfRun {
 // voxel_of(packed key, the run's first point, its points) gives it (and whether the run opened it)
 // and adds its sums there; runs without get none. Keeps each run's packed key and voxel (the next
 // row's guesses, the points' voxels). Returns the points in runs with a voxel.
-
 template <typename VoxelOf>
 [[gnu::always_inline]] inline std::uint32_t AddRuns(detail::PointRuns& runs, std::size_t run_count,
                                                    VoxelAccumulator* acc, VoxelOf voxel_of) {

@@ -39,6 +39,11 @@ inline std::vector<std::string> SplitList(const std::string& s) {
   return parts;
 }
 
+/// The real VGA frames (under the data directory's real/) the decision's speed is judged on: two
+/// tabletops and a whole room.
+inline const std::vector<std::string> kVgaFrames = {"milk_cartoon_all_small_clorox.pcd",
+                                                    "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
+
 inline double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }

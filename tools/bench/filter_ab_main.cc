@@ -42,9 +42,6 @@ static_assert(sizeof(FrameFilter) == sizeof(void*), "FrameFilter is a pointer to
 constexpr const char* kApplySymbol =
     "_ZN9pointcull11FrameFilter5ApplyERKNS_10PointCloudERNS_13FilteredFrameEPSt6vectorIhSaIhEEPS6_IjSaIjEE";
 
-const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
-                                          "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
-
 // A FrameFilter of one build, through its exported (Itanium-mangled) members.
 class LoadedFilter {
  public:
@@ -167,7 +164,7 @@ int main(int argc, char** argv) {
   const std::string data = bench::DataDir(data_flag);
   std::printf("%-38s %9s %9s %8s %8s %8s %9s\n", "frame", "base_us", "cand_us", "ratio", "p25", "p75", "identical");
   bool all_identical = true;
-  for (const std::string& name : kFrames) {
+  for (const std::string& name : bench::kVgaFrames) {
     auto frame = LoadPcd(data + "/real/" + name);
     if (!frame.ok()) {
       std::printf("%-38s %s\n", name.c_str(), frame.status().ToString().c_str());

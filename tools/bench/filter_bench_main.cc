@@ -46,9 +46,6 @@ constexpr const char* kAbout =
     "beside the same work done with stock PCL, and filter quality on the mOSD scenes; exits 1\n"
     "when a target is missed.\n";
 
-const std::vector<std::string> kFrames = {"milk_cartoon_all_small_clorox.pcd",
-                                          "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
-
 bool speed_ok = true, codec_ok = true, quality_ok = true;
 std::string codec_notes;
 
@@ -83,7 +80,7 @@ void SpeedTable(const Args& a) {
               kTargetFloorRatio);
   std::printf("%-38s %8s %8s %8s %8s %8s %7s %9s %9s %8s\n", "frame", "points", "kept_vx", "sdk_med",
               "sdk_p90", "floor_ms", "x_floor", "stock_ms", "stock_sor", "speedup");
-  for (const std::string& name : kFrames) {
+  for (const std::string& name : bench::kVgaFrames) {
     auto cloud = LoadPcd(a.data + "/real/" + name);
     if (!cloud.ok()) {
       std::printf("%-38s %s\n", name.c_str(), cloud.status().ToString().c_str());
@@ -176,7 +173,7 @@ void CodecTable(const Args& a) {
               "pcl_B", "bit/pt", "mean_mm", "max_mm", "sdk_B", "bit/pt", "mean_mm", "max_mm",
               "enc+dec", "ratio", "enc", "dec");
   const EncodeOptions& options = a.encode;
-  for (const std::string& name : kFrames) {
+  for (const std::string& name : bench::kVgaFrames) {
     auto cloud = LoadPcd(a.data + "/real/" + name);
     if (!cloud.ok()) continue;
     FrameFilter filter;

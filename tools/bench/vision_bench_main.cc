@@ -135,8 +135,7 @@ void SpeedTable(const Args& a, const service::SvmClassifier& model) {
   service::FrameProcessorOptions po;
   const service::FrameProcessor processor(po, &pipeline);
   const bool only_throughput = a.only == "throughput";
-  const std::vector<std::string> frames = {"milk_cartoon_all_small_clorox.pcd",
-                                           "table_scene_mug_stereo_textured.pcd", "office1.pcd"};
+  const std::vector<std::string>& frames = bench::kVgaFrames;
   struct Encoded {
     std::vector<std::uint8_t> payload;
     std::uint32_t points;
