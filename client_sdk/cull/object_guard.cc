@@ -111,26 +111,33 @@ POINTCULL_VECTOR_CLONES bool FiniteVoxelCells(const PointCloud& voxels, double i
 }  // namespace
 
 // The box of cells a frame's voxels occupy, with a cell of margin where a neighbour may be looked
-// for (x + 1, y and z either side), as a dense table's layout. A workspace's box is a few tens of
-// thousands of cells: a table of it, cleared each frame, answers "which cell is here" with one read
-// instead of a hash probe (half of a tabletop frame's guard). Larger boxes (a few voxels far apart)
-// use the hash.
+// for (x + 1, y and z either side), as a dense table's layout. A table of the box, cleared each
+// frame, answers "which cell is here" with one read instead of a hash probe. It is used while
+// clearing it costs less than the probes it saves: up to kCellsPerVoxel cells a voxel (office1 cut
+// at 3 m, 18 k voxels: the guard 0.68 ms through the hash, 0.34 through the table), never fewer than
+// kMinCells (a workspace's box: a few tens of thousands of cells) nor more than kMaxCells (16 MB).
+// Boxes beyond (a few voxels metres apart) use the hash.
 struct CellBox {
-  static constexpr std::int64_t kMaxCells = 1 << 18;  // 1 MB of indices
+  static constexpr std::int64_t kMinCells = 1 << 18;
+  static constexpr std::int64_t kCellsPerVoxel = 64;
+  static constexpr std::int64_t kMaxCells = 1 << 22;
   std::array<std::int64_t, 3> lo{};
   std::int64_t nx = 0, ny = 0, nz = 0;
   bool fits = false;
 
-  CellBox(const std::array<std::int64_t, 3>& low, const std::array<std::int64_t, 3>& high) : lo(low) {
+  CellBox(const std::array<std::int64_t, 3>& low, const std::array<std::int64_t, 3>& high, std::size_t voxels)
+      : lo(low) {
+    const std::int64_t limit = static_cast<std::int64_t>(
+        std::clamp<std::uint64_t>(std::uint64_t{kCellsPerVoxel} * voxels, kMinCells, kMaxCells));
     // Spans in unsigned arithmetic: cells at opposite ends of the int64 range would overflow a
     // signed difference (and wrap it to a "small" negative box).
     std::array<std::uint64_t, 3> span{};
     for (int d = 0; d < 3; ++d) span[d] = static_cast<std::uint64_t>(high[d]) - static_cast<std::uint64_t>(low[d]);
-    constexpr auto kMax = static_cast<std::uint64_t>(kMaxCells);
-    if (span[0] >= kMax || span[1] >= kMax || span[2] >= kMax) return;
+    const auto max_span = static_cast<std::uint64_t>(limit);
+    if (span[0] >= max_span || span[1] >= max_span || span[2] >= max_span) return;
     nx = static_cast<std::int64_t>(span[0]) + 2, ny = static_cast<std::int64_t>(span[1]) + 3;
     nz = static_cast<std::int64_t>(span[2]) + 3;
-    fits = nx * ny <= kMaxCells && nx * ny * nz <= kMaxCells;
+    fits = nx * ny <= limit && nx * ny * nz <= limit;
   }
   std::size_t cells() const { return static_cast<std::size_t>(nx * ny * nz); }
   std::size_t At(const std::array<std::int64_t, 3>& c) const {
@@ -158,11 +165,6 @@ struct __attribute__((visibility("hidden"))) ObjectCounter::Buffers {
     }
     return x;
   }
-  void Join(std::uint32_t a, std::uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[a] = b;
-  }
 };
 
 ObjectCounter::ObjectCounter(const ObjectGuardOptions& options)
@@ -184,7 +186,7 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
   // Each voxel's cell, and the box they span.
   std::array<std::int64_t, 3> lo{}, hi{};
   if (!FiniteVoxelCells(voxels, inverse, b.voxel_cells, b.voxel_index, lo, hi)) lo = hi = {0, 0, 0};
-  const CellBox box(lo, hi);
+  const CellBox box(lo, hi, b.voxel_cells.size());
   // Voxels -> occupied cells (numbered as first met), with the sensor points each cell holds.
   if (box.fits) {
     b.dense.assign(box.cells(), CellTable::kMissing);
@@ -241,7 +243,15 @@ std::uint32_t ObjectCounter::Count(const PointCloud& voxels, const std::vector<s
       }
     }
     for (int k = 0; k < kHalf; ++k) occupied |= static_cast<unsigned>(other[k] != CellTable::kMissing) << k;
-    for (; occupied != 0; occupied &= occupied - 1) b.Join(cell, other[std::countr_zero(occupied)]);
+    if (occupied == 0) continue;
+    // The cell's root found once and kept, not again for each neighbour (a room's guard a fifth to
+    // a third faster); the larger root joins the smaller (a few per cent more).
+    std::uint32_t root = b.Find(cell);
+    for (; occupied != 0; occupied &= occupied - 1) {
+      const std::uint32_t r = b.Find(other[std::countr_zero(occupied)]);
+      b.parent[std::max(root, r)] = std::min(root, r);
+      root = std::min(root, r);
+    }
   }
   // Points per object, summed at each set's root.
   for (std::uint32_t cell = 0; cell < cells; ++cell) {

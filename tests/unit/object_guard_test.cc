@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
+#include <set>
 #include <vector>
 
 namespace pointcull {
@@ -60,6 +64,76 @@ TEST(ObjectGuardTest, ABoxTooLargeForTheTableCountsTheSame) {
   }
   EXPECT_EQ(counter.Count(far_touching, {}), 3U);
   EXPECT_EQ(counter.Count(near, {}), 2U);  // and back to the table
+}
+
+// What the counter should find, the plain way: every point's 3 cm cell (as the counter computes
+// it), cells joined breadth first through their 26 neighbours, pieces of at least 100 points.
+std::uint32_t ReferenceCount(const PointCloud& cloud) {
+  std::map<std::array<std::int64_t, 3>, std::uint32_t> points_in;
+  const double inverse = 1.0 / ObjectGuardOptions{}.link_m;
+  for (const PointXYZRGB& p : cloud.points) {
+    ++points_in[{static_cast<std::int64_t>(std::floor(p.x * inverse)),
+                 static_cast<std::int64_t>(std::floor(p.y * inverse)),
+                 static_cast<std::int64_t>(std::floor(p.z * inverse))}];
+  }
+  std::set<std::array<std::int64_t, 3>> seen;
+  std::uint32_t objects = 0;
+  for (const auto& [start, unused] : points_in) {
+    if (!seen.insert(start).second) continue;
+    std::uint64_t points = 0;
+    std::vector<std::array<std::int64_t, 3>> open{start};
+    while (!open.empty()) {
+      const auto c = open.back();
+      open.pop_back();
+      points += points_in.at(c);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const std::array<std::int64_t, 3> n{c[0] + dx, c[1] + dy, c[2] + dz};
+            if (points_in.count(n) != 0 && seen.insert(n).second) open.push_back(n);
+          }
+        }
+      }
+    }
+    objects += points >= ObjectGuardOptions{}.min_points ? 1U : 0U;
+  }
+  return objects;
+}
+
+// A room-sized frame: some 14 k voxels in a box of half a million cells, which the counter looks
+// up in a table of the box (too large for it before: the hash cost a room's guard a third of its
+// time). Shelves of small boxes with random gaps, some touching, some not; the count must be the
+// plain way's, and the same again with a speck a kilometre away (which sends it to the hash).
+TEST(ObjectGuardTest, ARoomSizedBoxCountsLikeThePlainWay) {
+  PointCloud shelves;
+  std::uint32_t state = 12345;
+  auto next_gap = [&state] {
+    state = state * 1664525U + 1013904223U;
+    return 0.01F * static_cast<float>((state >> 16) % 9U);  // 0 to 8 cm
+  };
+  for (int shelf = 0; shelf < 4; ++shelf) {
+    const float y = 0.8F * static_cast<float>(shelf), z = 1.0F + 0.8F * static_cast<float>(shelf);
+    for (float x = 0.0F; x < 2.5F; x += 0.05F + next_gap()) {
+      for (int i = 0; i < 5; ++i) {
+        for (int j = 0; j < 5; ++j) {
+          for (int k = 0; k < 5; ++k) {
+            shelves.points.push_back({x + 0.01F * static_cast<float>(i), y + 0.01F * static_cast<float>(j),
+                                      z + 0.01F * static_cast<float>(k), 1, 2, 3, 255});
+          }
+        }
+      }
+    }
+  }
+  ASSERT_GT(shelves.size(), 12000U);
+  const std::uint32_t expected = ReferenceCount(shelves);
+  ASSERT_GT(expected, 20U);   // most boxes apart ...
+  ASSERT_LT(expected, 100U);  // ... and some joined (of 112 or so)
+  ObjectCounter counter;
+  EXPECT_EQ(counter.Count(shelves, {}), expected);
+  PointCloud with_speck = shelves;
+  with_speck.points.push_back({1000.0F, 0.0F, 1.0F, 1, 2, 3, 255});  // one point: not an object
+  EXPECT_EQ(counter.Count(with_speck, {}), expected);
+  EXPECT_EQ(counter.Count(shelves, {}), expected);
 }
 
 // Coordinates at the ends of what a float holds, or cells at the ends of int64 with a long link,
