@@ -113,13 +113,15 @@ POINTCULL_VECTOR_CLONES bool FiniteVoxelCells(const PointCloud& voxels, double i
 // The box of cells a frame's voxels occupy, with a cell of margin where a neighbour may be looked
 // for (x + 1, y and z either side), as a dense table's layout. A table of the box, cleared each
 // frame, answers "which cell is here" with one read instead of a hash probe. It is used while
-// clearing it costs less than the probes it saves: up to kCellsPerVoxel cells a voxel (office1 cut
-// at 3 m, 18 k voxels: the guard 0.68 ms through the hash, 0.34 through the table), never fewer than
-// kMinCells (a workspace's box: a few tens of thousands of cells) nor more than kMaxCells (16 MB).
-// Boxes beyond (a few voxels metres apart) use the hash.
+// clearing it costs less than the probes it saves: up to kCellsPerVoxel cells a voxel (office1's
+// voxels thinned to 4 k, 151 cells each: 0.41-0.50 ms through the hash, 0.17 through the table; at
+// 300 cells a voxel 0.16-0.18 against 0.09; even at about 600), never fewer than kMinCells (a
+// workspace's box: a few tens of thousands of cells) nor more than kMaxCells (16 MB, kept between
+// frames; a Kinect's frustum to the default 3.5 m is 1.1 M cells). Boxes beyond (a few voxels
+// metres apart) use the hash.
 struct CellBox {
   static constexpr std::int64_t kMinCells = 1 << 18;
-  static constexpr std::int64_t kCellsPerVoxel = 64;
+  static constexpr std::int64_t kCellsPerVoxel = 256;
   static constexpr std::int64_t kMaxCells = 1 << 22;
   std::array<std::int64_t, 3> lo{};
   std::int64_t nx = 0, ny = 0, nz = 0;

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -66,11 +68,11 @@ TEST(ObjectGuardTest, ABoxTooLargeForTheTableCountsTheSame) {
   EXPECT_EQ(counter.Count(near, {}), 2U);  // and back to the table
 }
 
-// What the counter should find, the plain way: every point's 3 cm cell (as the counter computes
-// it), cells joined breadth first through their 26 neighbours, pieces of at least 100 points.
-std::uint32_t ReferenceCount(const PointCloud& cloud) {
+// What the counter should find, the plain way: every point's cell (as the counter computes it),
+// cells joined breadth first through their 26 neighbours, pieces of at least min_points points.
+std::uint32_t ReferenceCount(const PointCloud& cloud, const ObjectGuardOptions& options = {}) {
   std::map<std::array<std::int64_t, 3>, std::uint32_t> points_in;
-  const double inverse = 1.0 / ObjectGuardOptions{}.link_m;
+  const double inverse = 1.0 / options.link_m;
   for (const PointXYZRGB& p : cloud.points) {
     ++points_in[{static_cast<std::int64_t>(std::floor(p.x * inverse)),
                  static_cast<std::int64_t>(std::floor(p.y * inverse)),
@@ -95,14 +97,14 @@ std::uint32_t ReferenceCount(const PointCloud& cloud) {
         }
       }
     }
-    objects += points >= ObjectGuardOptions{}.min_points ? 1U : 0U;
+    objects += points >= options.min_points ? 1U : 0U;
   }
   return objects;
 }
 
-// A room-sized frame: some 14 k voxels in a box of half a million cells, which the counter looks
-// up in a table of the box (too large for it before: the hash cost a room's guard a third of its
-// time). Shelves of small boxes with random gaps, some touching, some not; the count must be the
+// A room-sized frame: some 14 k voxels in a box of 0.6 M cells, which the counter looks up in a
+// table of the box (too large for it before: through the hash a room's guard took 2.7 times as
+// long). Shelves of small boxes with random gaps, some touching, some not; the count must be the
 // plain way's, and the same again with a speck a kilometre away (which sends it to the hash).
 TEST(ObjectGuardTest, ARoomSizedBoxCountsLikeThePlainWay) {
   PointCloud shelves;
@@ -127,13 +129,54 @@ TEST(ObjectGuardTest, ARoomSizedBoxCountsLikeThePlainWay) {
   ASSERT_GT(shelves.size(), 12000U);
   const std::uint32_t expected = ReferenceCount(shelves);
   ASSERT_GT(expected, 20U);   // most boxes apart ...
-  ASSERT_LT(expected, 100U);  // ... and some joined (of 112 or so)
+  ASSERT_LT(expected, 100U);  // ... and some joined (of 111)
   ObjectCounter counter;
   EXPECT_EQ(counter.Count(shelves, {}), expected);
   PointCloud with_speck = shelves;
   with_speck.points.push_back({1000.0F, 0.0F, 1.0F, 1, 2, 3, 255});  // one point: not an object
   EXPECT_EQ(counter.Count(with_speck, {}), expected);
   EXPECT_EQ(counter.Count(shelves, {}), expected);
+}
+
+// Thin pieces, each held together by single joins: random walks through 3 cm cells (one point a
+// cell, each step to one of the 26 neighbours), the points shuffled so that cells are met in no
+// order. A join missed, a neighbour not looked at or a root lost splits a piece, which the boxes
+// above (joined through many cells at once) would not show. A region of 80 x 60 x 70 cells (no
+// two sides alike, so that a table's sides mixed up shows too), a box of 0.35 M cells, which takes
+// the table (from 1.4 k points); with the far speck, the hash.
+TEST(ObjectGuardTest, ThinPiecesJoinedCellByCellCountLikeThePlainWay) {
+  constexpr std::array<int, 3> kSides = {80, 60, 70};
+  for (const unsigned seed : {1U, 2U, 3U}) {
+    std::mt19937 random(seed);
+    std::uniform_int_distribution<int> step(-1, 1);
+    std::set<std::array<int, 3>> cells;
+    for (int walk = 0; walk < 120; ++walk) {
+      std::array<int, 3> c{};
+      for (int d = 0; d < 3; ++d) c[d] = std::uniform_int_distribution<int>(0, kSides[d] - 1)(random);
+      for (int s = 0; s < 80; ++s) {
+        cells.insert(c);
+        for (int d = 0; d < 3; ++d) c[d] = std::clamp(c[d] + step(random), 0, kSides[d] - 1);
+      }
+    }
+    PointCloud walks;
+    for (const auto& c : cells) {
+      walks.points.push_back({0.03F * (static_cast<float>(c[0]) + 0.5F), 0.03F * (static_cast<float>(c[1]) + 0.5F),
+                              1.0F + 0.03F * (static_cast<float>(c[2]) + 0.5F), 1, 2, 3, 255});
+    }
+    std::shuffle(walks.points.begin(), walks.points.end(), random);
+    ASSERT_GT(walks.size(), 5500U) << "fewer cells than the walks have always made";
+    PointCloud with_speck = walks;
+    with_speck.points.push_back({1000.0F, 0.0F, 1.0F, 1, 2, 3, 255});
+    for (const std::uint32_t min_points : {1U, 100U}) {
+      const ObjectGuardOptions options{.min_points = min_points};
+      const std::uint32_t expected = ReferenceCount(walks, options);
+      ASSERT_GT(expected, 1U) << "seed " << seed;
+      ObjectCounter counter(options);
+      EXPECT_EQ(counter.Count(walks, {}), expected) << "seed " << seed << ", min_points " << min_points;
+      EXPECT_EQ(counter.Count(with_speck, {}), expected + (min_points <= 1 ? 1U : 0U))
+          << "seed " << seed << ", min_points " << min_points << ", through the hash";
+    }
+  }
 }
 
 // Coordinates at the ends of what a float holds, or cells at the ends of int64 with a long link,

@@ -27,7 +27,7 @@ struct ObjectGuardOptions {
   /// glimpses at the image border come and go without anything entering.
   std::uint32_t min_points = 100;
   /// Frames with more kept voxels are left to the entropy test alone: that is a room, not a
-  /// workspace of a few objects (office1: 33,338 voxels, where counting costs 0.9 ms, more than half
+  /// workspace of a few objects (office1: 33,338 voxels, where counting costs about 0.8 ms, half
   /// the rest of the decision, and its count of separate pieces says little); a tabletop is 1-5
   /// thousand.
   std::uint32_t max_voxels = 16384;
