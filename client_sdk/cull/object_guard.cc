@@ -117,7 +117,7 @@ POINTCULL_VECTOR_CLONES bool FiniteVoxelCells(const PointCloud& voxels, double i
 // voxels thinned to 4 k, 151 cells each: 0.41-0.50 ms through the hash, 0.17 through the table; at
 // 300 cells a voxel 0.16-0.18 against 0.09; even at about 600), never fewer than kMinCells (a
 // workspace's box: a few tens of thousands of cells) nor more than kMaxCells (16 MB, kept between
-// frames; a Kinect's frustum to the default 3.5 m is 1.1 M cells). Boxes beyond (a few voxels
+// frames; a Kinect's frustum to the default 3.5 m is about 1 M cells). Boxes beyond (a few voxels
 // metres apart) use the hash.
 struct CellBox {
   static constexpr std::int64_t kMinCells = 1 << 18;
