@@ -52,10 +52,9 @@ export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:hist
 # reported as races on its own shared variables (SceneEntropyTest, EntropyParityTest). One OpenMP
 # thread: the same code, run by the team's only member (libsvm's and PCL's loops likewise).
 export OMP_NUM_THREADS=1
-# The soak at a fifth of the load for 60 s (tests/CMakeLists.txt) and with the ASan variant's time
-# for the last answers. Its RSS check stays on, at 10 %: TSan's shadow memory and its per-thread
-# history (history_size=7, above) grow with each page the server touches first, some 0.2 MB/s
-# after the start (195.2 -> 212.0 MB from 12 to 97 s); measured +4.9 % from 12 to 60 s.
+# The soak at a fifth of the load (tests/CMakeLists.txt) and with the ASan variant's time for the
+# last answers. Its RSS check stays on, at 10 %: TSan's shadow memory grows with each page the
+# server touches first; measured +3.2 % after the warm-up (147.1 -> 151.8 MB) in a 30 s soak.
 export SOAK_RSS_LIMIT_PERCENT=10
 export SOAK_DRAIN_SECONDS=30
 status=0

@@ -135,16 +135,11 @@ if(POINTCULL_SANITIZER STREQUAL "thread")
   set_source_files_properties(integration/prometheus_test.cc PROPERTIES COMPILE_OPTIONS -U__SANITIZE_THREAD__)
 endif()
 
-# A sanitized server is ~10x slower: its soak offers a fifth of the load, for twice as long, so that
-# its warm-up (a fifth of the run) ends after the server's start: under TSan its resident memory
-# still climbs 5 % between 6 and 9 s (TSan's per-thread history filling), and a 6 s baseline failed
-# the 10 % check in three of six 30 s runs (+10.1 to +11.4 %); from 12 s, +4.9 % by 60 s.
+# A sanitized server is ~10x slower: its soak offers a fifth of the load.
 if(POINTCULL_SANITIZER)
   set(_soak_fps 1)
-  set(_soak_seconds 60)
 else()
   set(_soak_fps 5)
-  set(_soak_seconds 30)
 endif()
 list(JOIN POINTCULL_SANITIZE_FLAGS " " _sanitize_flags)
 
@@ -212,7 +207,7 @@ set_tests_properties(CrossArm64Test.SdkUnitTestsUnderQemuSessionToX86ServerAndPa
 # process; no error, every frame answered, RSS and descriptors flat after warm-up. The 10-minute
 # run is `scripts/soak.sh 600`.
 add_test(NAME SoakTest.TwentySessionsThirtySeconds
-  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh ${_soak_seconds} 20)
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/soak.sh 30 20)
 set_tests_properties(SoakTest.TwentySessionsThirtySeconds PROPERTIES
   LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
   ENVIRONMENT "POINTCULL_BUILD_DIR=${PROJECT_BINARY_DIR};SOAK_INTERVAL=3;SOAK_FPS=${_soak_fps}"
