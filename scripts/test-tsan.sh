@@ -53,9 +53,13 @@ export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:hist
 # thread: the same code, run by the team's only member (libsvm's and PCL's loops likewise).
 export OMP_NUM_THREADS=1
 # The soak at a fifth of the load (tests/CMakeLists.txt) and with the ASan variant's time for the
-# last answers. Its RSS check stays on, at 10 %: TSan's shadow memory grows with each page the
-# server touches first; measured +3.2 % after the warm-up (147.1 -> 151.8 MB) in a 30 s soak.
-export SOAK_RSS_LIMIT_PERCENT=10
+# last answers. Its RSS check is off here, as under ASan: with history_size=7 the server's resident
+# memory is mostly TSan's per-thread history, which fills as the threads run (195 -> 212 MB from 12
+# to 97 s, and on; +8.6-11.4 % in 30-60 s runs, against +2.8 % with history_size=2 and +1.1 %
+# for the optimized server over 90 s at five times the load). The optimized soak (the README's test
+# command) keeps the check, at 5 %; this one still wants every frame answered, no report and flat
+# descriptors.
+export SOAK_RSS_LIMIT_PERCENT=1000
 export SOAK_DRAIN_SECONDS=30
 status=0
 (cd "$build_dir" && ctest --output-on-failure -j "${POINTCULL_JOBS:-$(nproc)}" --timeout 1200) || status=$?
