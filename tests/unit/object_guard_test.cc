@@ -15,13 +15,13 @@
 namespace pointcull {
 namespace {
 
-// Voxel centres of a box on a 1 cm grid, `n` per side, from `x0`.
-void AddBox(PointCloud& cloud, float x0, int n) {
+// Voxel centres of a box on a 1 cm grid, `n` per side, from (x0, y0, z0).
+void AddBox(PointCloud& cloud, float x0, int n, float y0 = 0.0F, float z0 = 1.5F) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       for (int k = 0; k < n; ++k) {
-        cloud.points.push_back({x0 + 0.01F * static_cast<float>(i), 0.01F * static_cast<float>(j),
-                                1.5F + 0.01F * static_cast<float>(k), 1, 2, 3, 255});
+        cloud.points.push_back({x0 + 0.01F * static_cast<float>(i), y0 + 0.01F * static_cast<float>(j),
+                                z0 + 0.01F * static_cast<float>(k), 1, 2, 3, 255});
       }
     }
   }
@@ -108,23 +108,11 @@ std::uint32_t ReferenceCount(const PointCloud& cloud, const ObjectGuardOptions& 
 // plain way's, and the same again with a speck a kilometre away (which sends it to the hash).
 TEST(ObjectGuardTest, ARoomSizedBoxCountsLikeThePlainWay) {
   PointCloud shelves;
-  std::uint32_t state = 12345;
-  auto next_gap = [&state] {
-    state = state * 1664525U + 1013904223U;
-    return 0.01F * static_cast<float>((state >> 16) % 9U);  // 0 to 8 cm
-  };
+  std::mt19937 random(12345);
+  std::uniform_int_distribution<int> gap_cm(0, 8);
   for (int shelf = 0; shelf < 4; ++shelf) {
     const float y = 0.8F * static_cast<float>(shelf), z = 1.0F + 0.8F * static_cast<float>(shelf);
-    for (float x = 0.0F; x < 2.5F; x += 0.05F + next_gap()) {
-      for (int i = 0; i < 5; ++i) {
-        for (int j = 0; j < 5; ++j) {
-          for (int k = 0; k < 5; ++k) {
-            shelves.points.push_back({x + 0.01F * static_cast<float>(i), y + 0.01F * static_cast<float>(j),
-                                      z + 0.01F * static_cast<float>(k), 1, 2, 3, 255});
-          }
-        }
-      }
-    }
+    for (float x = 0.0F; x < 2.5F; x += 0.05F + 0.01F * static_cast<float>(gap_cm(random))) AddBox(shelves, x, 5, y, z);
   }
   ASSERT_GT(shelves.size(), 12000U);
   const std::uint32_t expected = ReferenceCount(shelves);

@@ -76,8 +76,7 @@ void UnfilteredTable(const Args& a, const service::FrameProcessor& processor, co
               pipeline.options().max_unfiltered_voxels);
   std::printf("%-38s %7s %7s %8s %8s | %8s %8s %8s %8s | %7s %7s\n", "frame", "points", "valid", "med_ms", "p99_ms",
               "decode", "segment", "normals", "describe", "depth_m", "objects");
-  for (const std::string name : {"milk_cartoon_all_small_clorox.pcd", "table_scene_mug_stereo_textured.pcd",
-                                 "office1.pcd"}) {
+  for (const std::string& name : bench::kVgaFrames) {
     auto raw = LoadPcd(a.data + "/real/" + name);
     if (!raw.ok()) {
       ok_speed = false;
