@@ -52,12 +52,8 @@ TEST(MetricsTest, CountersHistogramsAndGaugesFollowASession) {
       auto payload = *EncodePayload(cloud, EncodeOptions{});
       if (k == 4) payload[payload.size() / 2] ^= 0x10;  // one corrupt frame
       payload_bytes += static_cast<double>(payload.size());
-      v1::StreamRequest request;
+      v1::StreamRequest request = FrameRequest(k, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size()));
       v1::Frame* f = request.mutable_frame();
-      f->set_sequence(k);
-      f->set_codec(v1::CODEC_VOXEL);
-      f->set_payload(payload.data(), payload.size());
-      f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
       f->set_culled_frames_since_last(2);
       f->set_culled_raw_bytes_since_last(1000);
       f->set_raw_bytes(500);
@@ -187,12 +183,9 @@ TEST(MetricsTest, CaptureLatencySkewEntropyForcedFramesAndSdkVersionsAreExported
     const PointCloud cloud = sim::MakeSyntheticTabletop(1, scene);
     const auto payload = *EncodePayload(cloud, EncodeOptions{});
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      v1::StreamRequest request;
+      v1::StreamRequest request =
+          FrameRequest(k + 1, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size()));
       v1::Frame* f = request.mutable_frame();
-      f->set_sequence(k + 1);
-      f->set_codec(v1::CODEC_VOXEL);
-      f->set_payload(payload.data(), payload.size());
-      f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
       f->set_scene_entropy(frames[k].entropy);
       f->set_forced(frames[k].forced);
       if (frames[k].capture_age_s) {

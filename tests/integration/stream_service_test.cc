@@ -767,12 +767,8 @@ TEST_F(StreamServiceTest, EachResultEchoesItsFramesCaptureTime) {
   ASSERT_TRUE(stream.Start("robot-capture"));
   const PointCloud cloud = SmallCloud();
   const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kVoxel);
-  v1::StreamRequest request;
+  v1::StreamRequest request = FrameRequest(1, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size()));
   v1::Frame* f = request.mutable_frame();
-  f->set_sequence(1);
-  f->set_codec(v1::CODEC_VOXEL);
-  f->set_payload(payload.data(), payload.size());
-  f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
   f->mutable_capture_time()->set_seconds(1700000000);
   f->mutable_capture_time()->set_nanos(123456789);
   ASSERT_TRUE(stream.Write(request));
@@ -799,12 +795,8 @@ TEST_F(StreamServiceTest, EachResultEchoesItsFramesFrameIdAndAnOverlongOneIsAFra
   ASSERT_TRUE(stream.Start("robot-frame-id"));
   const PointCloud cloud = SmallCloud();
   const std::vector<std::uint8_t> payload = Encode(cloud, Codec::kVoxel);
-  v1::StreamRequest request;
+  v1::StreamRequest request = FrameRequest(1, Codec::kVoxel, payload, static_cast<std::uint32_t>(cloud.size()));
   v1::Frame* f = request.mutable_frame();
-  f->set_sequence(1);
-  f->set_codec(v1::CODEC_VOXEL);
-  f->set_payload(payload.data(), payload.size());
-  f->set_point_count(static_cast<std::uint32_t>(cloud.size()));
   f->set_frame_id("camera_depth_optical_frame");
   ASSERT_TRUE(stream.Write(request));
   v1::FrameResult result;

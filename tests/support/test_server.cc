@@ -108,9 +108,8 @@ bool TestStream::Start(const std::string& robot_id, v1::SessionAccepted* accepte
   return true;
 }
 
-bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
-                           const std::vector<std::uint8_t>& payload, std::uint32_t point_count,
-                           const std::optional<std::array<float, 4>>& support_plane) {
+v1::StreamRequest FrameRequest(std::uint64_t sequence, Codec codec, const std::vector<std::uint8_t>& payload,
+                               std::uint32_t point_count, const std::optional<std::array<float, 4>>& support_plane) {
   v1::StreamRequest request;
   v1::Frame* f = request.mutable_frame();
   f->set_sequence(sequence);
@@ -124,7 +123,13 @@ bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
     p->set_c((*support_plane)[2]);
     p->set_d((*support_plane)[3]);
   }
-  return stream_->Write(request);
+  return request;
+}
+
+bool TestStream::SendFrame(std::uint64_t sequence, Codec codec,
+                           const std::vector<std::uint8_t>& payload, std::uint32_t point_count,
+                           const std::optional<std::array<float, 4>>& support_plane) {
+  return stream_->Write(FrameRequest(sequence, codec, payload, point_count, support_plane));
 }
 
 bool AdmittedWithin(v1::ClassifierService::Stub& stub, const std::string& robot, std::chrono::milliseconds within) {

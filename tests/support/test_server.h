@@ -65,6 +65,12 @@ class TestStream {
   bool finished_ = false;
 };
 
+/// A frame request as a robot sends it: sequence, codec, payload and its point count (and a support
+/// plane when given); a test sets any other field on its frame before writing it.
+v1::StreamRequest FrameRequest(std::uint64_t sequence, Codec codec, const std::vector<std::uint8_t>& payload,
+                               std::uint32_t point_count,
+                               const std::optional<std::array<float, 4>>& support_plane = std::nullopt);
+
 /// Opens sessions for `robot` until one is admitted (and ends it) or `within` passes: true when one
 /// was admitted and its stream then ended OK. For waiting until a limit frees a robot's place.
 bool AdmittedWithin(v1::ClassifierService::Stub& stub, const std::string& robot, std::chrono::milliseconds within);
