@@ -124,11 +124,9 @@ TEST(FaultTest, ARobotThatStopsReadingIsThrottledAndHurtsNoOne) {
   const auto payload = Frame(2, Codec::kRaw, 20000);
   std::atomic<int> written{0};
   std::thread writer([&] {
-    v1::StreamRequest request;
+    v1::StreamRequest request =
+        FrameRequest(1, Codec::kRaw, payload, ParsePayloadHeader(payload, DecodeLimits{})->point_count);
     v1::Frame* f = request.mutable_frame();
-    f->set_codec(v1::CODEC_RAW);
-    f->set_payload(std::string(payload.begin(), payload.end()));
-    f->set_point_count(ParsePayloadHeader(payload, DecodeLimits{})->point_count);
     for (std::uint64_t seq = 1; seq <= 100000; ++seq) {
       f->set_sequence(seq);
       if (!stream->Write(request)) return;
