@@ -7,6 +7,7 @@
 // lower its threshold for nothing. A reload reads and checks the whole file before the swap, so a
 // bad or half-copied file leaves the old model serving.
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -42,15 +43,31 @@ class ModelStore {
   ModelReload Reload();
   /// The file, or kBuiltInModelSource.
   const std::string& source() const { return source_; }
+  /// Whether the file now is another version than the one Open() or the last Reload() read (read
+  /// well or not: a bad file is not worth reading again until it changes). False for the built-in
+  /// model and while the file is missing (mid-rename, or removed). For a watch of the file: the
+  /// version is noted as each read starts, so a file replaced before the watch's first look is
+  /// still a change.
+  bool FileChangedSinceRead() const;
+
+  /// What tells one version of a file from the next: a rename brings a new inode, a rewrite in
+  /// place a new size or modification time.
+  struct FileVersion {
+    bool exists = false;
+    std::uint64_t device = 0, inode = 0, size = 0;
+    std::int64_t mtime_ns = 0;
+    bool operator==(const FileVersion&) const = default;
+  };
 
  private:
-  ModelStore(std::string path, std::shared_ptr<const SvmClassifier> model);
+  ModelStore(std::string path, std::shared_ptr<const SvmClassifier> model, FileVersion read);
 
   const std::string path_;
   const std::string source_;
   std::mutex reload_mu_;  // one reload at a time; never held with mu_ across a call out
   mutable std::mutex mu_;
   std::shared_ptr<const SvmClassifier> current_;
+  FileVersion read_;  // the version last read (under mu_)
 };
 
 }  // namespace pointcull::service

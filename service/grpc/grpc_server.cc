@@ -3,7 +3,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -318,42 +317,16 @@ ModelReload GrpcServer::ReloadModel(std::string_view trigger) {
   return r;
 }
 
-namespace {
-
-// What identifies one version of a file closely enough to notice a new one: a rename brings a new
-// inode, a rewrite in place a new size or modification time.
-struct FileSignature {
-  bool exists = false;
-  dev_t device = 0;
-  ino_t inode = 0;
-  off_t size = 0;
-  std::int64_t mtime_ns = 0;
-  bool operator==(const FileSignature&) const = default;
-};
-
-FileSignature SignatureOf(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return {};
-  return FileSignature{true, st.st_dev, st.st_ino, st.st_size,
-                       static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec};
-}
-
-}  // namespace
-
 void GrpcServer::StartModelWatch(double interval_seconds) {
   const auto interval = std::chrono::duration_cast<std::chrono::milliseconds>(
       std::chrono::duration<double>(std::max(interval_seconds, 0.05)));
-  const std::string path = impl_->context.config.model_path;
-  impl_->watcher = std::thread([this, interval, path] {
-    FileSignature seen = SignatureOf(path);
+  // Compared with the version the store last read, not with what this thread first sees: a file
+  // replaced while the server started (before this thread's first look) is still a change.
+  impl_->watcher = std::thread([this, interval] {
     std::unique_lock<std::mutex> lock(impl_->watch_mu);
     while (!impl_->watch_wake.wait_for(lock, interval, [this] { return impl_->watch_stop; })) {
-      const FileSignature now = SignatureOf(path);
-      // A file that vanished (mid-rename, or removed) is not a model: wait for the next one.
-      if (!now.exists || now == seen) continue;
-      seen = now;  // tried once per version: a bad file is not retried until it changes again
-      lock.unlock();  // the reload logs and counts: no lock of ours is held into theirs
-      (void)ReloadModel("file_changed");
+      lock.unlock();  // the store and the reload (which logs and counts) take their own locks
+      if (impl_->models->FileChangedSinceRead()) (void)ReloadModel("file_changed");
       lock.lock();
     }
   });

@@ -28,6 +28,12 @@ class ModelStoreTest : public ::testing::Test {
   }
   void TearDown() override { std::remove(path_.c_str()); }
   void Write(const std::string& text) { std::ofstream(path_, std::ios::binary | std::ios::trunc) << text; }
+  // As an operator installs a model: written beside it, then renamed over it.
+  void Replace(const std::string& text) {
+    const std::string tmp = path_ + ".new";
+    std::ofstream(tmp, std::ios::binary) << text;
+    std::filesystem::rename(tmp, path_);
+  }
   std::string path_;
 };
 
@@ -82,6 +88,38 @@ TEST_F(ModelStoreTest, SupportVectorsThatDoNotFitTheDescriptorAreRefused) {
   EXPECT_EQ((*store)->Current()->model_id(), "model-a");
 }
 
+// The watch asks the store, which noted the file's version as it read it: a file replaced after the
+// server read it, before anything looked, is a change (a watch that took its first look itself
+// missed a model installed while the server started).
+TEST_F(ModelStoreTest, AFileReplacedAfterItWasReadIsAChangeUntilItIsReadAgain) {
+  auto store = ModelStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  Replace(WithId("model-b"));
+  EXPECT_TRUE((*store)->FileChangedSinceRead()) << "replaced before anything looked";
+  EXPECT_TRUE((*store)->FileChangedSinceRead()) << "asking does not read";
+  ASSERT_TRUE((*store)->Reload().ok);
+  EXPECT_FALSE((*store)->FileChangedSinceRead());
+  EXPECT_EQ((*store)->Current()->model_id(), "model-b");
+  Write(WithId("model-c"));  // rewritten in place: same inode, new modification time
+  EXPECT_TRUE((*store)->FileChangedSinceRead());
+}
+
+TEST_F(ModelStoreTest, ABadVersionIsReadOnceAndAMissingFileIsNoChange) {
+  auto store = ModelStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  EXPECT_FALSE((*store)->FileChangedSinceRead()) << "the file as it was read";
+  Replace("pointcull-model 1\nmodel_id broken\n");
+  ASSERT_TRUE((*store)->FileChangedSinceRead());
+  EXPECT_FALSE((*store)->Reload().ok);
+  EXPECT_FALSE((*store)->FileChangedSinceRead()) << "a bad version is not worth reading again";
+  std::remove(path_.c_str());
+  EXPECT_FALSE((*store)->FileChangedSinceRead()) << "a missing file (mid-rename) is no model";
+  Replace(WithId("model-b"));
+  ASSERT_TRUE((*store)->FileChangedSinceRead());
+  ASSERT_TRUE((*store)->Reload().ok);
+  EXPECT_EQ((*store)->Current()->model_id(), "model-b");
+}
+
 TEST(ModelStoreBuiltInTest, TheBuiltInModelHasNoFileToReload) {
   auto store = ModelStore::Open("");
   ASSERT_TRUE(store.ok());
@@ -90,6 +128,7 @@ TEST(ModelStoreBuiltInTest, TheBuiltInModelHasNoFileToReload) {
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.message().find("built-in"), std::string::npos);
   EXPECT_EQ(r.current->model_id(), "default-sim6");
+  EXPECT_FALSE((*store)->FileChangedSinceRead());
 }
 
 }  // namespace
